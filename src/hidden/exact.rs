@@ -32,6 +32,7 @@ use super::broadphase::{Aabb, overlapping_pairs};
 use super::error::HiddenError;
 use super::options::EngineOptions;
 use super::projective::{MapFailure, Mapped, map_ellipsoid};
+use super::reject::{Footprint, inside, separated};
 use super::transition::TrigPoly;
 use super::{Drawing, Rendered, Run, Stats};
 
@@ -45,6 +46,9 @@ struct Occluder {
     centre: DVec3,
     m: DMat3,
     s: DMat2,
+    /// The image's nearest and farthest z′.
+    front: f64,
+    back: f64,
 }
 
 impl Occluder {
@@ -98,6 +102,12 @@ impl Outline {
             u: lift(s0),
             w: lift(w2),
         }
+    }
+
+    /// The nearest and farthest z′ of the curve: `c_z ∓ √(u_z² + w_z²)`.
+    pub fn depth(&self) -> (f64, f64) {
+        let r = self.u.z.hypot(self.w.z);
+        (self.centre.z - r, self.centre.z + r)
     }
 
     /// X(t).
@@ -161,19 +171,24 @@ fn map_error(frame: &Frame, e: &Ellipsoid, eye: DVec3, f: MapFailure) -> HiddenE
 }
 
 /// For each outline, the ellipsoids that may hide part of it, nearest
-/// front first: outline boxes overlap (grid broadphase) and the occluder's
-/// front is nearer than the outline's ellipsoid's back. Also returns the
-/// number of box-overlapping pairs.
-pub fn candidates(images: &[Mapped]) -> (Vec<Vec<u32>>, usize) {
+/// front first: outline boxes overlap (grid broadphase), the outline regions
+/// are not certainly disjoint ([`separated`]), and the occluder's front is
+/// nearer than the outline curve's farthest point (`far[i]`). Also returns
+/// the number of box-overlapping pairs.
+pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Vec<Vec<u32>>, usize) {
     let boxes: Vec<Aabb> = images.iter().map(Mapped::outline_box).collect();
     let mut cands = vec![Vec::new(); images.len()];
     let mut pairs = 0;
     overlapping_pairs(&boxes, |i, j| {
         pairs += 1;
-        if images[j].z_front() < images[i].z_back() {
+        let (ij, ji) = (images[j].z_front() < far[i], images[i].z_front() < far[j]);
+        if !(ij || ji) || separated(&feet[i], &feet[j]) {
+            return;
+        }
+        if ij {
             cands[i].push(j as u32);
         }
-        if images[i].z_front() < images[j].z_back() {
+        if ji {
             cands[j].push(i as u32);
         }
     });
@@ -206,12 +221,15 @@ pub struct Scratch {
     hidden: Vec<bool>,
 }
 
-/// The visible arcs of `outline` (of ellipsoid `i`) against the candidate
-/// occluders `cands` (nearest first).
+/// The visible arcs of `outline` (of ellipsoid `i`, its region `me`)
+/// against the candidate occluders `cands` (nearest front first), whose
+/// regions are `feet`.
 fn visibility(
     outline: &Outline,
+    me: &Footprint,
     cands: &[u32],
     occ: &[Occluder],
+    feet: &[Footprint],
     stats: &mut Stats,
     scratch: &mut Scratch,
 ) -> Visibility {
@@ -222,10 +240,29 @@ fn visibility(
     } = scratch;
     breaks.clear();
     active.clear();
+    let (near, far) = outline.depth();
     for &j in cands {
         let j = j as usize;
         let o = &occ[j];
+        // The candidates come nearest front first: from here on none is
+        // nearer than the curve's farthest point, so none hides any of it.
+        if o.front >= far {
+            break;
+        }
         stats.pairs += 1;
+        // j's outline lies inside this one: the curve is wholly outside
+        // j's outline and j hides none of it.
+        if inside(&feet[j], me) {
+            continue;
+        }
+        // j lies wholly in front of the curve: the curve cannot meet j's
+        // surface, so a point is hidden exactly when it is inside j's
+        // outline.
+        let in_front = o.back <= near;
+        if in_front && inside(me, &feet[j]) {
+            stats.tests += 1;
+            return Visibility::Hidden;
+        }
         let d0 = outline.centre - o.centre;
         // Wholly outside j's outline: j hides none of it.
         if TrigPoly::conic_outside(&o.s, d0, outline.u, outline.w) {
@@ -238,9 +275,19 @@ fn visibility(
         }
         let before = breaks.len();
         stats.evaluations += gd.roots(breaks);
-        // Never inside j's outline (no crossing, and outside at PROBE): j
-        // hides none of it, whatever its surface does.
-        if breaks.len() == before && gd.eval(PROBE) > 0.0 {
+        if breaks.len() == before {
+            // Never crossing j's outline: outside it at PROBE, j hides none
+            // of the curve, whatever its surface does; inside it with j in
+            // front, j hides all of it.
+            if gd.eval(PROBE) > 0.0 {
+                continue;
+            }
+            if in_front {
+                stats.tests += 1;
+                return Visibility::Hidden;
+            }
+        } else if in_front {
+            active.push(j);
             continue;
         }
         let gf = TrigPoly::quadric(&o.m, d0, outline.u, outline.w);
@@ -360,13 +407,23 @@ pub fn render_with(
             centre: m.centre,
             m: m.matrix,
             s: m.conic.matrix(),
+            front: m.z_front(),
+            back: m.z_back(),
         })
         .collect();
-    let (cands, _) = candidates(&images);
+    let curves: Vec<Outline> = images.iter().map(Outline::of).collect();
+    let feet: Vec<Footprint> = images
+        .iter()
+        .map(|m| Footprint::new(m.centre.truncate(), m.conic.matrix()))
+        .collect();
+    let far: Vec<f64> = curves.iter().map(|c| c.depth().1).collect();
+    let (cands, _) = candidates(&images, &feet, &far);
     let job = Job {
         frame,
         opts,
         images: &images,
+        curves: &curves,
+        feet: &feet,
         occ: &occ,
         cands: &cands,
     };
@@ -420,6 +477,8 @@ struct Job<'a> {
     frame: &'a Frame,
     opts: &'a EngineOptions,
     images: &'a [Mapped],
+    curves: &'a [Outline],
+    feet: &'a [Footprint],
     occ: &'a [Occluder],
     cands: &'a [Vec<u32>],
 }
@@ -438,8 +497,16 @@ impl Job<'_> {
         let beta = img.conic.semi_axes().0 * dz.abs();
         let p = self.opts.sampling.points_in(frame, beta)?;
         stats.points += p;
-        let outline = Outline::of(img);
-        let vis = visibility(&outline, &self.cands[i], self.occ, stats, scratch);
+        let outline = &self.curves[i];
+        let vis = visibility(
+            outline,
+            &self.feet[i],
+            &self.cands[i],
+            self.occ,
+            self.feet,
+            stats,
+            scratch,
+        );
         let c2 = img.centre.truncate();
         let pic = |s: DVec2| (c2 + s) * dz;
         let degenerate = || HiddenError::Degenerate {
@@ -463,7 +530,7 @@ impl Job<'_> {
                 let samples = cohen_polygon(&img.conic, p);
                 let mut drawn = 0;
                 for (a, b) in arcs {
-                    let pts = arc_points(&outline, &samples, a, b, dz);
+                    let pts = arc_points(outline, &samples, a, b, dz);
                     drawn += pts.len() - 2;
                     if !pts.iter().all(|q| q.is_finite()) {
                         return Err(degenerate());

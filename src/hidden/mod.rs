@@ -15,6 +15,8 @@ pub mod options;
 pub mod pretest;
 pub mod profile;
 pub mod projective;
+pub mod quartic;
+pub mod reject;
 pub mod runs;
 pub mod transition;
 

@@ -144,12 +144,27 @@ impl TrigPoly {
     }
 
     /// The sign changes of g in [0, 2π), in increasing order, pushed onto
-    /// `out`. Returns the number of g evaluations made.
+    /// `out`. Returns the number of g evaluations made. Through the tangent
+    /// half-angle ([`quartic`](super::quartic)); by certified subdivision
+    /// ([`roots_subdivided`](Self::roots_subdivided)) should that fail.
     pub fn roots(&self, out: &mut Vec<f64>) -> usize {
+        if !self.worth_solving() {
+            return 0;
+        }
+        super::quartic::roots(&self.k, out).unwrap_or_else(|| self.roots_subdivided(out))
+    }
+
+    /// Whether g can have a sign change at all and is finite.
+    fn worth_solving(&self) -> bool {
+        let scale = self.k.iter().map(|x| x.abs()).sum::<f64>();
+        self.constant_sign().is_none() && scale.is_finite() && scale > 1e-300
+    }
+
+    /// [`roots`](Self::roots) by certified subdivision (see the module
+    /// notes).
+    pub fn roots_subdivided(&self, out: &mut Vec<f64>) -> usize {
         let k = &self.k;
-        let scale = k.iter().map(|x| x.abs()).sum::<f64>();
-        if self.constant_sign().is_some() || scale.is_nan() || scale <= 1e-300 || !scale.is_finite()
-        {
+        if !self.worth_solving() {
             return 0;
         }
         let l2 = k[1].abs() + k[2].abs() + 4.0 * (k[3].abs() + k[4].abs());
@@ -305,18 +320,34 @@ impl Isolate<'_> {
     }
 }
 
+/// `1/((2k)(2k+1))` and `1/((2k−1)(2k))` for k = 1 … 10: the ratios of
+/// consecutive Taylor terms of sin and cos.
+const SIN_STEP: [f64; 10] = taylor_steps(0);
+const COS_STEP: [f64; 10] = taylor_steps(1);
+
+const fn taylor_steps(shift: usize) -> [f64; 10] {
+    let mut out = [0.0; 10];
+    let mut k = 1;
+    while k <= 10 {
+        let (a, b) = ((2 * k - shift) as f64, (2 * k + 1 - shift) as f64);
+        out[k - 1] = 1.0 / (a * b);
+        k += 1;
+    }
+    out
+}
+
 /// (sin x, cos x) for |x| ≤ 0.8 from Taylor series to x²¹ / x²⁰ (the next
-/// terms are below 1e-22).
+/// terms are below 1e-22), by Horner's rule with the ratios of consecutive
+/// terms precomputed (no division).
 #[inline]
 fn sin_cos_small(x: f64) -> (f64, f64) {
     let x2 = x * x;
     let mut s = 1.0;
     let mut c = 1.0;
     // sin x = x(1 − x²/(2·3)(1 − x²/(4·5)(…))), cos x = 1 − x²/(1·2)(1 − x²/(3·4)(…)).
-    for k in (1..=10).rev() {
-        let k = k as f64;
-        s = 1.0 - x2 / ((2.0 * k) * (2.0 * k + 1.0)) * s;
-        c = 1.0 - x2 / ((2.0 * k - 1.0) * (2.0 * k)) * c;
+    for k in (0..10).rev() {
+        s = 1.0 - x2 * SIN_STEP[k] * s;
+        c = 1.0 - x2 * COS_STEP[k] * c;
     }
     (x * s, c)
 }
@@ -326,9 +357,15 @@ mod tests {
     use super::*;
     use std::f64::consts::TAU;
 
+    /// The roots both ways; they must agree.
     fn roots(p: &TrigPoly) -> Vec<f64> {
-        let mut v = Vec::new();
+        let (mut v, mut w) = (Vec::new(), Vec::new());
         p.roots(&mut v);
+        p.roots_subdivided(&mut w);
+        assert_eq!(v.len(), w.len(), "{p:?}: {v:?} vs {w:?}");
+        for (a, b) in v.iter().zip(&w) {
+            assert!((a - b).abs() < 1e-9, "{p:?}: {v:?} vs {w:?}");
+        }
         v
     }
 

@@ -1,0 +1,350 @@
+//! The sign changes of a transition polynomial
+//! `g(t) = k₀ + k₁cos t + k₂sin t + k₃cos 2t + k₄sin 2t` without
+//! subdivision: through the tangent half-angle it is a quartic, whose real
+//! roots are isolated by its derivatives.
+//!
+//! 1. Of the eight points `t = m·π/4`, take t* where |g| is largest. The
+//!    discrete mean of g² over them is its exact mean (g² has degree 4 < 8),
+//!    so `|g(t*)| ≥ rms g ≥ (Σ|k|)/√10`: far from zero.
+//! 2. Shift the parameter by φ = t* − π (a multiple of π/4, so the new
+//!    coefficients are the old ones turned by φ and 2φ) and put
+//!    `x = tan(τ/2)`, `τ = t − φ`. Then `(1 + x²)²·g = P(x)`, a quartic with
+//!    the same sign as g whose leading coefficient is g(t*): its roots are
+//!    bounded (Cauchy: `|x| < 1 + max|b_i|` ≤ about 20 after dividing by it).
+//! 3. P″ is a quadratic: its roots split the line where P′ is monotone, so
+//!    each sign change of P′ between them brackets exactly one root of P′,
+//!    found by Newton kept inside the bracket. Those roots split the line
+//!    where P is monotone; each sign change of P between them brackets one
+//!    root of P, found the same way. Every root reported is a certified
+//!    sign change of P (its bracket ends have opposite signs); a pair of
+//!    roots can be missed only within rounding of a critical point where P
+//!    is itself at rounding level — a tangency, or a sliver far below any
+//!    drawing tolerance, as with subdivision.
+//! 4. `t = φ + 2·atan x`.
+//!
+//! Evaluations of P and P′ are a few multiply-adds each, with no
+//! trigonometry; one `atan` per root.
+
+use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4, TAU};
+
+/// cos and sin of `m·π/4`, m = 0 … 7.
+const CS: [(f64, f64); 8] = [
+    (1.0, 0.0),
+    (FRAC_1_SQRT_2, FRAC_1_SQRT_2),
+    (0.0, 1.0),
+    (-FRAC_1_SQRT_2, FRAC_1_SQRT_2),
+    (-1.0, 0.0),
+    (-FRAC_1_SQRT_2, -FRAC_1_SQRT_2),
+    (0.0, -1.0),
+    (FRAC_1_SQRT_2, -FRAC_1_SQRT_2),
+];
+
+/// `tan(τ/2)` at the samples τ = ±π/4, ±π/2, ±3π/4 and 0.
+const SAMPLE_X: [f64; 7] = [
+    -1.0 - std::f64::consts::SQRT_2,
+    -1.0,
+    1.0 - std::f64::consts::SQRT_2,
+    0.0,
+    std::f64::consts::SQRT_2 - 1.0,
+    1.0,
+    1.0 + std::f64::consts::SQRT_2,
+];
+
+/// The most bracketed-Newton steps per root (bisection halves the bracket
+/// at every step that Newton would leave it, so 200 is never reached).
+const MAX_STEPS: usize = 200;
+
+/// The sign changes of g in [0, 2π), in increasing order, pushed onto
+/// `out`, and the number of evaluations made; `None` (and nothing pushed)
+/// when the coefficients are not finite or g is zero at every sample.
+pub fn roots(k: &[f64; 5], out: &mut Vec<f64>) -> Option<usize> {
+    let mut evals = 8;
+    let mut best = (0, 0.0f64);
+    for (m, &(c, s)) in CS.iter().enumerate() {
+        let g = k[0] + k[1] * c + k[2] * s + k[3] * (c * c - s * s) + k[4] * (2.0 * s * c);
+        if g.abs() > best.1.abs() {
+            best = (m, g);
+        }
+    }
+    if !(best.1.is_finite() && best.1 != 0.0) {
+        return None;
+    }
+    // φ = t* − π = (m + 4)·π/4.
+    let m = (best.0 + 4) % 8;
+    let (c1, s1) = CS[m];
+    let (c2, s2) = CS[(2 * m) % 8];
+    let k0 = k[0];
+    let k1 = k[1] * c1 + k[2] * s1;
+    let k2 = k[2] * c1 - k[1] * s1;
+    let k3 = k[3] * c2 + k[4] * s2;
+    let k4 = k[4] * c2 - k[3] * s2;
+    // (1 + x²)²g = a₄x⁴ + a₃x³ + a₂x² + a₁x + a₀, made monic.
+    let inv = (k0 - k1 + k3).recip();
+    let b = [
+        (k0 + k1 + k3) * inv,
+        (2.0 * k2 + 4.0 * k4) * inv,
+        (2.0 * k0 - 6.0 * k3) * inv,
+        (2.0 * k2 - 4.0 * k4) * inv,
+    ];
+    if !b.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let p = |x: f64| {
+        let v = (((x + b[3]) * x + b[2]) * x + b[1]) * x + b[0];
+        let d = ((4.0 * x + 3.0 * b[3]) * x + 2.0 * b[2]) * x + b[1];
+        let dd = (12.0 * x + 6.0 * b[3]) * x + 2.0 * b[2];
+        [v, d, dd]
+    };
+    let dp = |x: f64| {
+        let v = ((4.0 * x + 3.0 * b[3]) * x + 2.0 * b[2]) * x + b[1];
+        let d = (12.0 * x + 6.0 * b[3]) * x + 2.0 * b[2];
+        let dd = 24.0 * x + 6.0 * b[3];
+        [v, d, dd]
+    };
+    // P″/12 = x² + (b₃/2)x + b₂/6: its roots split (−B, B), which holds
+    // every root of P, into pieces where P is convex or concave.
+    let bound = 1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (h, q) = (0.25 * b[3], b[2] / 6.0);
+    let disc = h * h - q;
+    let concave = if disc > 0.0 {
+        let r = disc.sqrt();
+        // −h ∓ r without cancellation: the larger root from the sum, the
+        // other from the product q.
+        let big = if h > 0.0 { -h - r } else { -h + r };
+        let small = if big != 0.0 { q / big } else { 0.0 };
+        (big.min(small), big.max(small))
+    } else {
+        (f64::NAN, f64::NAN)
+    };
+    // The pieces: split at the turning points of P′ and, to start every
+    // search close, at the images x = tan(τ/2) of the other seven samples.
+    let mut knots = [0.0f64; 11];
+    knots[0] = -bound;
+    let mut n = 1;
+    for v in SAMPLE_X.into_iter().chain([concave.0, concave.1]) {
+        if v > -bound && v < bound {
+            knots[n] = v;
+            n += 1;
+        }
+    }
+    knots[n] = bound;
+    let knots = &mut knots[..=n];
+    knots.sort_unstable_by(f64::total_cmp);
+    let start = out.len();
+    let phi = m as f64 * FRAC_PI_4;
+    let mut push = |x: f64| {
+        let t = phi + 2.0 * x.atan();
+        out.push(if t >= TAU {
+            t - TAU
+        } else if t < 0.0 {
+            t + TAU
+        } else {
+            t
+        });
+    };
+    let mut fa = p(knots[0]);
+    evals += 1;
+    for w in knots.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let fb = p(b);
+        evals += 1;
+        // σ = −1 where P is concave (between the roots of P″), +1 where
+        // convex.
+        let mid = 0.5 * (a + b);
+        let sigma = if mid > concave.0 && mid < concave.1 {
+            -1.0
+        } else {
+            1.0
+        };
+        if (fa[0] < 0.0) != (fb[0] < 0.0) {
+            // One root, searched from the secant point.
+            let x0 = secant(a, fa[0], b, fb[0]);
+            let (x, e) = solve(&p, a, b, fa[0] < 0.0, x0, p(x0));
+            evals += e + 1;
+            push(x);
+        } else if sigma * fa[0] > 0.0 && sigma * fa[1] < 0.0 && sigma * fb[1] > 0.0 {
+            // Convex and positive at both ends (or concave and negative),
+            // turning inside: two roots when the turning point (the root of
+            // P′, monotone here) is on the other side of zero.
+            let x0 = secant(a, fa[1], b, fb[1]);
+            let (mid, e) = solve(&dp, a, b, fa[1] < 0.0, x0, dp(x0));
+            let fm = p(mid);
+            evals += e + 2;
+            if (fm[0] < 0.0) != (fa[0] < 0.0) {
+                let x0 = secant(a, fa[0], mid, fm[0]);
+                let (x, e) = solve(&p, a, mid, fa[0] < 0.0, x0, p(x0));
+                push(x);
+                let y0 = secant(mid, fm[0], b, fb[0]);
+                let (y, f) = solve(&p, mid, b, fm[0] < 0.0, y0, p(y0));
+                push(y);
+                evals += e + f + 2;
+            }
+        }
+        fa = fb;
+    }
+    out[start..].sort_unstable_by(f64::total_cmp);
+    Some(evals)
+}
+
+/// Where the chord from (a, fa) to (b, fb) crosses zero, or the midpoint
+/// should that not lie strictly inside.
+#[inline]
+fn secant(a: f64, fa: f64, b: f64, fb: f64) -> f64 {
+    let x = a - fa * ((b - a) / (fb - fa));
+    if x > a && x < b { x } else { 0.5 * (a + b) }
+}
+
+/// The root of `f` (value, first and second derivatives) in `[lo, hi]`,
+/// where it changes sign (`lo_neg`: it is negative at lo), from `x` (its
+/// values `v`): Halley's steps kept inside the bracket, bisection when one
+/// would leave it. Returns the root and the evaluations made.
+fn solve(
+    f: &impl Fn(f64) -> [f64; 3],
+    mut lo: f64,
+    mut hi: f64,
+    lo_neg: bool,
+    mut x: f64,
+    mut v: [f64; 3],
+) -> (f64, usize) {
+    let mut evals = 0;
+    for _ in 0..MAX_STEPS {
+        if v[0] == 0.0 {
+            return (x, evals);
+        }
+        // Halley's step (cubic convergence); stop when Newton's step is
+        // below 1e-9 of the scale (the error left after a step is then at
+        // rounding level; Halley's own step is also small near a turning
+        // point, far from any root, so it is not the test).
+        let newton = v[0] / v[1];
+        let step = 2.0 * v[0] * v[1] / (2.0 * v[1] * v[1] - v[0] * v[2]);
+        let next = x - step;
+        if newton.abs() <= 1e-9 * (1.0 + x.abs()) {
+            return (if next >= lo && next <= hi { next } else { x }, evals);
+        }
+        x = if next > lo && next < hi {
+            next
+        } else {
+            0.5 * (lo + hi)
+        };
+        if hi - lo <= 4.0 * f64::EPSILON * (1.0 + x.abs()) {
+            return (x, evals);
+        }
+        v = f(x);
+        evals += 1;
+        if (v[0] < 0.0) == lo_neg {
+            lo = x;
+        } else {
+            hi = x;
+        }
+    }
+    (x, evals)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn eval(k: &[f64; 5], t: f64) -> f64 {
+        k[0] + k[1] * t.cos() + k[2] * t.sin() + k[3] * (2.0 * t).cos() + k[4] * (2.0 * t).sin()
+    }
+
+    fn closed(k: [f64; 5]) -> Vec<f64> {
+        let mut v = Vec::new();
+        roots(&k, &mut v).expect("finite");
+        v
+    }
+
+    /// Sign changes of g over a dense grid of n points.
+    fn dense(k: &[f64; 5], n: usize) -> usize {
+        (0..n)
+            .filter(|&i| {
+                let a = eval(k, TAU * i as f64 / n as f64);
+                let b = eval(k, TAU * (i + 1) as f64 / n as f64);
+                (a < 0.0) != (b < 0.0)
+            })
+            .count()
+    }
+
+    #[test]
+    fn known_roots_are_found_exactly() {
+        // 0.25 + cos t: cos t = −¼.
+        let r = closed([0.25, 1.0, 0.0, 0.0, 0.0]);
+        let t0 = (-0.25f64).acos();
+        assert_eq!(r.len(), 2, "{r:?}");
+        assert!((r[0] - t0).abs() < 1e-14 && (r[1] - (TAU - t0)).abs() < 1e-14);
+        // sin 2t: zeros at the samples themselves, kπ/2.
+        let r = closed([0.0, 0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(r.len(), 4, "{r:?}");
+        for (i, t) in r.iter().enumerate() {
+            let want = i as f64 * std::f64::consts::FRAC_PI_2;
+            assert!((t - want).abs() < 1e-14, "{r:?}");
+        }
+        // The near-biquadratic quartic of the reference notes: 4 roots.
+        let k = [0.3, 1e-9, -1e-9, 0.7, 1e-10];
+        let r = closed(k);
+        assert_eq!(r.len(), 4, "{r:?}");
+        assert!(r.iter().all(|&t| eval(&k, t).abs() < 1e-14));
+        // A tangency (double root at π) and a constant: no sign change.
+        assert!(closed([1.0, 1.0, 0.0, 0.0, 0.0]).is_empty());
+        assert!(closed([2.0, 0.0, 0.0, 0.0, 0.0]).is_empty());
+        // Nothing to work on.
+        assert!(roots(&[0.0; 5], &mut Vec::new()).is_none());
+        assert!(roots(&[f64::NAN, 1.0, 0.0, 0.0, 0.0], &mut Vec::new()).is_none());
+    }
+
+    #[test]
+    fn random_polynomials_match_dense_sign_scanning() {
+        let mut seed = 99u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for i in 0..3000 {
+            // Every third one with coefficients of very different sizes.
+            let scale = |r: f64| {
+                if i % 3 == 0 {
+                    r * 10f64.powf(4.0 * r)
+                } else {
+                    r
+                }
+            };
+            let k = [
+                scale(rnd()),
+                scale(rnd()),
+                scale(rnd()),
+                scale(rnd()),
+                scale(rnd()),
+            ];
+            let r = closed(k);
+            assert_eq!(r.len(), dense(&k, 20_000), "{k:?} {r:?}");
+            let size: f64 = k.iter().map(|v| v.abs()).sum();
+            for w in r.windows(2) {
+                assert!(w[0] < w[1], "{k:?} {r:?}");
+            }
+            for &t in &r {
+                assert!((0.0..TAU).contains(&t));
+                assert!(eval(&k, t).abs() < 1e-13 * size, "{k:?} {t}");
+                // A true sign change: opposite signs just either side.
+                let (a, b) = (eval(&k, t - 1e-7), eval(&k, t + 1e-7));
+                assert!((a < 0.0) != (b < 0.0), "{k:?} {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn close_root_pairs_are_kept() {
+        // g = cos t − cos ε: roots at ±ε, a visible sliver 2ε wide, for ε
+        // down to 1e-6.
+        for e in [1e-2f64, 1e-4, 1e-6] {
+            let k = [-e.cos(), 1.0, 0.0, 0.0, 0.0];
+            let r = closed(k);
+            assert_eq!(r.len(), 2, "{e}: {r:?}");
+            assert!(
+                (r[0] - e).abs() < 1e-9 && (r[1] - (TAU - e)).abs() < 1e-9,
+                "{r:?}"
+            );
+        }
+    }
+}
