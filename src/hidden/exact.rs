@@ -29,6 +29,7 @@ use crate::geom::conic::cohen_polygon;
 use crate::script::Frame;
 
 use super::broadphase::{Aabb, overlapping_pairs};
+use super::cover::Cover;
 use super::error::HiddenError;
 use super::options::EngineOptions;
 use super::projective::{MapFailure, Mapped, map_ellipsoid};
@@ -219,6 +220,7 @@ pub struct Scratch {
     breaks: Vec<f64>,
     active: Vec<usize>,
     hidden: Vec<bool>,
+    cover: Cover,
 }
 
 /// The visible arcs of `outline` (of ellipsoid `i`, its region `me`)
@@ -237,9 +239,11 @@ fn visibility(
         breaks,
         active,
         hidden,
+        cover,
     } = scratch;
     breaks.clear();
     active.clear();
+    cover.clear();
     let (near, far) = outline.depth();
     for &j in cands {
         let j = j as usize;
@@ -287,6 +291,16 @@ fn visibility(
                 return Visibility::Hidden;
             }
         } else if in_front {
+            // j hides exactly the arcs inside its outline: once those of
+            // the occluders in front cover the circle, the outline is hidden.
+            let new = &breaks[before..];
+            if new.len() % 2 == 0 {
+                cover.add_alternating(new, gd.eval(0.5 * (new[0] + new[1])) < 0.0);
+                if cover.is_full() {
+                    stats.tests += 1;
+                    return Visibility::Hidden;
+                }
+            }
             active.push(j);
             continue;
         }
@@ -326,7 +340,12 @@ fn visibility(
                 breaks[0] + TAU
             },
         );
-        let q = outline.at(0.5 * (a + b));
+        let mid = 0.5 * (a + b);
+        if cover.contains(if mid >= TAU { mid - TAU } else { mid }) {
+            hidden.push(true);
+            continue;
+        }
+        let q = outline.at(mid);
         let mut h = false;
         if let Some(l) = last {
             stats.tests += 1;

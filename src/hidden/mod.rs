@@ -8,6 +8,7 @@
 
 pub mod bound;
 pub mod broadphase;
+pub mod cover;
 pub mod error;
 pub mod exact;
 pub mod method_1974;
