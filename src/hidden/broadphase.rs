@@ -60,7 +60,8 @@ pub fn overlapping_pairs(boxes: &[Aabb], mut found: impl FnMut(usize, usize)) {
     }
     let nx = ((extent.x / cell).ceil() as usize).clamp(1, 1 << 20);
     let ny = ((extent.y / cell).ceil() as usize).clamp(1, 1 << 20);
-    let index = |v: f64, lo: f64, n: usize| (((v - lo) / cell) as usize).min(n - 1);
+    let inv_cell = cell.recip();
+    let index = |v: f64, lo: f64, n: usize| (((v - lo) * inv_cell) as usize).min(n - 1);
     let span = |b: &Aabb| {
         (
             index(b.0.x, lo.x, nx),

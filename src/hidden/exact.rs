@@ -172,13 +172,58 @@ fn map_error(frame: &Frame, e: &Ellipsoid, eye: DVec3, f: MapFailure) -> HiddenE
 }
 
 /// For each outline, the ellipsoids that may hide part of it, nearest
+/// front first (see [`candidates`]).
+#[derive(Debug, Clone, Default)]
+pub struct Candidates {
+    /// Outline i's candidates are `list[start[i]..start[i + 1]]`.
+    start: Vec<u32>,
+    /// Candidates, as indices into `order`, ascending (so nearest front
+    /// first).
+    list: Vec<u32>,
+    /// The ellipsoids sorted by the front of their image.
+    order: Vec<u32>,
+}
+
+impl Candidates {
+    /// Outline i's candidates, nearest front first.
+    pub fn of(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+        let (a, b) = (self.start[i] as usize, self.start[i + 1] as usize);
+        self.list[a..b]
+            .iter()
+            .map(|&r| self.order[r as usize] as usize)
+    }
+
+    /// The number of (outline, candidate) entries.
+    pub fn len(&self) -> usize {
+        self.list.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.list.is_empty()
+    }
+}
+
+/// For each outline, the ellipsoids that may hide part of it, nearest
 /// front first: outline boxes overlap (grid broadphase), the outline regions
 /// are not certainly disjoint ([`separated`]), and the occluder's front is
 /// nearer than the outline curve's farthest point (`far[i]`). Also returns
 /// the number of box-overlapping pairs.
-pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Vec<Vec<u32>>, usize) {
+pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candidates, usize) {
+    let n = images.len();
     let boxes: Vec<Aabb> = images.iter().map(Mapped::outline_box).collect();
-    let mut cands = vec![Vec::new(); images.len()];
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    order.sort_unstable_by(|&a, &b| {
+        images[a as usize]
+            .z_front()
+            .total_cmp(&images[b as usize].z_front())
+    });
+    let mut rank = vec![0u32; n];
+    for (r, &i) in order.iter().enumerate() {
+        rank[i as usize] = r as u32;
+    }
+    // (outline, rank of candidate) entries, then a counting sort by outline.
+    let mut entries: Vec<(u32, u32)> = Vec::with_capacity(4 * n);
     let mut pairs = 0;
     overlapping_pairs(&boxes, |i, j| {
         pairs += 1;
@@ -187,20 +232,29 @@ pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Vec<Ve
             return;
         }
         if ij {
-            cands[i].push(j as u32);
+            entries.push((i as u32, rank[j]));
         }
         if ji {
-            cands[j].push(i as u32);
+            entries.push((j as u32, rank[i]));
         }
     });
-    for c in &mut cands {
-        c.sort_unstable_by(|&a, &b| {
-            images[a as usize]
-                .z_front()
-                .total_cmp(&images[b as usize].z_front())
-        });
+    let mut start = vec![0u32; n + 1];
+    for &(i, _) in &entries {
+        start[i as usize + 1] += 1;
     }
-    (cands, pairs)
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut list = vec![0u32; entries.len()];
+    for &(i, r) in &entries {
+        list[fill[i as usize] as usize] = r;
+        fill[i as usize] += 1;
+    }
+    for i in 0..n {
+        list[start[i] as usize..start[i + 1] as usize].sort_unstable();
+    }
+    (Candidates { start, list, order }, pairs)
 }
 
 /// How much of an outline is visible.
@@ -229,7 +283,7 @@ pub struct Scratch {
 fn visibility(
     outline: &Outline,
     me: &Footprint,
-    cands: &[u32],
+    cands: impl Iterator<Item = usize>,
     occ: &[Occluder],
     feet: &[Footprint],
     stats: &mut Stats,
@@ -245,8 +299,7 @@ fn visibility(
     active.clear();
     cover.clear();
     let (near, far) = outline.depth();
-    for &j in cands {
-        let j = j as usize;
+    for j in cands {
         let o = &occ[j];
         // The candidates come nearest front first: from here on none is
         // nearer than the curve's farthest point, so none hides any of it.
@@ -267,16 +320,11 @@ fn visibility(
             stats.tests += 1;
             return Visibility::Hidden;
         }
+        // (Pairs whose outlines are certainly disjoint were left out by
+        // `candidates`; a bound on g alone, tried here, never caught one
+        // more in the benchmark scenes.)
         let d0 = outline.centre - o.centre;
-        // Wholly outside j's outline: j hides none of it.
-        if TrigPoly::conic_outside(&o.s, d0, outline.u, outline.w) {
-            continue;
-        }
         let gd = TrigPoly::conic(&o.s, d0, outline.u, outline.w);
-        // Wholly outside j's outline: j hides none of it.
-        if gd.constant_sign() == Some(1.0) {
-            continue;
-        }
         let before = breaks.len();
         stats.evaluations += gd.roots(breaks);
         if breaks.len() == before {
@@ -295,7 +343,16 @@ fn visibility(
             // the occluders in front cover the circle, the outline is hidden.
             let new = &breaks[before..];
             if new.len() % 2 == 0 {
-                cover.add_alternating(new, gd.eval(0.5 * (new[0] + new[1])) < 0.0);
+                // g is negative from new[0] to new[1] when it is positive
+                // before new[0], at t = 0 (no trigonometry), unless g(0) is
+                // too near zero for its sign to be trusted.
+                let g0 = gd.eval_cs(1.0, 0.0);
+                let first_negative = if g0.abs() > 1e-9 * gd.scale() {
+                    g0 > 0.0
+                } else {
+                    gd.eval(0.5 * (new[0] + new[1])) < 0.0
+                };
+                cover.add_alternating(new, first_negative);
                 if cover.is_full() {
                     stats.tests += 1;
                     return Visibility::Hidden;
@@ -499,7 +556,7 @@ struct Job<'a> {
     curves: &'a [Outline],
     feet: &'a [Footprint],
     occ: &'a [Occluder],
-    cands: &'a [Vec<u32>],
+    cands: &'a Candidates,
 }
 
 impl Job<'_> {
@@ -520,7 +577,7 @@ impl Job<'_> {
         let vis = visibility(
             outline,
             &self.feet[i],
-            &self.cands[i],
+            self.cands.of(i),
             self.occ,
             self.feet,
             stats,
@@ -546,10 +603,10 @@ impl Job<'_> {
                 });
             }
             Visibility::Arcs(arcs) => {
-                let samples = cohen_polygon(&img.conic, p);
                 let mut drawn = 0;
+                let step = (TAU / p as f64).sin_cos();
                 for (a, b) in arcs {
-                    let pts = arc_points(outline, &samples, a, b, dz);
+                    let pts = arc_points(outline, p, step, a, b, dz);
                     drawn += pts.len() - 2;
                     if !pts.iter().all(|q| q.is_finite()) {
                         return Err(degenerate());
@@ -588,27 +645,44 @@ pub fn outlines(frame: &Frame, opts: &EngineOptions) -> Result<Vec<Vec<DVec2>>, 
 }
 
 /// The picture-plane points of the arc `[a, b]`: its exact ends and the
-/// polygon points strictly between.
-fn arc_points(outline: &Outline, samples: &[DVec2], a: f64, b: f64, dz: f64) -> Vec<DVec2> {
-    let p = samples.len();
+/// polygon points strictly between, `X(k·δ)` (δ = 2π/p, `step` its sine
+/// and cosine). Only the visible points are made: from the first, by
+/// Cohen's recurrence written in the outline's frame (u, w) — there
+/// `s_k = u·cos kδ + w·sin kδ` ([`Outline::of`]) and T is the turn of
+/// (cos kδ, sin kδ) by δ — so the points are the polygon's, to rounding.
+fn arc_points(
+    outline: &Outline,
+    p: usize,
+    step: (f64, f64),
+    a: f64,
+    b: f64,
+    dz: f64,
+) -> Vec<DVec2> {
     let delta = TAU / p as f64;
+    let (c0, u, w) = (
+        outline.centre.truncate(),
+        outline.u.truncate(),
+        outline.w.truncate(),
+    );
     let end = |t: f64| {
         let (s, c) = t.sin_cos();
-        (outline.centre.truncate() + outline.u.truncate() * c + outline.w.truncate() * s) * dz
+        (c0 + u * c + w * s) * dz
     };
     let gap = 1e-7 * delta;
     let mut pts = Vec::with_capacity(((b - a) / delta) as usize + 3);
     pts.push(end(a));
     let mut k = (a / delta).floor() as usize;
-    loop {
-        let t = k as f64 * delta;
-        if t > b - gap {
-            break;
-        }
-        if t > a + gap {
-            pts.push((outline.centre.truncate() + samples[k % p]) * dz);
-        }
+    while (k as f64) * delta <= a + gap {
         k += 1;
+    }
+    if (k as f64) * delta <= b - gap {
+        let (mut s, mut c) = (k as f64 * delta).sin_cos();
+        let (sd, cd) = step;
+        while (k as f64) * delta <= b - gap {
+            pts.push((c0 + u * c + w * s) * dz);
+            (c, s) = (c * cd - s * sd, s * cd + c * sd);
+            k += 1;
+        }
     }
     pts.push(end(b));
     pts

@@ -121,15 +121,28 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<f64>) -> Option<usize> {
     let mut knots = [0.0f64; 11];
     knots[0] = -bound;
     let mut n = 1;
-    for v in SAMPLE_X.into_iter().chain([concave.0, concave.1]) {
+    let mut add = |v: f64| {
         if v > -bound && v < bound {
             knots[n] = v;
             n += 1;
         }
+    };
+    // Merge the two sorted lists (NaN, no turning points, merges last and
+    // is left out).
+    let turns = [concave.0, concave.1];
+    let mut e = 0;
+    for v in SAMPLE_X {
+        while e < 2 && turns[e] <= v {
+            add(turns[e]);
+            e += 1;
+        }
+        add(v);
+    }
+    for &v in &turns[e..] {
+        add(v);
     }
     knots[n] = bound;
-    let knots = &mut knots[..=n];
-    knots.sort_unstable_by(f64::total_cmp);
+    let knots = &knots[..=n];
     let start = out.len();
     let phi = m as f64 * FRAC_PI_4;
     let mut push = |x: f64| {
@@ -215,10 +228,9 @@ fn solve(
         // below 1e-9 of the scale (the error left after a step is then at
         // rounding level; Halley's own step is also small near a turning
         // point, far from any root, so it is not the test).
-        let newton = v[0] / v[1];
         let step = 2.0 * v[0] * v[1] / (2.0 * v[1] * v[1] - v[0] * v[2]);
         let next = x - step;
-        if newton.abs() <= 1e-9 * (1.0 + x.abs()) {
+        if v[0].abs() <= 1e-9 * (1.0 + x.abs()) * v[1].abs() {
             return (if next >= lo && next <= hi { next } else { x }, evals);
         }
         x = if next > lo && next < hi {

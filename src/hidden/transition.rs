@@ -67,18 +67,6 @@ impl TrigPoly {
         )
     }
 
-    /// Whether `|d(t)|_S ≥ |d₀|_S − max_t|u cos t + w sin t|_S > 1` for every t:
-    /// the curve stays outside the conic `d_xyᵀSd_xy = 1` (so
-    /// [`conic`](Self::conic) is positive all round), from the largest
-    /// eigenvalue of the Gram matrix of u, w.
-    pub fn conic_outside(s: &DMat2, d0: DVec3, u: DVec3, w: DVec3) -> bool {
-        let ip = |x: DVec3, y: DVec3| x.truncate().dot(*s * y.truncate());
-        let (uu, ww, uw) = (ip(u, u), ip(w, w), ip(u, w));
-        let half = 0.5 * (uu - ww);
-        let reach = (0.5 * (uu + ww) + (half * half + uw * uw).sqrt()).sqrt();
-        ip(d0, d0).sqrt() - reach > 1.0
-    }
-
     fn from_products(dd: f64, du: f64, dw: f64, uu: f64, ww: f64, uw: f64) -> Self {
         Self {
             k: [
@@ -154,9 +142,14 @@ impl TrigPoly {
         super::quartic::roots(&self.k, out).unwrap_or_else(|| self.roots_subdivided(out))
     }
 
+    /// `Σ|k_i|`, a bound on |g|.
+    pub fn scale(&self) -> f64 {
+        self.k.iter().map(|x| x.abs()).sum::<f64>()
+    }
+
     /// Whether g can have a sign change at all and is finite.
     fn worth_solving(&self) -> bool {
-        let scale = self.k.iter().map(|x| x.abs()).sum::<f64>();
+        let scale = self.scale();
         self.constant_sign().is_none() && scale.is_finite() && scale > 1e-300
     }
 
