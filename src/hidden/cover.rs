@@ -4,6 +4,8 @@
 
 use std::f64::consts::TAU;
 
+use super::transition::Root;
+
 /// A union of closed arcs of [0, 2π), kept as sorted disjoint intervals.
 #[derive(Debug, Default, Clone)]
 pub struct Cover {
@@ -32,11 +34,11 @@ impl Cover {
     /// of them is negative: from `roots[0]` to `roots[1]` when
     /// `first_negative`, else from `roots[1]` to `roots[2]`, and every other
     /// arc on round the circle.
-    pub fn add_alternating(&mut self, roots: &[f64], first_negative: bool) {
+    pub fn add_alternating(&mut self, roots: &[Root], first_negative: bool) {
         let n = roots.len();
         let start = usize::from(!first_negative);
         for k in (start..n).step_by(2) {
-            self.add(roots[k], roots[(k + 1) % n]);
+            self.add(roots[k].t, roots[(k + 1) % n].t);
         }
     }
 
@@ -109,9 +111,10 @@ mod tests {
     fn alternating_arcs_wrap_round() {
         let mut c = Cover::default();
         // Negative on [1, 2] and [3, 6] (wrapping no), then on [5, 0.5] wrapping.
-        c.add_alternating(&[1.0, 2.0, 3.0, 6.0], true);
+        let r = |ts: &[f64]| ts.iter().map(|&t| Root::at(t)).collect::<Vec<_>>();
+        c.add_alternating(&r(&[1.0, 2.0, 3.0, 6.0]), true);
         assert!(c.contains(1.5) && !c.contains(2.5) && c.contains(4.0) && !c.contains(6.1));
-        c.add_alternating(&[0.5, 5.0], false);
+        c.add_alternating(&r(&[0.5, 5.0]), false);
         assert!(c.contains(6.1) && c.contains(0.2) && !c.contains(0.7) && !c.contains(2.5));
         assert!(!c.is_full());
         c.add(0.4, 3.5);

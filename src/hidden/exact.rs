@@ -34,7 +34,7 @@ use super::error::HiddenError;
 use super::options::EngineOptions;
 use super::projective::{MapFailure, Mapped, map_ellipsoid};
 use super::reject::{Footprint, inside, separated};
-use super::transition::TrigPoly;
+use super::transition::{Root, TrigPoly};
 use super::{Drawing, Rendered, Run, Stats};
 
 /// Where an outline whose visibility cannot change is tested (radians).
@@ -109,6 +109,12 @@ impl Outline {
     pub fn depth(&self) -> (f64, f64) {
         let r = self.u.z.hypot(self.w.z);
         (self.centre.z - r, self.centre.z + r)
+    }
+
+    /// X(t), given (cos t, sin t).
+    #[inline]
+    pub fn at_cs(&self, (c, s): (f64, f64)) -> DVec3 {
+        self.centre + self.u * c + self.w * s
     }
 
     /// X(t).
@@ -264,14 +270,15 @@ pub enum Visibility {
     Whole,
     /// None of it.
     Hidden,
-    /// These arcs `[t_a, t_b]` of the parameter (0 ≤ t_a < 2π, t_a < t_b ≤ t_a + 2π).
-    Arcs(Vec<(f64, f64)>),
+    /// These arcs `[t_a, t_b]` of the parameter (0 ≤ t_a < 2π, t_a < t_b ≤ t_a + 2π),
+    /// each end with its cosine and sine.
+    Arcs(Vec<(Root, Root)>),
 }
 
 /// Reusable buffers for [`visibility`].
 #[derive(Debug, Default)]
 pub struct Scratch {
-    breaks: Vec<f64>,
+    breaks: Vec<Root>,
     active: Vec<usize>,
     hidden: Vec<bool>,
     cover: Cover,
@@ -350,7 +357,7 @@ fn visibility(
                 let first_negative = if g0.abs() > 1e-9 * gd.scale() {
                     g0 > 0.0
                 } else {
-                    gd.eval(0.5 * (new[0] + new[1])) < 0.0
+                    gd.eval(0.5 * (new[0].t + new[1].t)) < 0.0
                 };
                 cover.add_alternating(new, first_negative);
                 if cover.is_full() {
@@ -383,26 +390,20 @@ fn visibility(
     if breaks.is_empty() {
         return Visibility::Whole;
     }
-    breaks.sort_unstable_by(f64::total_cmp);
-    breaks.dedup_by(|a, b| (*a - *b).abs() < 1e-15);
+    breaks.sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
+    breaks.dedup_by(|a, b| (a.t - b.t).abs() < 1e-15);
     let n = breaks.len();
     hidden.clear();
     let mut last: Option<usize> = None;
     for k in 0..n {
-        let (a, b) = (
-            breaks[k],
-            if k + 1 < n {
-                breaks[k + 1]
-            } else {
-                breaks[0] + TAU
-            },
-        );
-        let mid = 0.5 * (a + b);
+        let (a, b) = (breaks[k], breaks[(k + 1) % n]);
+        let tb = if k + 1 < n { b.t } else { b.t + TAU };
+        let mid = 0.5 * (a.t + tb);
         if cover.contains(if mid >= TAU { mid - TAU } else { mid }) {
             hidden.push(true);
             continue;
         }
-        let q = outline.at(mid);
+        let q = outline.at_cs(mid_cs(&a, &b, tb - a.t, mid));
         let mut h = false;
         if let Some(l) = last {
             stats.tests += 1;
@@ -432,10 +433,11 @@ fn visibility(
     };
     // Walk once round from a change, gathering maximal visible stretches.
     let mut arcs = Vec::new();
-    let mut open: Option<f64> = None;
+    let mut open: Option<Root> = None;
     for step in 0..=n {
         let k = (first_change + step) % n;
-        let t = breaks[k] + if first_change + step >= n { TAU } else { 0.0 };
+        let mut t = breaks[k];
+        t.t += if first_change + step >= n { TAU } else { 0.0 };
         let changes = hidden[k] != hidden[(k + n - 1) % n];
         if step > 0 && !changes {
             continue;
@@ -450,17 +452,37 @@ fn visibility(
         }
     }
     for arc in &mut arcs {
-        if arc.0 >= TAU {
-            arc.0 -= TAU;
-            arc.1 -= TAU;
+        if arc.0.t >= TAU {
+            arc.0.t -= TAU;
+            arc.1.t -= TAU;
         }
     }
-    arcs.retain(|(a, b)| b - a > 1e-12);
+    arcs.retain(|(a, b)| b.t - a.t > 1e-12);
     if arcs.is_empty() {
         Visibility::Hidden
     } else {
         Visibility::Arcs(arcs)
     }
+}
+
+/// (cos, sin) at the middle `mid` of the arc from `a` to `b` (of length
+/// `len` < 2π), from the ends' without trigonometry: their normalised sum,
+/// turned half round for an arc longer than π (sin_cos for a half circle).
+#[inline]
+fn mid_cs(a: &Root, b: &Root, len: f64, mid: f64) -> (f64, f64) {
+    let (c, s) = (a.c + b.c, a.s + b.s);
+    let r2 = c * c + s * s;
+    if r2 < 1e-6 {
+        let (s, c) = mid.sin_cos();
+        return (c, s);
+    }
+    let k = r2.sqrt().recip()
+        * if len > std::f64::consts::PI {
+            -1.0
+        } else {
+            1.0
+        };
+    (c * k, s * k)
 }
 
 /// Draw one frame by the exact method (one thread).
@@ -654,37 +676,35 @@ fn arc_points(
     outline: &Outline,
     p: usize,
     step: (f64, f64),
-    a: f64,
-    b: f64,
+    a: Root,
+    b: Root,
     dz: f64,
 ) -> Vec<DVec2> {
     let delta = TAU / p as f64;
+    let (ta, tb) = (a.t, b.t);
     let (c0, u, w) = (
         outline.centre.truncate(),
         outline.u.truncate(),
         outline.w.truncate(),
     );
-    let end = |t: f64| {
-        let (s, c) = t.sin_cos();
-        (c0 + u * c + w * s) * dz
-    };
+    let end = |r: &Root| (c0 + u * r.c + w * r.s) * dz;
     let gap = 1e-7 * delta;
-    let mut pts = Vec::with_capacity(((b - a) / delta) as usize + 3);
-    pts.push(end(a));
-    let mut k = (a / delta).floor() as usize;
-    while (k as f64) * delta <= a + gap {
+    let mut pts = Vec::with_capacity(((tb - ta) / delta) as usize + 3);
+    pts.push(end(&a));
+    let mut k = (ta / delta).floor() as usize;
+    while (k as f64) * delta <= ta + gap {
         k += 1;
     }
-    if (k as f64) * delta <= b - gap {
+    if (k as f64) * delta <= tb - gap {
         let (mut s, mut c) = (k as f64 * delta).sin_cos();
         let (sd, cd) = step;
-        while (k as f64) * delta <= b - gap {
+        while (k as f64) * delta <= tb - gap {
             pts.push((c0 + u * c + w * s) * dz);
             (c, s) = (c * cd - s * sd, s * cd + c * sd);
             k += 1;
         }
     }
-    pts.push(end(b));
+    pts.push(end(&b));
     pts
 }
 

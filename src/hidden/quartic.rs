@@ -27,6 +27,8 @@
 
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4, TAU};
 
+use super::transition::Root;
+
 /// cos and sin of `m·π/4`, m = 0 … 7.
 const CS: [(f64, f64); 8] = [
     (1.0, 0.0),
@@ -57,7 +59,7 @@ const MAX_STEPS: usize = 200;
 /// The sign changes of g in [0, 2π), in increasing order, pushed onto
 /// `out`, and the number of evaluations made; `None` (and nothing pushed)
 /// when the coefficients are not finite or g is zero at every sample.
-pub fn roots(k: &[f64; 5], out: &mut Vec<f64>) -> Option<usize> {
+pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
     let mut evals = 8;
     let mut best = (0, 0.0f64);
     for (m, &(c, s)) in CS.iter().enumerate() {
@@ -145,14 +147,22 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<f64>) -> Option<usize> {
     let knots = &knots[..=n];
     let start = out.len();
     let phi = m as f64 * FRAC_PI_4;
+    let (cp, sp) = CS[m];
     let mut push = |x: f64| {
         let t = phi + 2.0 * x.atan();
-        out.push(if t >= TAU {
-            t - TAU
-        } else if t < 0.0 {
-            t + TAU
-        } else {
-            t
+        // cos and sin of τ = 2·atan x, rational in x, turned by φ.
+        let d = (1.0 + x * x).recip();
+        let (ct, st) = ((1.0 - x * x) * d, 2.0 * x * d);
+        out.push(Root {
+            t: if t >= TAU {
+                t - TAU
+            } else if t < 0.0 {
+                t + TAU
+            } else {
+                t
+            },
+            c: cp * ct - sp * st,
+            s: sp * ct + cp * st,
         });
     };
     let mut fa = p(knots[0]);
@@ -195,7 +205,7 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<f64>) -> Option<usize> {
         }
         fa = fb;
     }
-    out[start..].sort_unstable_by(f64::total_cmp);
+    out[start..].sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
     Some(evals)
 }
 
@@ -263,7 +273,14 @@ mod tests {
     fn closed(k: [f64; 5]) -> Vec<f64> {
         let mut v = Vec::new();
         roots(&k, &mut v).expect("finite");
-        v
+        for r in &v {
+            // The cosine and sine agree with t.
+            assert!(
+                (r.c - r.t.cos()).abs() < 1e-14 && (r.s - r.t.sin()).abs() < 1e-14,
+                "{r:?}"
+            );
+        }
+        v.iter().map(|r| r.t).collect()
     }
 
     /// Sign changes of g over a dense grid of n points.

@@ -33,6 +33,26 @@ use glam::{DMat2, DMat3, DVec3};
 /// parameter).
 pub const MIN_WIDTH: f64 = 1e-12;
 
+/// A root: the parameter t in [0, 2π) with its cosine and sine (so the
+/// point there needs no trigonometry).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Root {
+    /// t.
+    pub t: f64,
+    /// cos t.
+    pub c: f64,
+    /// sin t.
+    pub s: f64,
+}
+
+impl Root {
+    /// The root at `t`, its cosine and sine computed.
+    pub fn at(t: f64) -> Self {
+        let (s, c) = t.sin_cos();
+        Self { t, c, s }
+    }
+}
+
 /// `k₀ + k₁cos t + k₂sin t + k₃cos 2t + k₄sin 2t`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrigPoly {
@@ -135,7 +155,7 @@ impl TrigPoly {
     /// `out`. Returns the number of g evaluations made. Through the tangent
     /// half-angle ([`quartic`](super::quartic)); by certified subdivision
     /// ([`roots_subdivided`](Self::roots_subdivided)) should that fail.
-    pub fn roots(&self, out: &mut Vec<f64>) -> usize {
+    pub fn roots(&self, out: &mut Vec<Root>) -> usize {
         if !self.worth_solving() {
             return 0;
         }
@@ -155,7 +175,7 @@ impl TrigPoly {
 
     /// [`roots`](Self::roots) by certified subdivision (see the module
     /// notes).
-    pub fn roots_subdivided(&self, out: &mut Vec<f64>) -> usize {
+    pub fn roots_subdivided(&self, out: &mut Vec<Root>) -> usize {
         let k = &self.k;
         if !self.worth_solving() {
             return 0;
@@ -217,7 +237,7 @@ struct Isolate<'a> {
     g: &'a TrigPoly,
     l2: f64,
     evals: usize,
-    out: &'a mut Vec<f64>,
+    out: &'a mut Vec<Root>,
 }
 
 impl Isolate<'_> {
@@ -231,7 +251,7 @@ impl Isolate<'_> {
             let monotone = (a.d < 0.0) == (b.d < 0.0) && a.d.abs() + b.d.abs() > self.l2 * h;
             if monotone || h < MIN_WIDTH || depth > 80 {
                 let t = self.polish(a, b);
-                self.out.push(t);
+                self.out.push(Root::at(t));
                 return;
             }
         } else {
@@ -355,6 +375,13 @@ mod tests {
         let (mut v, mut w) = (Vec::new(), Vec::new());
         p.roots(&mut v);
         p.roots_subdivided(&mut w);
+        for r in v.iter().chain(&w) {
+            assert!((r.c - r.t.cos()).abs() < 1e-15 && (r.s - r.t.sin()).abs() < 1e-15);
+        }
+        let (v, w): (Vec<f64>, Vec<f64>) = (
+            v.iter().map(|r| r.t).collect(),
+            w.iter().map(|r| r.t).collect(),
+        );
         assert_eq!(v.len(), w.len(), "{p:?}: {v:?} vs {w:?}");
         for (a, b) in v.iter().zip(&w) {
             assert!((a - b).abs() < 1e-9, "{p:?}: {v:?} vs {w:?}");
