@@ -50,6 +50,8 @@ struct Occluder {
     /// The image's nearest and farthest z′.
     front: f64,
     back: f64,
+    /// M⁻¹, for the support function `h(n) = √(nᵀM⁻¹n)`.
+    inv: DMat3,
 }
 
 impl Occluder {
@@ -263,6 +265,33 @@ pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candid
     (Candidates { start, list, order }, pairs)
 }
 
+/// Where an ellipsoid lies against the plane of an outline curve.
+enum Side {
+    /// Wholly on the eye's side.
+    Front,
+    /// Wholly on the far side.
+    Back,
+    /// It meets the plane (or too nearly to tell).
+    Both,
+}
+
+/// Which side of the plane of `outline` (through its centre, normal
+/// `n = u × w`) the occluder lies on: its centre's offset against its
+/// reach `√(nᵀM⁻¹n)` along n. The eye's side is where z′ decreases.
+#[inline]
+fn plane_side(outline: &Outline, o: &Occluder) -> Side {
+    let n = outline.u.cross(outline.w);
+    let off = n.dot(o.centre - outline.centre);
+    let reach = n.dot(o.inv * n).max(0.0).sqrt();
+    if off.abs() <= reach * (1.0 + 1e-9) + 1e-300 || n.z == 0.0 {
+        Side::Both
+    } else if (off > 0.0) == (n.z < 0.0) {
+        Side::Front
+    } else {
+        Side::Back
+    }
+}
+
 /// How much of an outline is visible.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Visibility {
@@ -319,10 +348,19 @@ fn visibility(
         if inside(&feet[j], me) {
             continue;
         }
-        // j lies wholly in front of the curve: the curve cannot meet j's
-        // surface, so a point is hidden exactly when it is inside j's
-        // outline.
-        let in_front = o.back <= near;
+        // j lies wholly in front of the curve — nearer than its nearest
+        // point, or on the eye's side of the plane the curve lies in (the
+        // contour generator's, normal n = M_i e₃): the curve cannot meet
+        // j's surface, so a point is hidden exactly when it is inside j's
+        // outline. Wholly on the far side of that plane, j hides none of it.
+        let mut in_front = o.back <= near;
+        if !in_front {
+            match plane_side(outline, o) {
+                Side::Front => in_front = true,
+                Side::Back => continue,
+                Side::Both => {}
+            }
+        }
         if in_front && inside(me, &feet[j]) {
             stats.tests += 1;
             return Visibility::Hidden;
@@ -507,6 +545,7 @@ pub fn render_with(
             s: m.conic.matrix(),
             front: m.z_front(),
             back: m.z_back(),
+            inv: m.matrix.inverse(),
         })
         .collect();
     let curves: Vec<Outline> = images.iter().map(Outline::of).collect();
@@ -712,6 +751,68 @@ fn arc_points(
 mod tests {
     use super::*;
     use crate::hidden::projective::map_ellipsoid;
+
+    fn occluder(m: &Mapped) -> Occluder {
+        Occluder {
+            centre: m.centre,
+            m: m.matrix,
+            s: m.conic.matrix(),
+            front: m.z_front(),
+            back: m.z_back(),
+            inv: m.matrix.inverse(),
+        }
+    }
+
+    #[test]
+    fn the_plane_test_agrees_with_point_tests_round_the_curve() {
+        // Random pairs: when j is called wholly behind the curve's plane,
+        // no point of the curve is hidden by it; wholly in front, a point is
+        // hidden exactly when it is inside j's outline.
+        let mut seed = 17u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut front, mut back) = (0, 0);
+        for _ in 0..400 {
+            let mut e = || Ellipsoid {
+                name: "e".into(),
+                centre: DVec3::new(rnd() * 6.0 - 3.0, rnd() * 6.0 - 3.0, 20.0 + rnd() * 6.0),
+                axes: DVec3::new(0.3 + rnd() * 2.0, 0.3 + rnd() * 2.0, 0.3 + rnd() * 2.0),
+                rotation: DMat3::from_rotation_x(rnd() * 6.0)
+                    * DMat3::from_rotation_y(rnd() * 6.0)
+                    * DMat3::from_rotation_z(rnd() * 6.0),
+            };
+            let (a, b) = (e(), e());
+            let (ia, ib) = (
+                map_ellipsoid(&a, DVec3::ZERO, 22.0).unwrap(),
+                map_ellipsoid(&b, DVec3::ZERO, 22.0).unwrap(),
+            );
+            let (curve, o) = (Outline::of(&ia), occluder(&ib));
+            let side = plane_side(&curve, &o);
+            for k in 0..720 {
+                let q = curve.at(k as f64 * TAU / 720.0);
+                let d = (q - ib.centre).truncate();
+                let inside_outline = ib.conic.eval(d) < 1.0 - 1e-9;
+                let outside_outline = ib.conic.eval(d) > 1.0 + 1e-9;
+                match side {
+                    Side::Back => assert!(!o.hides(q)),
+                    Side::Front if inside_outline => assert!(o.hides(q)),
+                    Side::Front if outside_outline => assert!(!o.hides(q)),
+                    _ => {}
+                }
+            }
+            match side {
+                Side::Front => front += 1,
+                Side::Back => back += 1,
+                Side::Both => {}
+            }
+        }
+        // Both verdicts were reached often enough to mean something.
+        assert!(front > 40 && back > 40, "{front} {back}");
+    }
 
     #[test]
     fn cohen_points_lie_at_their_parameter() {
