@@ -19,6 +19,9 @@
 //! * [`output`] writes SVG and the JSON frame dump.
 //! * [`geom`] holds the small geometry shared by the stages.
 
+// The command handlers name the crate `ovoid::…` as the binary does.
+extern crate self as ovoid;
+
 pub mod cmd;
 pub mod deck;
 pub mod device;
@@ -27,5 +30,6 @@ pub mod geom;
 pub mod hidden;
 pub mod output;
 pub mod page;
+pub mod render;
 pub mod script;
 pub mod sim;

@@ -1,35 +1,74 @@
 //! The `ovoid` command line: a thin shell over the library.
+//!
+//! Exit codes: 0 success, 1 bad input (deck, file, device), 2 usage.
 
-use clap::Parser;
+use std::process::ExitCode;
 
-/// Animated cartoons of ellipsoid figures, drawn on pen plotters.
+use clap::{Parser, Subcommand};
+
+use ovoid::cmd;
+
+/// Animated cartoons of ellipsoid figures (Herbison-Evans 1974), drawn as SVG
+/// or on pen plotters.
 #[derive(Debug, Parser)]
-#[command(name = "ovoid", version, about)]
+#[command(name = "ovoid", version, about, long_about = None, propagate_version = true)]
 struct Cli {
+    /// Say less: no warnings, only errors.
+    #[arg(short, long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
 
-#[derive(Debug, clap::Subcommand)]
+#[derive(Debug, Subcommand)]
 enum Command {
+    /// Render a deck's frames with hidden lines removed (SVG or JSON).
+    Render(cmd::render::RenderArgs),
+    /// Validate a deck: print the figure and the number of frames.
+    Check(cmd::check::CheckArgs),
     /// List the device profiles, or show one.
-    Devices(ovoid::cmd::devices::DevicesArgs),
+    Devices(cmd::devices::DevicesArgs),
     /// Run an HP-GL or G-code file through the simulated plotter.
-    Sim(ovoid::cmd::sim::SimArgs),
+    Sim(cmd::sim::SimArgs),
 }
 
-fn main() -> std::process::ExitCode {
-    env_logger::init();
+fn main() -> ExitCode {
     let cli = Cli::parse();
+    env_logger::Builder::new()
+        .filter_level(if cli.quiet {
+            log::LevelFilter::Error
+        } else {
+            log::LevelFilter::Warn
+        })
+        .parse_env("OVOID_LOG")
+        .format(|buf, record| {
+            use std::io::Write as _;
+            let level = match record.level() {
+                log::Level::Error => "error",
+                log::Level::Warn => "warning",
+                _ => "note",
+            };
+            writeln!(buf, "{level}: {}", record.args())
+        })
+        .init();
     let result = match &cli.command {
-        Command::Devices(a) => ovoid::cmd::devices::run(a),
-        Command::Sim(a) => ovoid::cmd::sim::run(a),
+        Command::Render(args) => cmd::render::run(args),
+        Command::Check(args) => cmd::check::run(args),
+        Command::Devices(args) => cmd::devices::run(args),
+        Command::Sim(args) => cmd::sim::run(args),
     };
     match result {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("ovoid: {e:#}");
-            std::process::ExitCode::from(1)
-        }
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => cmd::report(&err),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_definition_is_consistent() {
+        super::Cli::command().debug_assert();
     }
 }
