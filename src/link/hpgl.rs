@@ -1,0 +1,299 @@
+//! HP-GL flow control: software checking (`ESC.B`), Xon/Xoff, ENQ/ACK and
+//! hardwire, with `OA;OE;` sync points.
+//!
+//! * Query (default): before a command that may not fit, ask `ESC.B` (free
+//!   bytes, answered on receipt) and send at most that many bytes.
+//! * Xon/Xoff: `ESC.I<threshold>;;17:` + `ESC.N;19:`; the port's software
+//!   flow control holds writes while the plotter has sent XOFF.
+//! * ENQ/ACK: `ESC.H<block>;5;6:`; before each block of at most `block`
+//!   bytes send ENQ and wait for ACK.
+//! * Hardwire: `ESC.@;1:`; the plotter's DTR is wired to the host's CTS and
+//!   the port uses RTS/CTS flow control (not testable on a pty).
+//!
+//! A sync point is `OA;OE;`: the plotter answers `OA` only once the moves
+//! before it are done, and `OE` reports the last HP-GL error. Replies are
+//! told apart by shape: `OA` has commas; the single number right after an
+//! `OA` reply is the `OE`; any other single number answers the one
+//! immediate query (`ESC.B` or `ESC.E`) outstanding.
+
+use std::collections::VecDeque;
+use std::time::Duration;
+
+use super::driver::{Driver, check_immediate};
+use super::error::LinkError;
+use super::stream::CancelToken;
+use super::transport::Io;
+
+/// The HP-GL handshakes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HpglHandshake {
+    /// `ESC.B` buffer-space query before each block.
+    Query,
+    /// Xon/Xoff from the plotter, honoured by the port.
+    XonXoff,
+    /// ENQ before each block, ACK from the plotter.
+    EnqAck,
+    /// DTR/CTS hardwire, honoured by the port.
+    Hardwire,
+}
+
+/// The sync point.
+pub const SYNC: &[u8] = b"OA;OE;";
+
+/// What an HP-GL `OE` error number means (7470A list).
+pub fn error_meaning(n: u32) -> &'static str {
+    match n {
+        1 => "instruction not recognized",
+        2 => "wrong number of parameters",
+        3 => "out-of-range parameter or illegal character",
+        5 => "unknown character set",
+        6 => "position overflow",
+        7 => "buffer overflow (polygon buffer)",
+        8 => "vector received while the pinch wheels were raised",
+        _ => "unknown HP-GL error",
+    }
+}
+
+/// What an HP-GL I/O error (`ESC.E`) means.
+pub fn io_error_meaning(n: u32) -> &'static str {
+    match n {
+        10 => "output request received while a previous one was still being processed",
+        11 => "invalid byte after ESC.",
+        12 => "invalid byte in a device-control instruction",
+        13 => "device-control parameter out of range",
+        14 => "too many device-control parameters",
+        15 => "framing, parity or overrun error on the serial line",
+        16 => "input buffer overflow: bytes were lost (flow control failed)",
+        _ => "unknown I/O error",
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Immediate {
+    Space,
+    IoError,
+}
+
+/// An HP-GL driver.
+#[derive(Debug)]
+pub struct Hpgl {
+    mode: HpglHandshake,
+    buffer: usize,
+    block: usize,
+    /// Query: bytes known free in the plotter's buffer.
+    free: usize,
+    /// ENQ/ACK: bytes sent since the last ACK.
+    credit: usize,
+    /// Sync points outstanding, and whether their `OA` reply came.
+    syncs: VecDeque<(usize, bool)>,
+    immediate: Option<Immediate>,
+    space: Option<usize>,
+    cancel: CancelToken,
+    done: Vec<usize>,
+    acked: bool,
+    waiting_ack: bool,
+}
+
+impl Hpgl {
+    /// A driver for a plotter buffer of `buffer` bytes.
+    pub fn new(mode: HpglHandshake, buffer: usize, cancel: CancelToken) -> Self {
+        Hpgl {
+            mode,
+            buffer,
+            block: (buffer / 2).clamp(16, 255),
+            free: 0,
+            credit: 0,
+            syncs: VecDeque::new(),
+            immediate: None,
+            space: None,
+            cancel,
+            done: Vec::new(),
+            acked: false,
+            waiting_ack: false,
+        }
+    }
+
+    /// The configuration sent at start for the handshake.
+    pub fn setup_bytes(&self) -> Vec<u8> {
+        let mut v = b"\x1b.R".to_vec();
+        match self.mode {
+            HpglHandshake::Query => v.extend_from_slice(b"\x1b.@;0:"),
+            HpglHandshake::XonXoff => {
+                v.extend_from_slice(format!("\x1b.I{};;17:\x1b.N;19:", self.block).as_bytes())
+            }
+            HpglHandshake::EnqAck => {
+                v.extend_from_slice(format!("\x1b.H{};5;6:", self.block).as_bytes())
+            }
+            HpglHandshake::Hardwire => v.extend_from_slice(b"\x1b.@;1:"),
+        }
+        v
+    }
+
+    fn handle(&mut self, line: &str) -> Result<(), LinkError> {
+        if line.contains(',') {
+            // OA reply.
+            match self.syncs.iter_mut().find(|s| !s.1) {
+                Some(s) => s.1 = true,
+                None => return Err(LinkError::Garbage(line.to_string())),
+            }
+            return Ok(());
+        }
+        let n: u32 = line
+            .parse()
+            .map_err(|_| LinkError::Garbage(line.to_string()))?;
+        if self.syncs.front().is_some_and(|s| s.1) {
+            let (tag, _) = self.syncs.pop_front().unwrap_or((0, true));
+            if n != 0 {
+                return Err(LinkError::Device {
+                    code: format!("HP-GL error {n}"),
+                    meaning: error_meaning(n).to_string(),
+                });
+            }
+            self.done.push(tag);
+            return Ok(());
+        }
+        match self.immediate.take() {
+            Some(Immediate::Space) => self.space = Some(n as usize),
+            Some(Immediate::IoError) => {
+                if n != 0 {
+                    return Err(LinkError::Device {
+                        code: format!("HP-GL I/O error {n}"),
+                        meaning: io_error_meaning(n).to_string(),
+                    });
+                }
+            }
+            None => return Err(LinkError::Garbage(line.to_string())),
+        }
+        Ok(())
+    }
+
+    fn poll_once(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        check_immediate(&self.cancel)?;
+        io.fill()?;
+        if self.mode == HpglHandshake::EnqAck {
+            while io.take_byte(0x06) {
+                self.credit = 0;
+                self.acked = true;
+            }
+        }
+        while let Some(line) = io.next_line() {
+            self.handle(&line)?;
+        }
+        if !self.syncs.is_empty() || self.immediate.is_some() || self.waiting_ack {
+            io.check_silence("a reply from the plotter")?;
+        }
+        Ok(())
+    }
+
+    fn query(&mut self, io: &mut Io, q: Immediate) -> Result<(), LinkError> {
+        while self.immediate.is_some() {
+            self.poll_once(io)?;
+        }
+        io.write_all(match q {
+            Immediate::Space => b"\x1b.B",
+            Immediate::IoError => b"\x1b.E",
+        })?;
+        if self.syncs.is_empty() {
+            io.expect_reply();
+        }
+        self.immediate = Some(q);
+        while self.immediate.is_some() {
+            self.poll_once(io)?;
+        }
+        Ok(())
+    }
+
+    fn free_space(&mut self, io: &mut Io) -> Result<usize, LinkError> {
+        self.space = None;
+        self.query(io, Immediate::Space)?;
+        Ok(self.space.unwrap_or(0))
+    }
+
+    fn write_block(&mut self, io: &mut Io, chunk: &[u8]) -> Result<(), LinkError> {
+        match self.mode {
+            HpglHandshake::Query => {
+                let need = chunk.len().min(self.buffer);
+                while self.free < need {
+                    self.free = self.free_space(io)?;
+                    if self.free < need {
+                        std::thread::sleep(Duration::from_millis(2));
+                    }
+                }
+                io.write_all(chunk)?;
+                self.free -= chunk.len().min(self.free);
+            }
+            HpglHandshake::EnqAck => {
+                if self.credit + chunk.len() > self.block {
+                    self.acked = false;
+                    self.waiting_ack = true;
+                    io.write_all(&[0x05])?;
+                    io.expect_reply();
+                    while !self.acked {
+                        self.poll_once(io)?;
+                    }
+                    self.waiting_ack = false;
+                }
+                io.write_all(chunk)?;
+                self.credit += chunk.len();
+            }
+            HpglHandshake::XonXoff | HpglHandshake::Hardwire => io.write_all(chunk)?,
+        }
+        Ok(())
+    }
+}
+
+impl Driver for Hpgl {
+    fn start(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        let setup = self.setup_bytes();
+        io.write_all(&setup)?;
+        // The plotter answers ESC.B whatever the handshake: it shows that
+        // it is there and how much room it has.
+        self.free = self.free_space(io)?;
+        self.query(io, Immediate::IoError)?;
+        Ok(())
+    }
+
+    fn send(&mut self, io: &mut Io, bytes: &[u8]) -> Result<(), LinkError> {
+        let step = match self.mode {
+            HpglHandshake::EnqAck => self.block,
+            _ => self.buffer,
+        };
+        for chunk in bytes.chunks(step) {
+            self.write_block(io, chunk)?;
+        }
+        self.poll_once(io)
+    }
+
+    fn sync(&mut self, io: &mut Io, tag: usize) -> Result<(), LinkError> {
+        self.send(io, SYNC)?;
+        if self.syncs.is_empty() {
+            io.expect_reply();
+        }
+        self.syncs.push_back((tag, false));
+        Ok(())
+    }
+
+    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>) -> Result<(), LinkError> {
+        let r = self.poll_once(io);
+        done.append(&mut self.done);
+        r
+    }
+
+    fn pending(&self) -> usize {
+        self.syncs.len()
+    }
+
+    fn finish(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        while !self.syncs.is_empty() {
+            self.poll_once(io)?;
+        }
+        self.query(io, Immediate::IoError)
+    }
+
+    fn abort(&mut self, io: &mut Io, _pen_up: &[u8]) {
+        // Abort graphics (discard the buffer), then lift and store the pen.
+        let _ = io.write_all(b"\x1b.K");
+        let _ = io.write_all(b"PU;SP0;");
+        let _ = io.drain();
+    }
+}

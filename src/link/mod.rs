@@ -1,0 +1,33 @@
+//! Plotting over a serial link: flow control per device, sync points and a
+//! resume journal, faults survived with nothing lost.
+//!
+//! * [`transport`] — opening the port (DTR left alone), buffered replies.
+//! * [`hpgl`], [`grbl`], [`marlin`] — the protocol drivers ([`driver::Driver`]).
+//! * [`stream`] — the sender loop, progress, cancel token.
+//! * [`journal`] — job identity and progress, written atomically.
+//! * [`resume`] — re-planning from a checkpoint.
+//!
+//! "Accepted" is not "drawn": the link places a sync point before every
+//! stroke (HP-GL `OA;OE;`, Grbl `G4 P0`, Marlin `M400`) and only what the
+//! device has confirmed past one counts as drawn. At most one stroke beyond
+//! the confirmed one is queued, so a fault redraws at most the stroke in
+//! flight.
+
+pub mod driver;
+pub mod error;
+pub mod grbl;
+pub mod hpgl;
+pub mod journal;
+pub mod marlin;
+pub mod resume;
+pub mod stream;
+pub mod transport;
+
+pub use error::LinkError;
+pub use hpgl::HpglHandshake;
+pub use journal::Journal;
+pub use resume::{Plan, plan_resume};
+pub use stream::{
+    CancelToken, Progress, ProgressInfo, Silent, Stopped, StreamOptions, StreamReport, stream_job,
+};
+pub use transport::{Io, OpenOptions, open};

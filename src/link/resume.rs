@@ -1,0 +1,209 @@
+//! Re-planning a job from a checkpoint: which command to continue from and
+//! what the device must be told first (initialisation, pen, position, mode)
+//! so the pen comes back up and moves cleanly before it goes down.
+
+use crate::device::{CommandKind, Job, Protocol};
+
+/// Where a (resumed) run starts and what it sends first.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Plan {
+    /// Commands sent before `start`, not part of the job's progress.
+    pub preamble: Vec<Vec<u8>>,
+    /// First job command to send.
+    pub start: usize,
+}
+
+impl Plan {
+    /// The whole job from its first command.
+    pub fn full() -> Self {
+        Plan {
+            preamble: Vec::new(),
+            start: 0,
+        }
+    }
+}
+
+/// Plan a run of `job` that continues at command `from` (a checkpoint: a
+/// command boundary between strokes, where the pen is up or about to be
+/// lifted by the next travel).
+pub fn plan_resume(job: &Job, from: usize) -> Plan {
+    let from = from.min(job.commands.len());
+    let Some(sheet) = job.sheets.iter().find(|r| r.contains(&from)) else {
+        // Between sheets (a sync, pause or page advance) or at the end.
+        return Plan {
+            preamble: Vec::new(),
+            start: from,
+        };
+    };
+    let first_travel =
+        (sheet.start..sheet.end).find(|&i| job.commands[i].kind == CommandKind::Travel);
+    if first_travel.is_none_or(|t| from <= t) {
+        return Plan {
+            preamble: Vec::new(),
+            start: sheet.start,
+        };
+    }
+    // The sheet's opening setup (initialise, profile and paper start).
+    let mut preamble: Vec<Vec<u8>> = (sheet.start..sheet.end)
+        .take_while(|&i| job.commands[i].kind == CommandKind::Setup)
+        .map(|i| job.command_bytes(&job.commands[i]).to_vec())
+        .collect();
+    match job.protocol {
+        Protocol::Hpgl => {
+            let st = hpgl_state(job, sheet.start, from);
+            if st.pen != 0 {
+                preamble.push(format!("SP{};", st.pen).into_bytes());
+            }
+            preamble.push(format!("PA;PU{},{};", st.x, st.y).into_bytes());
+            if st.relative {
+                preamble.push(b"PR;".to_vec());
+            }
+        }
+        Protocol::Gcode => {
+            // The pen selection and the lift that ended the last stroke
+            // done: pen up before the travel moves (absolute coordinates).
+            let mut lift: Vec<usize> = (sheet.start..from)
+                .rev()
+                .take_while(|&i| job.commands[i].kind == CommandKind::PenUp)
+                .collect();
+            if lift.is_empty() {
+                // Use the first lift of the sheet.
+                lift = (sheet.start..sheet.end)
+                    .skip_while(|&i| job.commands[i].kind != CommandKind::PenUp)
+                    .take_while(|&i| job.commands[i].kind == CommandKind::PenUp)
+                    .collect();
+            }
+            lift.sort_unstable();
+            for i in lift {
+                preamble.push(job.command_bytes(&job.commands[i]).to_vec());
+            }
+        }
+    }
+    Plan {
+        preamble,
+        start: from,
+    }
+}
+
+/// HP-GL state after commands `from..to`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct HpglState {
+    /// Pen position, plotter units.
+    pub x: i64,
+    /// Pen position, plotter units.
+    pub y: i64,
+    /// Relative mode (`PR`).
+    pub relative: bool,
+    /// Selected pen.
+    pub pen: u32,
+}
+
+/// Track `PA PR PU PD SP IN` over commands `from..to` of `job`.
+pub fn hpgl_state(job: &Job, from: usize, to: usize) -> HpglState {
+    let mut st = HpglState::default();
+    for c in &job.commands[from..to] {
+        for (m, params) in instructions(job.command_bytes(c)) {
+            match &m {
+                b"IN" => st = HpglState::default(),
+                b"PA" | b"PR" | b"PU" | b"PD" => {
+                    if &m == b"PA" {
+                        st.relative = false;
+                    } else if &m == b"PR" {
+                        st.relative = true;
+                    }
+                    for p in params.chunks_exact(2) {
+                        let (x, y) = (p[0].round() as i64, p[1].round() as i64);
+                        if st.relative {
+                            st.x += x;
+                            st.y += y;
+                        } else {
+                            st.x = x;
+                            st.y = y;
+                        }
+                    }
+                }
+                b"SP" => st.pen = params.first().map_or(0, |&p| p.max(0.0) as u32),
+                _ => {}
+            }
+        }
+    }
+    st
+}
+
+/// Split HP-GL into (mnemonic, numeric parameters); labels and escape
+/// sequences are not expected in job commands and are skipped.
+pub fn instructions(bytes: &[u8]) -> Vec<([u8; 2], Vec<f64>)> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        let b = bytes[i];
+        if b.is_ascii_alphabetic() && i + 1 < bytes.len() && bytes[i + 1].is_ascii_alphabetic() {
+            let m = [b.to_ascii_uppercase(), bytes[i + 1].to_ascii_uppercase()];
+            i += 2;
+            let mut params = Vec::new();
+            loop {
+                while i < bytes.len() && matches!(bytes[i], b' ' | b',' | b'\r' | b'\n' | b'\t') {
+                    i += 1;
+                }
+                if i >= bytes.len() || bytes[i] == b';' || bytes[i].is_ascii_alphabetic() {
+                    break;
+                }
+                let s = i;
+                i += 1;
+                while i < bytes.len() && matches!(bytes[i], b'0'..=b'9' | b'.') {
+                    i += 1;
+                }
+                match std::str::from_utf8(&bytes[s..i])
+                    .ok()
+                    .and_then(|t| t.parse().ok())
+                {
+                    Some(v) => params.push(v),
+                    None => break,
+                }
+            }
+            out.push((m, params));
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn relative_moves_accumulate() {
+        let mut job = Job::new(Protocol::Hpgl, false);
+        job.push(CommandKind::Setup, b"IN;", None);
+        job.push(CommandKind::SelectPen(2), b"SP2;", None);
+        job.push(CommandKind::Travel, b"PU100,200;", Some(0));
+        job.push(CommandKind::Setup, b"PR;", None);
+        job.push(CommandKind::PenDown, b"PD10,-5,10,-5;", Some(0));
+        job.push(CommandKind::Travel, b"PU-20,0;", Some(1));
+        job.sheets.push(0..6);
+        let st = hpgl_state(&job, 0, 5);
+        assert_eq!(
+            st,
+            HpglState {
+                x: 120,
+                y: 190,
+                relative: true,
+                pen: 2
+            }
+        );
+        let plan = plan_resume(&job, 5);
+        assert_eq!(plan.start, 5);
+        assert_eq!(
+            plan.preamble,
+            vec![
+                b"IN;".to_vec(),
+                b"SP2;".to_vec(),
+                b"PA;PU120,190;".to_vec(),
+                b"PR;".to_vec()
+            ]
+        );
+        assert_eq!(plan_resume(&job, 2), Plan::full());
+    }
+}

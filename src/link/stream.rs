@@ -1,0 +1,395 @@
+//! The sender loop: stream a [`Job`] through a protocol driver, place a
+//! sync point before every stroke, write the journal after each one the
+//! device confirms, honour pauses and interrupts, and on any fault leave a
+//! journal to resume from.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use super::driver::Driver;
+use super::error::LinkError;
+use super::grbl::Grbl;
+use super::hpgl::{Hpgl, HpglHandshake};
+use super::journal::Journal;
+use super::marlin::Marlin;
+use super::resume::Plan;
+use super::transport::Io;
+use crate::device::{CommandKind, DeviceProfile, Dialect, Job, Protocol};
+
+/// Interrupt requests: the first asks for a clean stop at the next stroke
+/// boundary, the second for an immediate stop. The library never installs
+/// signal handlers; the caller calls [`CancelToken::request`].
+#[derive(Debug, Clone, Default)]
+pub struct CancelToken(Arc<AtomicUsize>);
+
+impl CancelToken {
+    /// A token with no request.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// One more request (Ctrl-C).
+    pub fn request(&self) {
+        self.0.fetch_add(1, Ordering::SeqCst);
+    }
+    /// Whether a clean stop was asked for.
+    pub fn requested(&self) -> bool {
+        self.0.load(Ordering::SeqCst) >= 1
+    }
+    /// Whether an immediate stop was asked for.
+    pub fn immediate(&self) -> bool {
+        self.0.load(Ordering::SeqCst) >= 2
+    }
+}
+
+/// Where a job stands, for a progress display.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ProgressInfo {
+    /// Strokes confirmed drawn.
+    pub strokes_done: u32,
+    /// Strokes in the job.
+    pub strokes: u32,
+    /// Job bytes sent.
+    pub bytes_sent: u64,
+    /// Job bytes in the run.
+    pub bytes: u64,
+    /// Estimated seconds left (time model, from the confirmed stroke).
+    pub remaining_s: f64,
+}
+
+/// Receives progress and decides pauses.
+pub trait Progress {
+    /// Progress changed.
+    fn update(&mut self, _info: &ProgressInfo) {}
+    /// The job pauses for the operator (`message` says why); return
+    /// whether to go on.
+    fn pause(&mut self, _message: &str) -> bool {
+        true
+    }
+    /// Something worth telling the user.
+    fn note(&mut self, _message: &str) {}
+}
+
+/// A [`Progress`] that shows nothing and goes on at pauses.
+#[derive(Debug, Default)]
+pub struct Silent;
+impl Progress for Silent {}
+
+/// How to stream.
+#[derive(Debug, Clone)]
+pub struct StreamOptions {
+    /// How long the device may stay silent while a reply is due.
+    pub timeout: Duration,
+    /// Grbl: send `$X` when the controller is in alarm at start.
+    pub unlock: bool,
+    /// HP-GL handshake (G-code devices use their own).
+    pub hpgl_handshake: HpglHandshake,
+    /// Where to keep the journal (none: no journal).
+    pub journal: Option<PathBuf>,
+    /// Strokes that may be sent beyond the last confirmed one (1: the
+    /// next stroke is queued while one is drawn).
+    pub lookahead: u32,
+    /// Estimated plot seconds before each command (for the remaining
+    /// time), if known.
+    pub time_before: Option<Vec<f64>>,
+}
+
+impl Default for StreamOptions {
+    fn default() -> Self {
+        StreamOptions {
+            timeout: Duration::from_secs(10),
+            unlock: false,
+            hpgl_handshake: HpglHandshake::Query,
+            journal: None,
+            lookahead: 1,
+            time_before: None,
+        }
+    }
+}
+
+/// A finished run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StreamReport {
+    /// Bytes written to the port (preamble, sync points and queries included).
+    pub bytes_sent: u64,
+    /// Job bytes sent.
+    pub job_bytes: u64,
+    /// Wall time.
+    pub elapsed_s: f64,
+    /// Strokes drawn in this run.
+    pub strokes: u32,
+}
+
+/// A run that stopped before the end: why, and the progress saved.
+#[derive(Debug)]
+pub struct Stopped {
+    /// What happened.
+    pub error: LinkError,
+    /// The progress known drawn (saved to the journal when there is one).
+    pub journal: Journal,
+    /// Whether the journal file was written.
+    pub saved: bool,
+}
+
+/// The driver for `profile`.
+pub fn driver_for(
+    profile: &DeviceProfile,
+    opts: &StreamOptions,
+    cancel: &CancelToken,
+) -> Box<dyn Driver> {
+    match (profile.protocol, profile.dialect) {
+        (Protocol::Hpgl, _) => Box::new(Hpgl::new(
+            opts.hpgl_handshake,
+            profile.serial.buffer_bytes,
+            cancel.clone(),
+        )),
+        (Protocol::Gcode, Some(Dialect::Marlin)) => Box::new(Marlin::new(cancel.clone())),
+        (Protocol::Gcode, _) => Box::new(Grbl::new(
+            profile.serial.buffer_bytes,
+            opts.unlock,
+            cancel.clone(),
+        )),
+    }
+}
+
+/// Strokes fully drawn before each command index (0..=len).
+pub fn strokes_before(job: &Job) -> Vec<u32> {
+    let mut v = vec![job.strokes; job.commands.len() + 1];
+    let mut next = job.strokes;
+    for i in (0..job.commands.len()).rev() {
+        if let Some(s) = job.commands[i].stroke {
+            next = next.min(s);
+        }
+        v[i] = next;
+    }
+    v
+}
+
+/// Stream `job` for `device` (profile name) from `plan` over `io`.
+/// `journal` is the progress so far (fresh or loaded for a resume).
+pub fn stream_job(
+    io: &mut Io,
+    job: &Job,
+    profile: &DeviceProfile,
+    plan: &Plan,
+    mut journal: Journal,
+    opts: &StreamOptions,
+    progress: &mut dyn Progress,
+    cancel: &CancelToken,
+) -> Result<StreamReport, Box<Stopped>> {
+    let t0 = Instant::now();
+    let mut driver = driver_for(profile, opts, cancel);
+    let before = strokes_before(job);
+    let total_bytes: u64 = job.commands[plan.start..]
+        .iter()
+        .map(|c| c.len as u64)
+        .sum();
+    let first_stroke = before[plan.start];
+    let mut sent_bytes = 0u64;
+    let save = |j: &Journal| -> Result<bool, LinkError> {
+        match &opts.journal {
+            Some(p) => j.save(p).map(|_| true),
+            None => Ok(false),
+        }
+    };
+    let remaining = |i: usize| -> f64 {
+        opts.time_before
+            .as_ref()
+            .and_then(|t| Some(t.last()? - t.get(i)?))
+            .unwrap_or(f64::NAN)
+    };
+    let stop = |error: LinkError, mut j: Journal| -> Box<Stopped> {
+        j.stopped = error.to_string();
+        let saved = match &opts.journal {
+            Some(p) => j.save(p).is_ok(),
+            None => false,
+        };
+        Box::new(Stopped {
+            error,
+            journal: j,
+            saved,
+        })
+    };
+    // The journal must be writable before anything moves.
+    if let Err(e) = save(&journal) {
+        return Err(Box::new(Stopped {
+            error: e,
+            journal,
+            saved: false,
+        }));
+    }
+    let pen_up: Vec<u8> = job
+        .commands
+        .iter()
+        .filter(|c| c.kind == CommandKind::PenUp)
+        .take_while(|_| true)
+        .take(3)
+        .flat_map(|c| job.command_bytes(c).to_vec())
+        .collect();
+    let mut done = Vec::new();
+    let mut run = || -> Result<(), LinkError> {
+        driver.start(io)?;
+        for p in &plan.preamble {
+            driver.send(io, p)?;
+        }
+        let mut i = plan.start;
+        while i < job.commands.len() {
+            let c = job.commands[i];
+            let boundary = c.kind == CommandKind::Travel && i > plan.start;
+            if boundary {
+                if cancel.requested() {
+                    return Err(LinkError::Cancelled { immediate: false });
+                }
+                driver.sync(io, i)?;
+                // Keep at most `lookahead` strokes beyond the confirmed one.
+                let s = before[i];
+                while s > journal.strokes_done + opts.lookahead {
+                    driver.poll(io, &mut done)?;
+                    confirm(&mut done, &mut journal, &before, save_ok(&save))?;
+                }
+            }
+            match c.kind {
+                CommandKind::Sync => driver.sync(io, i + 1)?,
+                CommandKind::Pause => {
+                    driver.sync(io, i + 1)?;
+                    while driver.pending() > 0 {
+                        driver.poll(io, &mut done)?;
+                        confirm(&mut done, &mut journal, &before, save_ok(&save))?;
+                    }
+                    if !progress.pause("change the paper (or pen), then continue") {
+                        return Err(LinkError::Cancelled { immediate: false });
+                    }
+                }
+                _ => {
+                    driver.send(io, job.command_bytes(&c))?;
+                    sent_bytes += c.len as u64;
+                }
+            }
+            driver.poll(io, &mut done)?;
+            if confirm(&mut done, &mut journal, &before, save_ok(&save))? {
+                progress.update(&ProgressInfo {
+                    strokes_done: journal.strokes_done,
+                    strokes: job.strokes,
+                    bytes_sent: sent_bytes,
+                    bytes: total_bytes,
+                    remaining_s: remaining(journal.next_command),
+                });
+            }
+            i += 1;
+        }
+        driver.sync(io, job.commands.len())?;
+        while driver.pending() > 0 {
+            driver.poll(io, &mut done)?;
+            confirm(&mut done, &mut journal, &before, save_ok(&save))?;
+        }
+        driver.finish(io)?;
+        Ok(())
+    };
+    let result = run();
+    match result {
+        Ok(()) => {
+            journal.next_command = job.commands.len();
+            journal.strokes_done = job.strokes;
+            journal.complete = true;
+            if let Err(e) = save(&journal) {
+                return Err(stop(e, journal));
+            }
+            progress.update(&ProgressInfo {
+                strokes_done: job.strokes,
+                strokes: job.strokes,
+                bytes_sent: sent_bytes,
+                bytes: total_bytes,
+                remaining_s: 0.0,
+            });
+            Ok(StreamReport {
+                bytes_sent: io.sent,
+                job_bytes: sent_bytes,
+                elapsed_s: t0.elapsed().as_secs_f64(),
+                strokes: job.strokes - first_stroke,
+            })
+        }
+        Err(LinkError::Cancelled { immediate: false }) => {
+            // Clean stop: everything sent is a whole number of strokes; let
+            // it finish, lift the pen and park (the sheet's end commands),
+            // then save.
+            let r = (|| -> Result<(), LinkError> {
+                let end = job
+                    .sheets
+                    .iter()
+                    .find(|r| r.contains(&journal.next_command))
+                    .map(|r| r.end)
+                    .unwrap_or(job.commands.len());
+                let tail: Vec<usize> = (0..end)
+                    .rev()
+                    .take_while(|&k| job.commands[k].kind == CommandKind::End)
+                    .collect();
+                let mut tag = None;
+                // The pending syncs first, so the journal is as late as can be.
+                while driver.pending() > 0 {
+                    driver.poll(io, &mut done)?;
+                    confirm(&mut done, &mut journal, &before, save_ok(&save))?;
+                }
+                if job.protocol == Protocol::Hpgl {
+                    driver.send(io, b"PU;")?;
+                }
+                for &k in tail.iter().rev() {
+                    driver.send(io, job.command_bytes(&job.commands[k]))?;
+                    tag = Some(k);
+                }
+                if tag.is_some() {
+                    driver.sync(io, usize::MAX)?;
+                    while driver.pending() > 0 {
+                        driver.poll(io, &mut done)?;
+                        done.retain(|&t| t != usize::MAX);
+                    }
+                }
+                Ok(())
+            })();
+            let error = match r {
+                Err(e @ LinkError::Cancelled { immediate: true }) => {
+                    driver.abort(io, &pen_up);
+                    e
+                }
+                Err(e) => e,
+                Ok(()) => LinkError::Cancelled { immediate: false },
+            };
+            Err(stop(error, journal))
+        }
+        Err(e) => {
+            if matches!(e, LinkError::Cancelled { immediate: true }) {
+                driver.abort(io, &pen_up);
+            }
+            Err(stop(e, journal))
+        }
+    }
+}
+
+fn save_ok<'a>(
+    save: &'a dyn Fn(&Journal) -> Result<bool, LinkError>,
+) -> &'a dyn Fn(&Journal) -> Result<bool, LinkError> {
+    save
+}
+
+/// Apply confirmed sync tags to the journal and save it; returns whether
+/// anything changed.
+fn confirm(
+    done: &mut Vec<usize>,
+    journal: &mut Journal,
+    before: &[u32],
+    save: &dyn Fn(&Journal) -> Result<bool, LinkError>,
+) -> Result<bool, LinkError> {
+    let mut changed = false;
+    for t in done.drain(..) {
+        if t == usize::MAX || t < journal.next_command {
+            continue;
+        }
+        journal.next_command = t;
+        journal.strokes_done = before[t.min(before.len() - 1)];
+        changed = true;
+    }
+    if changed {
+        save(journal)?;
+    }
+    Ok(changed)
+}

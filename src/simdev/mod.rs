@@ -1,0 +1,161 @@
+//! A simulated plotter on a pseudo-terminal: the device's buffer, its
+//! handshake, the byte rate of its baud, execution at the time model's
+//! speed (scaled), faults on demand, and a record of what it drew (the
+//! simulated plotter of [`crate::sim`] fed the bytes it executed).
+//!
+//! [`SimDevice::spawn`] opens a pty pair, runs the device on the master
+//! side in a thread and gives the slave path to open like a serial port.
+//!
+//! The wire: bytes the host wrote are read off the pty at once and then
+//! arrive at the device one every `10 / baud` seconds; when the device has
+//! sent XOFF (or withheld ACK) the wire holds what the host's UART has not
+//! sent yet, as a real serial line does. A byte arriving at a full buffer
+//! is lost and counted as an overflow.
+
+mod device;
+pub mod exec;
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+
+use serialport::{SerialPort, TTYPort};
+
+use crate::device::DeviceProfile;
+use crate::sim::SimReport;
+
+/// Faults to inject, counted in bytes the device received or commands it
+/// executed.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Faults {
+    /// Close the line (and stop) after this many bytes.
+    pub disconnect_after: Option<u64>,
+    /// Stop reading, executing and answering after this many bytes…
+    pub stall_after: Option<u64>,
+    /// … for this many (real) milliseconds.
+    pub stall_ms: u64,
+    /// Xon/Xoff: send XOFF/XON pairs at random while streaming.
+    pub xoff_storm: bool,
+    /// Report an error when executing this command (0-based, counted over
+    /// the commands the device executed).
+    pub error_at: Option<u64>,
+    /// Reset (lose everything, print the banner) after this many bytes.
+    pub reset_after: Option<u64>,
+    /// Write garbage on the line after this many bytes.
+    pub garbage_after: Option<u64>,
+}
+
+/// How the simulated device runs.
+#[derive(Debug, Clone)]
+pub struct SimOptions {
+    /// Simulated seconds per real second (100 = a hundred times faster).
+    pub speed: f64,
+    /// Baud (default: the profile's).
+    pub baud: Option<u32>,
+    /// Faults to inject.
+    pub faults: Faults,
+    /// Split replies into single-byte writes (tests replies split across
+    /// reads).
+    pub split_replies: bool,
+    /// Grbl: send an unsolicited status report after every reply.
+    pub chatty: bool,
+    /// Grbl: come up in alarm state.
+    pub start_in_alarm: bool,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            speed: 1.0,
+            baud: None,
+            faults: Faults::default(),
+            split_replies: false,
+            chatty: false,
+            start_in_alarm: false,
+        }
+    }
+}
+
+/// What the simulated device did.
+#[derive(Debug, Clone)]
+pub struct SimResult {
+    /// The bytes it executed (device-control, framing and sync queries
+    /// removed), in order.
+    pub executed: Vec<u8>,
+    /// The simulated plotter's run over `executed`.
+    pub report: SimReport,
+    /// Bytes lost to a full buffer.
+    pub overflows: u64,
+    /// Bytes received.
+    pub received: u64,
+    /// Simulated seconds from the first byte to the end of the last move.
+    pub elapsed_s: f64,
+    /// Simulated seconds the device was executing.
+    pub busy_s: f64,
+    /// Simulated seconds the wire carried host bytes.
+    pub wire_busy_s: f64,
+    /// Faults that fired, in words.
+    pub faults_fired: Vec<String>,
+}
+
+/// A running simulated device.
+#[derive(Debug)]
+pub struct SimHandle {
+    path: String,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<SimResult>>,
+}
+
+static PAIR_LOCK: Mutex<()> = Mutex::new(());
+
+/// The simulated device.
+#[derive(Debug)]
+pub struct SimDevice;
+
+impl SimDevice {
+    /// Open a pty pair and run `profile` on it.
+    pub fn spawn(profile: &DeviceProfile, opts: SimOptions) -> std::io::Result<SimHandle> {
+        let (master, slave) = {
+            // TTYPort::pair is not thread-safe (ptsname).
+            let _g = PAIR_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+            TTYPort::pair().map_err(std::io::Error::other)?
+        };
+        let path = slave
+            .name()
+            .ok_or_else(|| std::io::Error::other("the pty has no name"))?;
+        let stop = Arc::new(AtomicBool::new(false));
+        let stop2 = stop.clone();
+        let profile = profile.clone();
+        let thread = std::thread::Builder::new()
+            .name("simdev".into())
+            .spawn(move || device::run(master, slave, profile, opts, stop2))?;
+        Ok(SimHandle {
+            path,
+            stop,
+            thread: Some(thread),
+        })
+    }
+}
+
+impl SimHandle {
+    /// The port to open.
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// Finish executing what the device holds, stop, and return what it
+    /// drew (`None` if the device thread panicked).
+    pub fn finish(mut self) -> Option<SimResult> {
+        self.stop.store(true, Ordering::SeqCst);
+        self.thread.take().and_then(|t| t.join().ok())
+    }
+}
+
+impl Drop for SimHandle {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
