@@ -265,12 +265,12 @@ impl Driver for Hpgl {
     }
 
     fn sync(&mut self, io: &mut Io, tag: usize) -> Result<(), LinkError> {
-        self.send(io, SYNC)?;
         if self.syncs.is_empty() {
             io.expect_reply();
         }
+        // Registered first: the reply may come while the bytes go out.
         self.syncs.push_back((tag, false));
-        Ok(())
+        self.send(io, SYNC)
     }
 
     fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>) -> Result<(), LinkError> {

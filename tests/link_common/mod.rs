@@ -1,0 +1,166 @@
+//! Shared helpers for the link tests: jobs from decks, a simulated device
+//! on a pty, and an independent comparison of drawings.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use glam::DVec2;
+use ovoid::device::{DeviceProfile, DeviceRegistry, Job, JobOptions, write_job};
+use ovoid::link::{
+    CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Silent, Stopped, StreamOptions,
+    StreamReport, open, stream_job,
+};
+use ovoid::render::{self, Layout, RenderOptions};
+use ovoid::simdev::{Faults, SimDevice, SimOptions, SimResult};
+
+/// A built-in profile.
+pub fn profile(name: &str) -> DeviceProfile {
+    DeviceRegistry::builtin()
+        .expect("built-in profiles")
+        .get(name)
+        .expect("profile")
+        .clone()
+}
+
+/// The decks shipped in `decks/`.
+pub fn decks() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> =
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("decks"))
+            .expect("decks/")
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "deck"))
+            .collect();
+    v.sort();
+    v
+}
+
+/// The job for `deck` on `profile`: every frame as a layer of one sheet
+/// (`frames` limits how many), clipped to the device.
+pub fn deck_job(deck: &Path, profile: &DeviceProfile, frames: Option<u32>) -> Job {
+    let d = ovoid::deck::parse_file(deck).expect("deck parses");
+    let opts = RenderOptions {
+        layout: Layout::Layers,
+        margin: 15.0,
+        frames: frames.map(|n| ovoid::render::FrameRange {
+            first: 1,
+            last: Some(n as usize),
+        }),
+        ..RenderOptions::default()
+    };
+    let frames = render::render_frames(&d, &opts).expect("render");
+    let sheets = render::compose(&frames, &opts).expect("compose");
+    write_job(
+        &sheets,
+        profile,
+        &JobOptions {
+            clip: true,
+            ..JobOptions::default()
+        },
+    )
+    .expect("job")
+}
+
+/// A drawing as comparable strokes: (sheet, pen, points rounded to 1e-6).
+pub type Strokes = Vec<(u32, u32, Vec<(i64, i64)>)>;
+
+/// The strokes of a simulator record.
+pub fn strokes(r: &ovoid::sim::MotionRecord) -> Strokes {
+    let q = |p: &DVec2| ((p.x * 1e6).round() as i64, (p.y * 1e6).round() as i64);
+    r.strokes
+        .iter()
+        .filter(|s| s.points.len() > 1)
+        .map(|s| (s.sheet, s.pen, s.points.iter().map(q).collect()))
+        .collect()
+}
+
+/// The expected drawing: the simulator run on the job's bytes directly.
+pub fn expected(job: &Job, profile: &DeviceProfile) -> Strokes {
+    strokes(&ovoid::sim::simulate(job.stream_bytes(), profile).record)
+}
+
+/// One run: spawn the device, stream `plan` of `job`, return both sides.
+pub fn run(
+    job: &Job,
+    profile: &DeviceProfile,
+    sim: SimOptions,
+    stream: &StreamOptions,
+    plan: &Plan,
+    journal: Journal,
+) -> (Result<StreamReport, Box<Stopped>>, SimResult) {
+    let dev = SimDevice::spawn(profile, sim).expect("pty");
+    let mut serial = profile.serial.clone();
+    if stream.hpgl_handshake == HpglHandshake::XonXoff {
+        serial.flow_control = ovoid::device::FlowControl::Software;
+    } else {
+        serial.flow_control = ovoid::device::FlowControl::None;
+    }
+    let port = open(
+        dev.path(),
+        &serial,
+        &OpenOptions::from_serial(&serial, None),
+    )
+    .expect("open");
+    let mut io = Io::new(port, stream.timeout);
+    let cancel = CancelToken::new();
+    let r = stream_job(
+        &mut io,
+        job,
+        profile,
+        plan,
+        journal,
+        stream,
+        &mut Silent,
+        &cancel,
+    );
+    drop(io);
+    let res = dev.finish().expect("device thread");
+    (r, res)
+}
+
+/// Stream options for tests.
+pub fn stream_opts(handshake: HpglHandshake, journal: Option<PathBuf>) -> StreamOptions {
+    StreamOptions {
+        timeout: Duration::from_secs(3),
+        hpgl_handshake: handshake,
+        journal,
+        ..StreamOptions::default()
+    }
+}
+
+/// Sim options at `speed` with `faults`.
+pub fn sim_opts(speed: f64, faults: Faults) -> SimOptions {
+    SimOptions {
+        speed,
+        faults,
+        ..SimOptions::default()
+    }
+}
+
+/// Check `a ∪ b` against `want`: every wanted stroke drawn whole in one of
+/// the runs, nothing drawn that is not (a prefix of) a wanted stroke, in
+/// order; returns how many strokes were drawn in both runs.
+pub fn union_redrawn(want: &Strokes, a: &Strokes, b: &Strokes) -> usize {
+    // Run a is a prefix of the job (its last stroke maybe cut short); run
+    // b is a suffix starting at some stroke k.
+    let k = want.len() - b.len();
+    assert_eq!(
+        &want[k..],
+        &b[..],
+        "the resumed run must draw the rest of the job exactly"
+    );
+    assert!(a.len() <= want.len());
+    for (i, s) in a.iter().enumerate() {
+        let w = &want[i];
+        assert_eq!((s.0, s.1), (w.0, w.1), "stroke {i}: sheet/pen");
+        assert!(
+            w.2.starts_with(&s.2),
+            "stroke {i} of the first run is not (a prefix of) the job's stroke {i}"
+        );
+    }
+    for (i, s) in a.iter().enumerate().take(k) {
+        assert_eq!(s, &want[i], "stroke {i} was cut short and never redrawn");
+    }
+    assert!(a.len() >= k, "strokes {}..{k} were never drawn", a.len());
+    a.len() - k
+}
