@@ -77,12 +77,32 @@ pub fn plan_resume(job: &Job, from: usize) -> Plan {
             for i in lift {
                 preamble.push(job.command_bytes(&job.commands[i]).to_vec());
             }
+            // The modal feed the skipped lines set (Grbl refuses G1 without
+            // one: error:22).
+            if let Some(f) = (0..from)
+                .rev()
+                .find_map(|i| feed_of(job.command_bytes(&job.commands[i])))
+            {
+                preamble.push(format!("F{f}\n").into_bytes());
+            }
         }
     }
     Plan {
         preamble,
         start: from,
     }
+}
+
+/// The `F` word of a G-code line, as written.
+fn feed_of(line: &[u8]) -> Option<String> {
+    let text = std::str::from_utf8(line).ok()?;
+    let text = text.split(';').next()?;
+    let at = text.find(['F', 'f'])?;
+    let num: String = text[at + 1..]
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || *c == '.')
+        .collect();
+    (!num.is_empty()).then_some(num)
 }
 
 /// HP-GL state after commands `from..to`.

@@ -87,8 +87,11 @@ pub struct StreamOptions {
     pub hpgl_handshake: HpglHandshake,
     /// Where to keep the journal (none: no journal).
     pub journal: Option<PathBuf>,
-    /// Strokes that may be sent beyond the last confirmed one (1: the
-    /// next stroke is queued while one is drawn).
+    /// Strokes that may be lowered beyond the last confirmed one. 0: the
+    /// pen goes down for a stroke only when the one before is confirmed
+    /// drawn, so a fault redraws at most the stroke in flight; 1 (the
+    /// default): the next stroke is queued while one is drawn (no idle time
+    /// between strokes; a fault may redraw two).
     pub lookahead: u32,
     /// Estimated plot seconds before each command (for the remaining
     /// time), if known.
@@ -242,8 +245,12 @@ pub fn stream_job(
                     return Err(LinkError::Cancelled { immediate: false });
                 }
                 driver.sync(io, i)?;
-                // Keep at most `lookahead` strokes beyond the confirmed one.
-                let s = before[i];
+            }
+            let first_down = c.kind == CommandKind::PenDown
+                && (i == 0 || job.commands[i - 1].kind != CommandKind::PenDown);
+            if first_down && let Some(s) = c.stroke {
+                // Lower the pen for stroke s only once all but `lookahead`
+                // of the strokes before it are confirmed drawn.
                 while s > journal.strokes_done + opts.lookahead {
                     driver.poll(io, &mut done)?;
                     confirm(&mut done, &mut journal, &before, save_ok(&save))?;
@@ -357,7 +364,16 @@ pub fn stream_job(
             Err(stop(error, journal))
         }
         Err(e) => {
-            if matches!(e, LinkError::Cancelled { immediate: true }) {
+            // Stop the device now unless it is gone or reset itself: what it
+            // still holds would be drawn past the journal.
+            if matches!(
+                e,
+                LinkError::Cancelled { immediate: true }
+                    | LinkError::Garbage(_)
+                    | LinkError::Device { .. }
+                    | LinkError::Timeout { .. }
+                    | LinkError::Journal { .. }
+            ) {
                 driver.abort(io, &pen_up);
             }
             Err(stop(e, journal))

@@ -139,8 +139,10 @@ pub fn sim_opts(speed: f64, faults: Faults) -> SimOptions {
 
 /// Check `a ∪ b` against `want`: every wanted stroke drawn whole in one of
 /// the runs, nothing drawn that is not (a prefix of) a wanted stroke, in
-/// order; returns how many strokes were drawn in both runs.
-pub fn union_redrawn(want: &Strokes, a: &Strokes, b: &Strokes) -> usize {
+/// order; returns how many strokes were drawn in both runs. With
+/// `device_error`, a stroke the second run redraws may differ in the first
+/// (the device skipped the command it refused).
+pub fn union_redrawn(want: &Strokes, a: &Strokes, b: &Strokes, device_error: bool) -> usize {
     // Run a is a prefix of the job (its last stroke maybe cut short); run
     // b is a suffix starting at some stroke k.
     let k = want.len() - b.len();
@@ -153,6 +155,9 @@ pub fn union_redrawn(want: &Strokes, a: &Strokes, b: &Strokes) -> usize {
     for (i, s) in a.iter().enumerate() {
         let w = &want[i];
         assert_eq!((s.0, s.1), (w.0, w.1), "stroke {i}: sheet/pen");
+        if device_error && i >= k {
+            continue;
+        }
         assert!(
             w.2.starts_with(&s.2),
             "stroke {i} of the first run is not (a prefix of) the job's stroke {i}"

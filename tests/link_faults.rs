@@ -1,0 +1,208 @@
+//! The fault matrix: each fault × protocol × several points in the job,
+//! then a resume from the journal; the two runs together draw the
+//! uninterrupted drawing, no stroke missing, at most the stroke in flight
+//! redrawn (two when the next stroke may be queued, `lookahead` 1).
+
+mod link_common;
+
+use std::path::Path;
+
+use link_common::*;
+use ovoid::device::{DeviceProfile, Job};
+use ovoid::link::{HpglHandshake, Journal, LinkError, Plan, plan_resume};
+use ovoid::simdev::Faults;
+
+const SPEED: f64 = 200.0;
+
+fn setups() -> Vec<(&'static str, HpglHandshake)> {
+    vec![
+        ("grbl-servo", HpglHandshake::Query),
+        ("hp7475a", HpglHandshake::Query),
+        ("hp7475a", HpglHandshake::XonXoff),
+        ("marlin-servo", HpglHandshake::Query),
+    ]
+}
+
+fn job_for(p: &DeviceProfile) -> Job {
+    let deck = Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/wave.deck");
+    deck_job(&deck, p, Some(2))
+}
+
+/// Run with `faults`, expect a stop matching `is_expected`, resume, and
+/// check the union. Returns the number of strokes drawn twice.
+fn fault_then_resume(
+    device: &str,
+    hs: HpglHandshake,
+    faults: Faults,
+    lookahead: u32,
+    is_expected: &dyn Fn(&LinkError) -> bool,
+) -> usize {
+    let p = profile(device);
+    let job = job_for(&p);
+    let want = expected(&job, &p);
+    let dir = tempfile::tempdir().expect("tempdir");
+    let jpath = dir.path().join("plot.journal");
+    let mut so = stream_opts(hs, Some(jpath.clone()));
+    so.lookahead = lookahead;
+    so.timeout = std::time::Duration::from_millis(800);
+    let what = format!("{device} {hs:?} {faults:?}");
+    let (r1, d1) = run(
+        &job,
+        &p,
+        sim_opts(SPEED, faults),
+        &so,
+        &Plan::full(),
+        Journal::new(&job, &p.name),
+    );
+    let stopped = match r1 {
+        Ok(_) => panic!(
+            "{what}: the fault did not stop the job (fired: {:?})",
+            d1.faults_fired
+        ),
+        Err(s) => s,
+    };
+    assert!(
+        is_expected(&stopped.error),
+        "{what}: stopped with {}",
+        stopped.error
+    );
+    assert!(stopped.saved, "{what}: journal not written");
+    assert_eq!(d1.overflows, 0, "{what}: overflow");
+    let j = Journal::load(&jpath).expect("journal loads");
+    j.check_matches(&job, &p.name, &jpath)
+        .expect("journal matches");
+    assert!(!j.stopped.is_empty());
+    let plan = plan_resume(&job, j.next_command);
+    let so2 = stream_opts(hs, Some(jpath.clone()));
+    let (r2, d2) = run(&job, &p, sim_opts(SPEED, Faults::default()), &so2, &plan, j);
+    r2.unwrap_or_else(|s| panic!("{what}: resume failed: {}", s.error));
+    assert_eq!(d2.overflows, 0);
+    let done = Journal::load(&jpath).expect("journal");
+    assert!(done.complete);
+    let s1 = strokes(&d1.report.record);
+    let s2 = strokes(&d2.report.record);
+    let device_error = matches!(stopped.error, LinkError::Device { .. });
+    let redrawn = union_redrawn(&want, &s1, &s2, device_error);
+    assert!(
+        redrawn <= lookahead as usize + 1,
+        "{what}: {redrawn} strokes drawn twice"
+    );
+    redrawn
+}
+
+fn points(job: &Job) -> Vec<u64> {
+    let n = job.bytes.len() as u64;
+    vec![n / 5, n / 2, n * 4 / 5]
+}
+
+#[test]
+fn disconnect() {
+    for (dev, hs) in setups() {
+        let job = job_for(&profile(dev));
+        for (k, at) in points(&job).into_iter().enumerate() {
+            let f = Faults {
+                disconnect_after: Some(at),
+                ..Faults::default()
+            };
+            fault_then_resume(dev, hs, f, (k % 2) as u32, &|e| {
+                matches!(e, LinkError::Disconnected(_))
+            });
+        }
+    }
+}
+
+#[test]
+fn reset_banner_or_silence() {
+    for (dev, hs) in setups() {
+        let job = job_for(&profile(dev));
+        for (k, at) in points(&job).into_iter().enumerate() {
+            let f = Faults {
+                reset_after: Some(at),
+                ..Faults::default()
+            };
+            fault_then_resume(dev, hs, f, (k % 2) as u32, &|e| {
+                // Grbl and Marlin print a banner; an HP plotter just goes
+                // quiet.
+                matches!(e, LinkError::Reset { .. } | LinkError::Timeout { .. })
+            });
+        }
+    }
+}
+
+#[test]
+fn garbage_on_the_line() {
+    for (dev, hs) in setups() {
+        let job = job_for(&profile(dev));
+        for (k, at) in points(&job).into_iter().enumerate() {
+            let f = Faults {
+                garbage_after: Some(at),
+                ..Faults::default()
+            };
+            fault_then_resume(dev, hs, f, (k % 2) as u32, &|e| {
+                matches!(e, LinkError::Garbage(_))
+            });
+        }
+    }
+}
+
+#[test]
+fn device_error_mid_job() {
+    for (dev, hs) in setups() {
+        let job = job_for(&profile(dev));
+        let n = job.commands.len() as u64;
+        for (k, at) in [n / 4, n / 2, n * 3 / 4].into_iter().enumerate() {
+            let f = Faults {
+                error_at: Some(at),
+                ..Faults::default()
+            };
+            fault_then_resume(dev, hs, f, (k % 2) as u32, &|e| {
+                matches!(e, LinkError::Device { .. })
+            });
+        }
+    }
+}
+
+#[test]
+fn stall_longer_than_the_timeout() {
+    for (dev, hs) in setups() {
+        let job = job_for(&profile(dev));
+        let at = job.bytes.len() as u64 / 2;
+        let f = Faults {
+            stall_after: Some(at),
+            stall_ms: 1500,
+            ..Faults::default()
+        };
+        fault_then_resume(dev, hs, f, 0, &|e| matches!(e, LinkError::Timeout { .. }));
+    }
+}
+
+#[test]
+fn short_stall_and_xoff_storm_are_survived() {
+    for (dev, hs) in setups() {
+        let p = profile(dev);
+        let job = job_for(&p);
+        let want = expected(&job, &p);
+        let f = Faults {
+            stall_after: Some(job.bytes.len() as u64 / 3),
+            stall_ms: 300,
+            xoff_storm: true,
+            ..Faults::default()
+        };
+        let so = stream_opts(hs, None);
+        let (r, d) = run(
+            &job,
+            &p,
+            sim_opts(SPEED, f),
+            &so,
+            &Plan::full(),
+            Journal::new(&job, &p.name),
+        );
+        r.unwrap_or_else(|s| panic!("{dev} {hs:?}: {}", s.error));
+        assert_eq!(d.overflows, 0);
+        assert!(d.faults_fired.iter().any(|f| f.starts_with("stall")));
+        if hs == HpglHandshake::XonXoff {
+            assert!(d.faults_fired.iter().any(|f| f == "xoff storm"));
+        }
+        assert_eq!(strokes(&d.report.record), want, "{dev} {hs:?}");
+    }
+}
