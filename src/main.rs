@@ -30,6 +30,12 @@ enum Command {
     Devices(cmd::devices::DevicesArgs),
     /// Run an HP-GL or G-code file through the simulated plotter.
     Sim(cmd::sim::SimArgs),
+    /// Plot a deck on a plotter over a serial port.
+    Plot(cmd::plot::PlotArgs),
+    /// Stream an HP-GL or G-code file to a plotter over a serial port.
+    Send(cmd::send::SendArgs),
+    /// Run a simulated plotter on a pseudo-terminal (prints its port).
+    SimDevice(cmd::simdev::SimDeviceArgs),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +62,9 @@ fn main() -> ExitCode {
         Command::Check(args) => cmd::check::run(args),
         Command::Devices(args) => cmd::devices::run(args),
         Command::Sim(args) => cmd::sim::run(args),
+        Command::Plot(args) => cmd::plot::run(args, cli.quiet),
+        Command::Send(args) => cmd::send::run(args, cli.quiet),
+        Command::SimDevice(args) => cmd::simdev::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

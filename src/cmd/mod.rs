@@ -6,9 +6,12 @@ use std::process::ExitCode;
 
 pub mod check;
 pub mod devices;
+pub mod plot;
 #[allow(missing_docs)] // written as a binary module; one flattened field is undocumented
 pub mod render;
+pub mod send;
 pub mod sim;
+pub mod simdev;
 
 /// A mistake in how the command was called (exit code 2), as opposed to bad
 /// input (exit code 1).
@@ -18,6 +21,10 @@ pub struct UsageError(pub String);
 
 /// Print an error with its causes and choose the exit code.
 pub fn report(err: &anyhow::Error) -> ExitCode {
+    if let Some(e) = err.downcast_ref::<plot::Exit>() {
+        eprintln!("error: {}", e.message);
+        return ExitCode::from(e.code);
+    }
     let usage = err.downcast_ref::<UsageError>().is_some();
     // Deck diagnostics already carry `file:line:col: error:`; others get a prefix.
     let text = format!("{err:#}");

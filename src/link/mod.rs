@@ -15,6 +15,7 @@
 
 pub mod driver;
 pub mod error;
+pub mod file;
 pub mod grbl;
 pub mod hpgl;
 pub mod journal;

@@ -171,6 +171,7 @@ pub fn strokes_before(job: &Job) -> Vec<u32> {
 
 /// Stream `job` for `device` (profile name) from `plan` over `io`.
 /// `journal` is the progress so far (fresh or loaded for a resume).
+#[allow(clippy::too_many_arguments)] // each is a separate concern of the caller
 pub fn stream_job(
     io: &mut Io,
     job: &Job,
@@ -237,14 +238,15 @@ pub fn stream_job(
             driver.send(io, p)?;
         }
         let mut i = plan.start;
+        let mut reported = journal.next_command;
         while i < job.commands.len() {
             let c = job.commands[i];
             let boundary = c.kind == CommandKind::Travel && i > plan.start;
             if boundary {
+                driver.sync(io, i)?;
                 if cancel.requested() {
                     return Err(LinkError::Cancelled { immediate: false });
                 }
-                driver.sync(io, i)?;
             }
             let first_down = c.kind == CommandKind::PenDown
                 && (i == 0 || job.commands[i - 1].kind != CommandKind::PenDown);
@@ -253,16 +255,19 @@ pub fn stream_job(
                 // of the strokes before it are confirmed drawn.
                 while s > journal.strokes_done + opts.lookahead {
                     driver.poll(io, &mut done)?;
-                    confirm(&mut done, &mut journal, &before, save_ok(&save))?;
+                    confirm(&mut done, &mut journal, &before, &save)?;
                 }
             }
             match c.kind {
                 CommandKind::Sync => driver.sync(io, i + 1)?,
                 CommandKind::Pause => {
                     driver.sync(io, i + 1)?;
-                    while driver.pending() > 0 {
+                    loop {
                         driver.poll(io, &mut done)?;
-                        confirm(&mut done, &mut journal, &before, save_ok(&save))?;
+                        confirm(&mut done, &mut journal, &before, &save)?;
+                        if driver.pending() == 0 && done.is_empty() {
+                            break;
+                        }
                     }
                     if !progress.pause("change the paper (or pen), then continue") {
                         return Err(LinkError::Cancelled { immediate: false });
@@ -274,7 +279,9 @@ pub fn stream_job(
                 }
             }
             driver.poll(io, &mut done)?;
-            if confirm(&mut done, &mut journal, &before, save_ok(&save))? {
+            confirm(&mut done, &mut journal, &before, &save)?;
+            if journal.next_command != reported {
+                reported = journal.next_command;
                 progress.update(&ProgressInfo {
                     strokes_done: journal.strokes_done,
                     strokes: job.strokes,
@@ -286,9 +293,12 @@ pub fn stream_job(
             i += 1;
         }
         driver.sync(io, job.commands.len())?;
-        while driver.pending() > 0 {
+        loop {
             driver.poll(io, &mut done)?;
-            confirm(&mut done, &mut journal, &before, save_ok(&save))?;
+            confirm(&mut done, &mut journal, &before, &save)?;
+            if driver.pending() == 0 && done.is_empty() {
+                break;
+            }
         }
         driver.finish(io)?;
         Ok(())
@@ -333,9 +343,12 @@ pub fn stream_job(
                     .collect();
                 let mut tag = None;
                 // The pending syncs first, so the journal is as late as can be.
-                while driver.pending() > 0 {
+                loop {
                     driver.poll(io, &mut done)?;
-                    confirm(&mut done, &mut journal, &before, save_ok(&save))?;
+                    confirm(&mut done, &mut journal, &before, &save)?;
+                    if driver.pending() == 0 && done.is_empty() {
+                        break;
+                    }
                 }
                 if job.protocol == Protocol::Hpgl {
                     driver.send(io, b"PU;")?;
@@ -379,12 +392,6 @@ pub fn stream_job(
             Err(stop(e, journal))
         }
     }
-}
-
-fn save_ok<'a>(
-    save: &'a dyn Fn(&Journal) -> Result<bool, LinkError>,
-) -> &'a dyn Fn(&Journal) -> Result<bool, LinkError> {
-    save
 }
 
 /// Apply confirmed sync tags to the journal and save it; returns whether

@@ -161,11 +161,7 @@ impl Dev {
                     self.xon_xoff = Some((block, (block + 1).max(self.cap.min(128))));
                 }
             }
-            b'N' => {
-                if at(1).is_some_and(|c| c == XOFF as usize) {
-                    self.xoff_char_set = true;
-                }
-            }
+            b'N' if at(1).is_some_and(|c| c == XOFF as usize) => self.xoff_char_set = true,
             _ => {}
         }
     }
@@ -417,6 +413,7 @@ pub(super) fn run(
     profile: DeviceProfile,
     opts: SimOptions,
     stop: Arc<AtomicBool>,
+    (started, last_input_ms): (Instant, Arc<std::sync::atomic::AtomicU64>),
 ) -> SimResult {
     let _ = serialport::SerialPort::set_timeout(&mut master, Duration::from_millis(0));
     let baud = opts.baud.unwrap_or(profile.serial.baud).max(1);
@@ -488,6 +485,10 @@ pub(super) fn run(
         if connected {
             match master.read(&mut buf) {
                 Ok(n) => {
+                    if n > 0 {
+                        let ms = started.elapsed().as_millis() as u64 + 1;
+                        last_input_ms.store(ms, Ordering::SeqCst);
+                    }
                     for &b in &buf[..n] {
                         d.wire.push_back((b, now));
                     }

@@ -15,7 +15,7 @@
 mod device;
 pub mod exec;
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
@@ -103,6 +103,8 @@ pub struct SimResult {
 pub struct SimHandle {
     path: String,
     stop: Arc<AtomicBool>,
+    started: std::time::Instant,
+    last_input_ms: Arc<AtomicU64>,
     thread: Option<JoinHandle<SimResult>>,
 }
 
@@ -126,12 +128,17 @@ impl SimDevice {
         let stop = Arc::new(AtomicBool::new(false));
         let stop2 = stop.clone();
         let profile = profile.clone();
+        let started = std::time::Instant::now();
+        let last_input_ms = Arc::new(AtomicU64::new(0));
+        let last2 = last_input_ms.clone();
         let thread = std::thread::Builder::new()
             .name("simdev".into())
-            .spawn(move || device::run(master, slave, profile, opts, stop2))?;
+            .spawn(move || device::run(master, slave, profile, opts, stop2, (started, last2)))?;
         Ok(SimHandle {
             path,
             stop,
+            started,
+            last_input_ms,
             thread: Some(thread),
         })
     }
@@ -141,6 +148,12 @@ impl SimHandle {
     /// The port to open.
     pub fn path(&self) -> &str {
         &self.path
+    }
+
+    /// Whether input came once and none for `d` since.
+    pub fn is_quiet_for(&self, d: std::time::Duration) -> bool {
+        let last = self.last_input_ms.load(Ordering::SeqCst);
+        last > 0 && self.started.elapsed().as_millis() as u64 > last + d.as_millis() as u64
     }
 
     /// Finish executing what the device holds, stop, and return what it

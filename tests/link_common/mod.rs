@@ -8,8 +8,8 @@ use std::time::Duration;
 use glam::DVec2;
 use ovoid::device::{DeviceProfile, DeviceRegistry, Job, JobOptions, write_job};
 use ovoid::link::{
-    CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Silent, Stopped, StreamOptions,
-    StreamReport, open, stream_job,
+    CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Progress, Silent, Stopped,
+    StreamOptions, StreamReport, open, stream_job,
 };
 use ovoid::render::{self, Layout, RenderOptions};
 use ovoid::simdev::{Faults, SimDevice, SimOptions, SimResult};
@@ -88,6 +88,30 @@ pub fn run(
     plan: &Plan,
     journal: Journal,
 ) -> (Result<StreamReport, Box<Stopped>>, SimResult) {
+    run_with(
+        job,
+        profile,
+        sim,
+        stream,
+        plan,
+        journal,
+        &mut Silent,
+        &CancelToken::new(),
+    )
+}
+
+/// [`run`] with a progress receiver and a cancel token.
+#[allow(clippy::too_many_arguments)]
+pub fn run_with(
+    job: &Job,
+    profile: &DeviceProfile,
+    sim: SimOptions,
+    stream: &StreamOptions,
+    plan: &Plan,
+    journal: Journal,
+    progress: &mut dyn Progress,
+    cancel: &CancelToken,
+) -> (Result<StreamReport, Box<Stopped>>, SimResult) {
     let dev = SimDevice::spawn(profile, sim).expect("pty");
     let mut serial = profile.serial.clone();
     if stream.hpgl_handshake == HpglHandshake::XonXoff {
@@ -102,16 +126,8 @@ pub fn run(
     )
     .expect("open");
     let mut io = Io::new(port, stream.timeout);
-    let cancel = CancelToken::new();
     let r = stream_job(
-        &mut io,
-        job,
-        profile,
-        plan,
-        journal,
-        stream,
-        &mut Silent,
-        &cancel,
+        &mut io, job, profile, plan, journal, stream, progress, cancel,
     );
     drop(io);
     let res = dev.finish().expect("device thread");

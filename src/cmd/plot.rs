@@ -1,0 +1,325 @@
+//! `ovoid plot DECK --device NAME --port PATH`: draw a deck's frames on a
+//! plotter over a serial link, with a progress bar, a resume journal and
+//! clean stops. The link options are shared with `ovoid send`.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+
+use super::devices::registry;
+use super::render::{DrawArgs, render_deck};
+use crate::device::{DeviceProfile, FlowControl, Job, JobOptions, Protocol, write_job};
+use crate::link::{
+    CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Progress, ProgressInfo,
+    StreamOptions, open, plan_resume, stream_job,
+};
+use crate::render;
+use crate::simdev::exec::Executor;
+
+/// Exit with this status after the message was printed.
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct Exit {
+    /// The status.
+    pub code: u8,
+    /// What to print.
+    pub message: String,
+}
+
+/// HP-GL handshakes on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum HandshakeArg {
+    /// `ESC.B` buffer-space query (works on any cable).
+    Query,
+    /// Xon/Xoff from the plotter.
+    XonXoff,
+    /// ENQ/ACK blocks.
+    EnqAck,
+    /// DTR→CTS hardwire (needs the cable for it).
+    Hardwire,
+}
+
+/// Link options shared by `plot` and `send`.
+#[derive(Debug, Clone, Args)]
+pub struct LinkArgs {
+    /// The device profile (`ovoid devices` lists them).
+    #[arg(long, short = 'd')]
+    pub device: String,
+    /// The serial port (`/dev/ttyUSB0`, or the path `ovoid sim-device` prints).
+    #[arg(long)]
+    pub port: String,
+    /// Baud rate (default: the profile's).
+    #[arg(long)]
+    pub baud: Option<u32>,
+    /// HP-GL handshake (default: query).
+    #[arg(long, value_enum, default_value = "query")]
+    pub handshake: HandshakeArg,
+    /// Where to keep the journal (default: NAME.DEVICE.journal here).
+    #[arg(long, value_name = "PATH")]
+    pub journal: Option<PathBuf>,
+    /// Continue the job recorded in this journal.
+    #[arg(long, value_name = "JOURNAL", conflicts_with = "journal")]
+    pub resume: Option<PathBuf>,
+    /// Grbl: unlock ($X) a controller that is in alarm at start.
+    #[arg(long)]
+    pub unlock: bool,
+    /// Reset the device on open (pulse DTR); by default DTR is left alone.
+    #[arg(long)]
+    pub reset: bool,
+    /// Seconds the device may stay silent while a reply is due.
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    pub timeout: f64,
+    /// Strokes queued beyond the last one confirmed drawn (0: a fault
+    /// redraws at most the stroke in flight; 1: no pause between strokes).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub lookahead: u32,
+    /// Go on at paper changes without asking.
+    #[arg(long, short = 'y')]
+    pub yes: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+    /// Also load every `*.toml` profile in this directory.
+    #[arg(long, value_name = "DIR")]
+    pub devices: Option<PathBuf>,
+}
+
+/// `ovoid plot DECK …`
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The deck file.
+    pub deck: PathBuf,
+    /// How to draw the deck (as for `render`).
+    #[command(flatten)]
+    pub draw: DrawArgs,
+    /// The device paper (default: the one matching --paper).
+    #[arg(long, value_name = "NAME")]
+    pub device_paper: Option<String>,
+    /// Clip to the device's hard-clip area instead of refusing.
+    #[arg(long)]
+    pub clip: bool,
+    /// The serial link.
+    #[command(flatten)]
+    pub link: LinkArgs,
+}
+
+/// Run `ovoid plot`.
+pub fn run(args: &PlotArgs, quiet: bool) -> Result<()> {
+    let reg = registry(args.link.devices.as_deref())?;
+    let profile = reg.get(&args.link.device)?.clone();
+    let opts = args.draw.options()?;
+    let frames = render_deck(&args.deck, &opts)?;
+    let sheets = render::compose(&frames, &opts)?;
+    let job = write_job(
+        &sheets,
+        &profile,
+        &JobOptions {
+            paper: args.device_paper.clone(),
+            clip: args.clip,
+            ..JobOptions::default()
+        },
+    )?;
+    run_link(&job, &profile, &args.link, &args.deck, quiet)
+}
+
+/// The default journal path for `input` on `device`: NAME.DEVICE.journal
+/// in the current directory.
+pub fn default_journal(input: &Path, device: &str) -> PathBuf {
+    let stem = input.file_stem().unwrap_or_default().to_string_lossy();
+    PathBuf::from(format!("{stem}.{device}.journal"))
+}
+
+/// Estimated plot seconds before each command, and the total at the end.
+pub fn time_before(job: &Job, profile: &DeviceProfile) -> Vec<f64> {
+    let mut ex = Executor::new(profile);
+    let mut t = 0.0;
+    let mut v = Vec::with_capacity(job.commands.len() + 1);
+    for c in &job.commands {
+        v.push(t);
+        t += ex.exec(job.command_bytes(c));
+    }
+    v.push(t + ex.finish());
+    v
+}
+
+struct Bar {
+    bar: Option<indicatif::ProgressBar>,
+    yes: bool,
+}
+
+impl Progress for Bar {
+    fn update(&mut self, info: &ProgressInfo) {
+        if let Some(b) = &self.bar {
+            b.set_length(u64::from(info.strokes));
+            b.set_position(u64::from(info.strokes_done));
+            let left = if info.remaining_s.is_finite() {
+                format!("{:.0} s left", info.remaining_s.max(0.0))
+            } else {
+                String::new()
+            };
+            b.set_message(format!(
+                "{} / {} bytes  {left}",
+                info.bytes_sent, info.bytes
+            ));
+        }
+    }
+
+    fn pause(&mut self, message: &str) -> bool {
+        if self.yes || !std::io::stdin().is_terminal() {
+            return true;
+        }
+        let prompt = format!("{message}; press Enter to go on, Ctrl-C to stop");
+        match &self.bar {
+            Some(b) => b.suspend(|| eprintln!("{prompt}")),
+            None => eprintln!("{prompt}"),
+        }
+        let mut line = String::new();
+        std::io::stdin().read_line(&mut line).is_ok()
+    }
+
+    fn note(&mut self, message: &str) {
+        match &self.bar {
+            Some(b) => b.println(message),
+            None => eprintln!("{message}"),
+        }
+    }
+}
+
+/// The command line to resume: this one with `--resume JOURNAL`.
+fn resume_command(journal: &Path) -> String {
+    let mut out = vec!["ovoid".to_string()];
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        if a == "--resume" || a == "--journal" {
+            args.next();
+            continue;
+        }
+        if a.starts_with("--resume=") || a.starts_with("--journal=") {
+            continue;
+        }
+        out.push(if a.contains(' ') { format!("'{a}'") } else { a });
+    }
+    out.push("--resume".into());
+    out.push(journal.display().to_string());
+    out.join(" ")
+}
+
+/// Stream `job` as the link arguments say; `input` names the journal.
+pub fn run_link(
+    job: &Job,
+    profile: &DeviceProfile,
+    la: &LinkArgs,
+    input: &Path,
+    quiet: bool,
+) -> Result<()> {
+    let journal_path = la
+        .resume
+        .clone()
+        .or_else(|| la.journal.clone())
+        .unwrap_or_else(|| default_journal(input, &profile.name));
+    let (journal, plan) = match &la.resume {
+        Some(p) => {
+            let j = Journal::load(p)?;
+            j.check_matches(job, &profile.name, p)?;
+            let plan = plan_resume(job, j.next_command);
+            (j, plan)
+        }
+        None => (Journal::new(job, &profile.name), Plan::full()),
+    };
+    let hs = match la.handshake {
+        HandshakeArg::Query => HpglHandshake::Query,
+        HandshakeArg::XonXoff => HpglHandshake::XonXoff,
+        HandshakeArg::EnqAck => HpglHandshake::EnqAck,
+        HandshakeArg::Hardwire => HpglHandshake::Hardwire,
+    };
+    let mut serial = profile.serial.clone();
+    if profile.protocol == Protocol::Hpgl {
+        serial.flow_control = match hs {
+            HpglHandshake::XonXoff => FlowControl::Software,
+            HpglHandshake::Hardwire => FlowControl::Hardware,
+            _ => FlowControl::None,
+        };
+    }
+    if !(la.timeout.is_finite() && la.timeout > 0.0) {
+        bail!("--timeout must be a positive number of seconds");
+    }
+    let mut oo = OpenOptions::from_serial(&serial, la.baud);
+    oo.reset = la.reset;
+    let port = open(&la.port, &serial, &oo)?;
+    let mut io = Io::new(port, Duration::from_secs_f64(la.timeout));
+    let cancel = CancelToken::new();
+    {
+        let c = cancel.clone();
+        // A second Ctrl-C stops at once (the library sees two requests).
+        ctrlc::set_handler(move || c.request()).context("cannot install the Ctrl-C handler")?;
+    }
+    let times = time_before(job, profile);
+    let so = StreamOptions {
+        timeout: Duration::from_secs_f64(la.timeout),
+        unlock: la.unlock,
+        hpgl_handshake: hs,
+        journal: Some(journal_path.clone()),
+        lookahead: la.lookahead,
+        time_before: Some(times),
+    };
+    let show = !quiet && !la.no_progress && std::io::stderr().is_terminal();
+    let bar = show.then(|| {
+        let b = indicatif::ProgressBar::new(u64::from(job.strokes));
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:30} {pos}/{len} strokes  {msg}  [{elapsed_precise}]",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let mut progress = Bar { bar, yes: la.yes };
+    let r = stream_job(
+        &mut io,
+        job,
+        profile,
+        &plan,
+        journal,
+        &so,
+        &mut progress,
+        &cancel,
+    );
+    if let Some(b) = &progress.bar {
+        b.finish_and_clear();
+    }
+    match r {
+        Ok(rep) => {
+            if !quiet {
+                eprintln!(
+                    "plotted {} strokes ({} bytes) on {} in {:.1} s",
+                    rep.strokes, rep.job_bytes, profile.model, rep.elapsed_s
+                );
+            }
+            Ok(())
+        }
+        Err(s) => {
+            let j = &s.journal;
+            let mut msg = format!(
+                "{}\n  {} of {} strokes are known drawn",
+                s.error, j.strokes_done, j.strokes
+            );
+            if s.saved && s.error.resumable() {
+                msg.push_str(&format!(
+                    "; journal written to {}\n  to resume: {}",
+                    journal_path.display(),
+                    resume_command(&journal_path)
+                ));
+            } else if !s.saved {
+                msg.push_str("; the journal could not be written");
+            }
+            let code = match s.error {
+                crate::link::LinkError::Cancelled { .. } => 130,
+                _ => 1,
+            };
+            Err(Exit { code, message: msg }.into())
+        }
+    }
+}

@@ -1,0 +1,145 @@
+//! `ovoid sim-device --device NAME`: a simulated plotter on a
+//! pseudo-terminal. Prints the port path, behaves like the device until
+//! Ctrl-C (or `--exit-after`), then writes what it drew.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use super::devices::registry;
+use crate::simdev::{Faults, SimDevice, SimOptions};
+
+/// `ovoid sim-device …`
+#[derive(Debug, Args)]
+pub struct SimDeviceArgs {
+    /// The device profile to behave like.
+    #[arg(long, short = 'd')]
+    pub device: String,
+    /// Simulated seconds per real second (byte rate and execution).
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// Baud (default: the profile's).
+    #[arg(long)]
+    pub baud: Option<u32>,
+    /// Write what was drawn here on exit (.svg or .json).
+    #[arg(long, value_name = "OUT")]
+    pub record: Option<PathBuf>,
+    /// Exit after this many seconds without input once something came.
+    #[arg(long, value_name = "S")]
+    pub exit_after: Option<f64>,
+    /// Close the line after this many bytes.
+    #[arg(long, value_name = "BYTES")]
+    pub disconnect_after: Option<u64>,
+    /// Stop answering after this many bytes …
+    #[arg(long, value_name = "BYTES")]
+    pub stall_after: Option<u64>,
+    /// … for this long.
+    #[arg(long, value_name = "MS", default_value_t = 5000)]
+    pub stall_ms: u64,
+    /// Xon/Xoff: send spurious XOFF/XON pairs.
+    #[arg(long)]
+    pub xoff_storm: bool,
+    /// Report an error at this command (0-based).
+    #[arg(long, value_name = "COMMAND")]
+    pub error_at: Option<u64>,
+    /// Reset (banner, buffer lost) after this many bytes.
+    #[arg(long, value_name = "BYTES")]
+    pub reset_after: Option<u64>,
+    /// Put garbage on the line after this many bytes.
+    #[arg(long, value_name = "BYTES")]
+    pub garbage_after: Option<u64>,
+    /// Also load every `*.toml` profile in this directory.
+    #[arg(long, value_name = "DIR")]
+    pub devices: Option<PathBuf>,
+}
+
+/// Run `ovoid sim-device`.
+pub fn run(args: &SimDeviceArgs) -> Result<()> {
+    let reg = registry(args.devices.as_deref())?;
+    let profile = reg.get(&args.device)?.clone();
+    if !(args.speed.is_finite() && args.speed > 0.0) {
+        bail!("--speed must be a positive number");
+    }
+    let opts = SimOptions {
+        speed: args.speed,
+        baud: args.baud,
+        faults: Faults {
+            disconnect_after: args.disconnect_after,
+            stall_after: args.stall_after,
+            stall_ms: args.stall_ms,
+            xoff_storm: args.xoff_storm,
+            error_at: args.error_at,
+            reset_after: args.reset_after,
+            garbage_after: args.garbage_after,
+        },
+        ..SimOptions::default()
+    };
+    let dev = SimDevice::spawn(&profile, opts).context("cannot open a pseudo-terminal")?;
+    println!("{}", dev.path());
+    std::io::stdout().flush()?;
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let s = stop.clone();
+        ctrlc::set_handler(move || s.store(true, Ordering::SeqCst))
+            .context("cannot install the Ctrl-C handler")?;
+    }
+    let t0 = Instant::now();
+    while !stop.load(Ordering::SeqCst) {
+        std::thread::sleep(Duration::from_millis(50));
+        if let Some(s) = args.exit_after
+            && t0.elapsed().as_secs_f64() > s
+            && dev.is_quiet_for(Duration::from_secs_f64(s))
+        {
+            break;
+        }
+    }
+    let r = dev.finish().context("the simulated device failed")?;
+    eprintln!(
+        "{}: received {} bytes, executed {} commands, {} strokes; {:.1} s simulated ({:.1} s moving); overflows: {}",
+        profile.model,
+        r.received,
+        r.report.commands,
+        r.report.record.strokes.len(),
+        r.elapsed_s,
+        r.busy_s,
+        r.overflows
+    );
+    for f in &r.faults_fired {
+        eprintln!("fault: {f}");
+    }
+    if let Some(out) = &args.record {
+        let text = if out.extension().is_some_and(|e| e == "json") {
+            let strokes: Vec<serde_json::Value> = r
+                .report
+                .record
+                .strokes
+                .iter()
+                .map(|s| {
+                    serde_json::json!({
+                        "pen": s.pen,
+                        "sheet": s.sheet,
+                        "points": s.points.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+                    })
+                })
+                .collect();
+            serde_json::to_string_pretty(&serde_json::json!({
+                "device": profile.name,
+                "overflows": r.overflows,
+                "received": r.received,
+                "strokes": strokes,
+            }))?
+        } else {
+            crate::sim::svg::render_svg(&r.report.record, 0, false)
+        };
+        std::fs::write(out, text).with_context(|| format!("cannot write {}", out.display()))?;
+    }
+    if r.overflows > 0 {
+        bail!("{} byte(s) overflowed the device's buffer", r.overflows);
+    }
+    Ok(())
+}

@@ -1,0 +1,280 @@
+//! The journal: a stale or foreign journal is refused, an unwritable one
+//! stops the job before anything moves, a disk that fills up mid-job stops
+//! it safely with the last good journal intact, and Ctrl-C stops cleanly.
+
+mod link_common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use link_common::*;
+use ovoid::link::{
+    CancelToken, HpglHandshake, Journal, LinkError, Plan, Progress, ProgressInfo, plan_resume,
+};
+use ovoid::simdev::Faults;
+
+fn wave(device: &str, frames: u32) -> (ovoid::device::DeviceProfile, ovoid::device::Job) {
+    let p = profile(device);
+    let deck = Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/wave.deck");
+    let job = deck_job(&deck, &p, Some(frames));
+    (p, job)
+}
+
+#[test]
+fn foreign_and_stale_journals_are_refused() {
+    let (p, job) = wave("hp7475a", 2);
+    let (_, other) = wave("hp7475a", 3);
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("j.json");
+    let mut j = Journal::new(&job, &p.name);
+    j.next_command = 10;
+    j.save(&path).expect("save");
+    let loaded = Journal::load(&path).expect("load");
+    assert_eq!(loaded, j);
+    loaded
+        .check_matches(&job, &p.name, &path)
+        .expect("same job matches");
+    // Another job (the deck or options changed).
+    let e = loaded.check_matches(&other, &p.name, &path).unwrap_err();
+    assert!(e.to_string().contains("different job"), "{e}");
+    // Another device.
+    let e = loaded.check_matches(&job, "hp7550a", &path).unwrap_err();
+    assert!(
+        e.to_string().contains("written for device 'hp7475a'"),
+        "{e}"
+    );
+    // A finished job.
+    let mut done = j.clone();
+    done.complete = true;
+    let e = done.check_matches(&job, &p.name, &path).unwrap_err();
+    assert!(e.to_string().contains("already finished"), "{e}");
+    // Not a journal at all.
+    std::fs::write(&path, "{\"hello\": 1}").expect("write");
+    let e = Journal::load(&path).unwrap_err();
+    assert!(e.to_string().contains("not an ovoid plot journal"), "{e}");
+}
+
+#[test]
+fn unwritable_journal_stops_before_anything_moves() {
+    let (p, job) = wave("grbl-servo", 1);
+    // Root can write almost anywhere, but not new files under /proc.
+    let path = PathBuf::from("/proc/ovoid-no-such-dir/plot.journal");
+    let so = stream_opts(HpglHandshake::Query, Some(path));
+    let (r, d) = run(
+        &job,
+        &p,
+        sim_opts(200.0, Faults::default()),
+        &so,
+        &Plan::full(),
+        Journal::new(&job, &p.name),
+    );
+    let s = r.expect_err("must refuse");
+    assert!(matches!(s.error, LinkError::Journal { .. }), "{}", s.error);
+    assert!(!s.saved);
+    assert!(
+        d.executed.is_empty(),
+        "nothing may be sent when the journal cannot be kept"
+    );
+}
+
+/// A small tmpfs, unmounted on drop.
+struct Tmpfs(PathBuf);
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+/// Fills the file system holding `dir` at the `at`-th progress update.
+struct FillDisk {
+    dir: PathBuf,
+    at: usize,
+    n: usize,
+}
+impl Progress for FillDisk {
+    fn update(&mut self, _info: &ProgressInfo) {
+        self.n += 1;
+        if self.n == self.at {
+            let chunk = vec![0u8; 4096];
+            let mut f = std::fs::File::create(self.dir.join("filler")).expect("filler");
+            use std::io::Write;
+            while f.write_all(&chunk).is_ok() {}
+            let _ = f.sync_all();
+        }
+    }
+}
+
+#[test]
+fn disk_full_mid_job_stops_safely_and_keeps_the_last_journal() {
+    let (p, job) = wave("grbl-servo", 2);
+    let want = expected(&job, &p);
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mnt = dir.path().join("small");
+    std::fs::create_dir(&mnt).expect("mkdir");
+    let ok = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs"])
+        .arg(&mnt)
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(ok, "this test mounts a 64 KiB tmpfs (needs root)");
+    let _guard = Tmpfs(mnt.clone());
+    let jpath = mnt.join("plot.journal");
+    let so = stream_opts(HpglHandshake::Query, Some(jpath.clone()));
+    let mut fill = FillDisk {
+        dir: mnt.clone(),
+        at: 10,
+        n: 0,
+    };
+    let (r, d1) = run_with(
+        &job,
+        &p,
+        sim_opts(200.0, Faults::default()),
+        &so,
+        &Plan::full(),
+        Journal::new(&job, &p.name),
+        &mut fill,
+        &CancelToken::new(),
+    );
+    let s = r.expect_err("a full disk must stop the job");
+    assert!(matches!(s.error, LinkError::Journal { .. }), "{}", s.error);
+    assert!(s.error.to_string().contains("No space left"), "{}", s.error);
+    // The last journal written whole is still there and valid.
+    let j = Journal::load(&jpath).expect("the previous journal survives");
+    assert!(j.strokes_done > 0 && j.strokes_done < job.strokes);
+    // Free the space, resume.
+    std::fs::remove_file(mnt.join("filler")).expect("rm");
+    let plan = plan_resume(&job, j.next_command);
+    let (r2, d2) = run(&job, &p, sim_opts(200.0, Faults::default()), &so, &plan, j);
+    r2.unwrap_or_else(|s| panic!("resume: {}", s.error));
+    let redrawn = union_redrawn(
+        &want,
+        &strokes(&d1.report.record),
+        &strokes(&d2.report.record),
+        false,
+    );
+    assert!(redrawn <= 2, "{redrawn}");
+}
+
+/// Requests a stop at the `at`-th progress update (as Ctrl-C would).
+struct Interrupt {
+    cancel: CancelToken,
+    at: usize,
+    n: usize,
+    twice: bool,
+}
+impl Progress for Interrupt {
+    fn update(&mut self, _info: &ProgressInfo) {
+        self.n += 1;
+        if self.n == self.at {
+            self.cancel.request();
+            if self.twice {
+                self.cancel.request();
+            }
+        }
+    }
+}
+
+#[test]
+fn first_interrupt_finishes_the_stroke_parks_and_resumes_cleanly() {
+    for (dev, hs) in [
+        ("hp7475a", HpglHandshake::Query),
+        ("grbl-servo", HpglHandshake::Query),
+        ("marlin-servo", HpglHandshake::Query),
+    ] {
+        let (p, job) = wave(dev, 2);
+        let want = expected(&job, &p);
+        let dir = tempfile::tempdir().expect("tempdir");
+        let jpath = dir.path().join("j");
+        let mut so = stream_opts(hs, Some(jpath.clone()));
+        so.lookahead = 0;
+        let cancel = CancelToken::new();
+        let mut int = Interrupt {
+            cancel: cancel.clone(),
+            at: 12,
+            n: 0,
+            twice: false,
+        };
+        let (r, d1) = run_with(
+            &job,
+            &p,
+            sim_opts(200.0, Faults::default()),
+            &so,
+            &Plan::full(),
+            Journal::new(&job, &p.name),
+            &mut int,
+            &cancel,
+        );
+        let s = r.expect_err("interrupted");
+        assert!(
+            matches!(s.error, LinkError::Cancelled { immediate: false }),
+            "{}",
+            s.error
+        );
+        assert!(s.saved);
+        let s1 = strokes(&d1.report.record);
+        // A clean stop: every stroke drawn is whole, and the journal says so.
+        assert_eq!(s1.len() as u32, s.journal.strokes_done, "{dev}");
+        assert_eq!(&want[..s1.len()], &s1[..], "{dev}");
+        // The pen ended up (parked).
+        assert!(!d1.executed.is_empty());
+        let j = Journal::load(&jpath).expect("journal");
+        let plan = plan_resume(&job, j.next_command);
+        let (r2, d2) = run(
+            &job,
+            &p,
+            sim_opts(200.0, Faults::default()),
+            &stream_opts(hs, Some(jpath.clone())),
+            &plan,
+            j,
+        );
+        r2.unwrap_or_else(|s| panic!("{dev}: resume: {}", s.error));
+        let redrawn = union_redrawn(&want, &s1, &strokes(&d2.report.record), false);
+        assert_eq!(redrawn, 0, "{dev}: a clean stop redraws nothing");
+    }
+}
+
+#[test]
+fn second_interrupt_stops_at_once() {
+    let (p, job) = wave("hp7475a", 2);
+    let want = expected(&job, &p);
+    let dir = tempfile::tempdir().expect("tempdir");
+    let jpath = dir.path().join("j");
+    let so = stream_opts(HpglHandshake::Query, Some(jpath.clone()));
+    let cancel = CancelToken::new();
+    let mut int = Interrupt {
+        cancel: cancel.clone(),
+        at: 12,
+        n: 0,
+        twice: true,
+    };
+    let (r, d1) = run_with(
+        &job,
+        &p,
+        sim_opts(200.0, Faults::default()),
+        &so,
+        &Plan::full(),
+        Journal::new(&job, &p.name),
+        &mut int,
+        &cancel,
+    );
+    let s = r.expect_err("interrupted");
+    assert!(
+        matches!(s.error, LinkError::Cancelled { immediate: true }),
+        "{}",
+        s.error
+    );
+    // The plotter was told to discard its buffer and lift the pen.
+    let tail =
+        String::from_utf8_lossy(&d1.executed[d1.executed.len().saturating_sub(20)..]).to_string();
+    assert!(tail.ends_with("PU;SP0;"), "{tail:?}");
+    let j = Journal::load(&jpath).expect("journal");
+    let plan = plan_resume(&job, j.next_command);
+    let (r2, d2) = run(&job, &p, sim_opts(200.0, Faults::default()), &so, &plan, j);
+    r2.unwrap_or_else(|s| panic!("resume: {}", s.error));
+    union_redrawn(
+        &want,
+        &strokes(&d1.report.record),
+        &strokes(&d2.report.record),
+        false,
+    );
+}
