@@ -76,6 +76,7 @@ pub fn run(args: &SimDeviceArgs) -> Result<()> {
             error_at: args.error_at,
             reset_after: args.reset_after,
             garbage_after: args.garbage_after,
+            corrupt: Vec::new(),
         },
         ..SimOptions::default()
     };

@@ -510,6 +510,12 @@ pub(super) fn run(
             d.wire.pop_front();
             d.wire_free = arrive;
             d.wire_busy += d.byte_time;
+            let b = if faults.corrupt.contains(&(d.received + 1)) {
+                d.fired.push(format!("corrupted byte {}", d.received + 1));
+                b ^ 0x02
+            } else {
+                b
+            };
             d.receive(b, arrive);
             if d.is_hpgl() {
                 d.flow(arrive);

@@ -43,6 +43,8 @@ pub struct Faults {
     pub reset_after: Option<u64>,
     /// Write garbage on the line after this many bytes.
     pub garbage_after: Option<u64>,
+    /// Flip a bit of these received bytes (1-based counts): line noise.
+    pub corrupt: Vec<u64>,
 }
 
 /// How the simulated device runs.

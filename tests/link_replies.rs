@@ -1,0 +1,178 @@
+//! Device replies that are split across reads, interleaved with status
+//! reports, or malformed; Grbl alarm at start with and without --unlock.
+
+mod link_common;
+
+use std::path::Path;
+
+use link_common::*;
+use ovoid::link::{HpglHandshake, Journal, LinkError, Plan};
+use ovoid::simdev::{Faults, SimOptions};
+
+fn job(device: &str) -> (ovoid::device::DeviceProfile, ovoid::device::Job) {
+    let p = profile(device);
+    let deck = Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/bow.deck");
+    let j = deck_job(&deck, &p, Some(1));
+    (p, j)
+}
+
+#[test]
+fn replies_split_into_single_bytes() {
+    for (dev, hs) in [
+        ("hp7475a", HpglHandshake::Query),
+        ("hp7475a", HpglHandshake::EnqAck),
+        ("grbl-servo", HpglHandshake::Query),
+        ("marlin-servo", HpglHandshake::Query),
+    ] {
+        let (p, job) = job(dev);
+        let sim = SimOptions {
+            speed: 200.0,
+            split_replies: true,
+            ..SimOptions::default()
+        };
+        let (r, d) = run(
+            &job,
+            &p,
+            sim,
+            &stream_opts(hs, None),
+            &Plan::full(),
+            Journal::new(&job, &p.name),
+        );
+        r.unwrap_or_else(|s| panic!("{dev}: {}", s.error));
+        assert_eq!(strokes(&d.report.record), expected(&job, &p), "{dev}");
+    }
+}
+
+#[test]
+fn grbl_status_reports_interleaved_with_oks() {
+    let (p, job) = job("grbl-servo");
+    let sim = SimOptions {
+        speed: 200.0,
+        chatty: true,
+        split_replies: true,
+        ..SimOptions::default()
+    };
+    let (r, d) = run(
+        &job,
+        &p,
+        sim,
+        &stream_opts(HpglHandshake::Query, None),
+        &Plan::full(),
+        Journal::new(&job, &p.name),
+    );
+    r.unwrap_or_else(|s| panic!("{}", s.error));
+    assert_eq!(d.overflows, 0);
+    assert_eq!(strokes(&d.report.record), expected(&job, &p));
+}
+
+#[test]
+fn malformed_reply_stops_with_the_reply_quoted() {
+    for dev in ["hp7475a", "grbl-servo", "marlin-servo"] {
+        let (p, job) = job(dev);
+        let f = Faults {
+            garbage_after: Some(job.bytes.len() as u64 / 3),
+            ..Faults::default()
+        };
+        let (r, _) = run(
+            &job,
+            &p,
+            sim_opts(200.0, f),
+            &stream_opts(HpglHandshake::Query, None),
+            &Plan::full(),
+            Journal::new(&job, &p.name),
+        );
+        let s = r.expect_err("garbage must stop the job");
+        match &s.error {
+            LinkError::Garbage(text) => assert!(text.contains("garbage"), "{dev}: {text:?}"),
+            e => panic!("{dev}: {e}"),
+        }
+    }
+}
+
+#[test]
+fn grbl_alarm_at_start_needs_unlock() {
+    let (p, job) = job("grbl-servo");
+    let sim = || SimOptions {
+        speed: 200.0,
+        start_in_alarm: true,
+        ..SimOptions::default()
+    };
+    let (r, d) = run(
+        &job,
+        &p,
+        sim(),
+        &stream_opts(HpglHandshake::Query, None),
+        &Plan::full(),
+        Journal::new(&job, &p.name),
+    );
+    let s = r.expect_err("locked");
+    assert!(matches!(s.error, LinkError::Locked { .. }), "{}", s.error);
+    assert!(s.error.to_string().contains("--unlock"));
+    assert!(d.executed.is_empty(), "nothing sent to a locked controller");
+    let mut so = stream_opts(HpglHandshake::Query, None);
+    so.unlock = true;
+    let (r, d) = run(
+        &job,
+        &p,
+        sim(),
+        &so,
+        &Plan::full(),
+        Journal::new(&job, &p.name),
+    );
+    r.unwrap_or_else(|s| panic!("{}", s.error));
+    assert_eq!(strokes(&d.report.record), expected(&job, &p));
+}
+
+#[test]
+fn grbl_error_names_its_meaning() {
+    let (p, job) = job("grbl-servo");
+    let f = Faults {
+        error_at: Some(40),
+        ..Faults::default()
+    };
+    let (r, _) = run(
+        &job,
+        &p,
+        sim_opts(200.0, f),
+        &stream_opts(HpglHandshake::Query, None),
+        &Plan::full(),
+        Journal::new(&job, &p.name),
+    );
+    let s = r.expect_err("error");
+    let text = s.error.to_string();
+    assert!(
+        text.contains("error:20") && text.contains("unsupported or invalid G-code"),
+        "{text}"
+    );
+}
+
+#[test]
+fn marlin_resend_after_line_noise() {
+    let (p, job) = job("marlin-servo");
+    let n = job.bytes.len() as u64;
+    let f = Faults {
+        corrupt: vec![n / 5, n / 2, n / 2 + 40, n * 4 / 5],
+        ..Faults::default()
+    };
+    let (r, d) = run(
+        &job,
+        &p,
+        sim_opts(200.0, f),
+        &stream_opts(HpglHandshake::Query, None),
+        &Plan::full(),
+        Journal::new(&job, &p.name),
+    );
+    r.unwrap_or_else(|s| panic!("{}", s.error));
+    assert_eq!(
+        d.faults_fired
+            .iter()
+            .filter(|f| f.starts_with("corrupted"))
+            .count(),
+        4
+    );
+    assert_eq!(
+        strokes(&d.report.record),
+        expected(&job, &p),
+        "resent lines drawn once, in order"
+    );
+}
