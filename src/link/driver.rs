@@ -14,7 +14,8 @@ pub trait Driver {
     /// device has executed everything before it.
     fn sync(&mut self, io: &mut Io, tag: usize) -> Result<(), LinkError>;
     /// Read and handle replies; append the tags of confirmed sync points.
-    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>) -> Result<(), LinkError>;
+    /// With `wait`, wait a little (the port's timeout) for a reply to come.
+    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: bool) -> Result<(), LinkError>;
     /// Sync points sent and not yet confirmed.
     fn pending(&self) -> usize;
     /// After the last sync point: wait until the device is idle.

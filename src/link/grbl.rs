@@ -146,8 +146,21 @@ impl Grbl {
     }
 
     fn poll_once(&mut self, io: &mut Io, done: &mut Vec<usize>) -> Result<(), LinkError> {
+        self.poll_with(io, done, true)
+    }
+
+    fn poll_with(
+        &mut self,
+        io: &mut Io,
+        done: &mut Vec<usize>,
+        wait: bool,
+    ) -> Result<(), LinkError> {
         check_immediate(&self.cancel)?;
-        io.fill()?;
+        if wait {
+            io.fill()?;
+        } else {
+            io.fill_ready()?;
+        }
         while let Some(line) = io.next_line() {
             self.handle(&line, done)?;
         }
@@ -232,9 +245,9 @@ impl Driver for Grbl {
         Ok(())
     }
 
-    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>) -> Result<(), LinkError> {
+    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: bool) -> Result<(), LinkError> {
         done.append(&mut self.pending_done);
-        self.poll_once(io, done)
+        self.poll_with(io, done, wait)
     }
 
     fn pending(&self) -> usize {

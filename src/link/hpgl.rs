@@ -168,8 +168,16 @@ impl Hpgl {
     }
 
     fn poll_once(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        self.poll_with(io, true)
+    }
+
+    fn poll_with(&mut self, io: &mut Io, wait: bool) -> Result<(), LinkError> {
         check_immediate(&self.cancel)?;
-        io.fill()?;
+        if wait {
+            io.fill()?;
+        } else {
+            io.fill_ready()?;
+        }
         if self.mode == HpglHandshake::EnqAck {
             while io.take_byte(0x06) {
                 self.credit = 0;
@@ -261,7 +269,7 @@ impl Driver for Hpgl {
         for chunk in bytes.chunks(step) {
             self.write_block(io, chunk)?;
         }
-        self.poll_once(io)
+        self.poll_with(io, false)
     }
 
     fn sync(&mut self, io: &mut Io, tag: usize) -> Result<(), LinkError> {
@@ -273,8 +281,8 @@ impl Driver for Hpgl {
         self.send(io, SYNC)
     }
 
-    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>) -> Result<(), LinkError> {
-        let r = self.poll_once(io);
+    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: bool) -> Result<(), LinkError> {
+        let r = self.poll_with(io, wait);
         done.append(&mut self.done);
         r
     }

@@ -121,8 +121,16 @@ impl Marlin {
     }
 
     fn poll_once(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        self.poll_with(io, true)
+    }
+
+    fn poll_with(&mut self, io: &mut Io, wait: bool) -> Result<(), LinkError> {
         check_immediate(&self.cancel)?;
-        io.fill()?;
+        if wait {
+            io.fill()?;
+        } else {
+            io.fill_ready()?;
+        }
         while let Some(line) = io.next_line() {
             self.handle(io, &line)?;
         }
@@ -174,8 +182,8 @@ impl Driver for Marlin {
         Ok(())
     }
 
-    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>) -> Result<(), LinkError> {
-        let r = self.poll_once(io);
+    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: bool) -> Result<(), LinkError> {
+        let r = self.poll_with(io, wait);
         done.append(&mut self.done);
         r
     }

@@ -254,7 +254,7 @@ pub fn stream_job(
                 // Lower the pen for stroke s only once all but `lookahead`
                 // of the strokes before it are confirmed drawn.
                 while s > journal.strokes_done + opts.lookahead {
-                    driver.poll(io, &mut done)?;
+                    driver.poll(io, &mut done, true)?;
                     confirm(&mut done, &mut journal, &before, &save)?;
                 }
             }
@@ -263,7 +263,7 @@ pub fn stream_job(
                 CommandKind::Pause => {
                     driver.sync(io, i + 1)?;
                     loop {
-                        driver.poll(io, &mut done)?;
+                        driver.poll(io, &mut done, true)?;
                         confirm(&mut done, &mut journal, &before, &save)?;
                         if driver.pending() == 0 && done.is_empty() {
                             break;
@@ -278,7 +278,7 @@ pub fn stream_job(
                     sent_bytes += c.len as u64;
                 }
             }
-            driver.poll(io, &mut done)?;
+            driver.poll(io, &mut done, false)?;
             confirm(&mut done, &mut journal, &before, &save)?;
             if journal.next_command != reported {
                 reported = journal.next_command;
@@ -294,7 +294,7 @@ pub fn stream_job(
         }
         driver.sync(io, job.commands.len())?;
         loop {
-            driver.poll(io, &mut done)?;
+            driver.poll(io, &mut done, true)?;
             confirm(&mut done, &mut journal, &before, &save)?;
             if driver.pending() == 0 && done.is_empty() {
                 break;
@@ -344,7 +344,7 @@ pub fn stream_job(
                 let mut tag = None;
                 // The pending syncs first, so the journal is as late as can be.
                 loop {
-                    driver.poll(io, &mut done)?;
+                    driver.poll(io, &mut done, true)?;
                     confirm(&mut done, &mut journal, &before, &save)?;
                     if driver.pending() == 0 && done.is_empty() {
                         break;
@@ -360,7 +360,7 @@ pub fn stream_job(
                 if tag.is_some() {
                     driver.sync(io, usize::MAX)?;
                     while driver.pending() > 0 {
-                        driver.poll(io, &mut done)?;
+                        driver.poll(io, &mut done, true)?;
                         done.retain(|&t| t != usize::MAX);
                     }
                 }

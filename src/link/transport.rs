@@ -153,9 +153,25 @@ impl Io {
         Ok(())
     }
 
-    /// Read whatever has arrived (waiting up to the port's short timeout)
-    /// into the buffer; returns how many bytes came.
+    /// Read whatever has arrived (waiting up to the port's short timeout
+    /// for something to come) into the buffer; returns how many bytes came.
     pub fn fill(&mut self) -> Result<usize, LinkError> {
+        self.fill_with(true)
+    }
+
+    /// Read what has already arrived, without waiting.
+    pub fn fill_ready(&mut self) -> Result<usize, LinkError> {
+        self.fill_with(false)
+    }
+
+    fn fill_with(&mut self, wait: bool) -> Result<usize, LinkError> {
+        if !wait {
+            match self.port.bytes_to_read() {
+                Ok(0) => return Ok(0),
+                Ok(_) => {}
+                Err(e) => return Err(LinkError::Disconnected(e.to_string())),
+            }
+        }
         let mut buf = [0u8; 512];
         match self.port.read(&mut buf) {
             Ok(0) => Err(LinkError::Disconnected("end of file on the port".into())),
