@@ -1,0 +1,178 @@
+//! The command line over real pseudo-terminals: `ovoid sim-device` in one
+//! process, `ovoid plot` / `ovoid send` in another; a fault stops the plot
+//! with the command to resume, which then finishes it; Ctrl-C exits 130.
+
+mod link_common;
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use link_common::*;
+
+const OVOID: &str = env!("CARGO_BIN_EXE_ovoid");
+
+/// A sim-device process and its port.
+struct Dev {
+    child: Child,
+    port: String,
+}
+
+fn sim_device(device: &str, speed: f64, extra: &[&str], record: &Path) -> Dev {
+    let mut child = Command::new(OVOID)
+        .args(["sim-device", "--device", device, "--exit-after", "1.5"])
+        .args(["--speed", &speed.to_string()])
+        .arg("--record")
+        .arg(record)
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("sim-device runs");
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().expect("stdout"))
+        .read_line(&mut line)
+        .expect("port line");
+    let port = line.trim().to_string();
+    assert!(port.starts_with("/dev/pts/"), "{port:?}");
+    Dev { child, port }
+}
+
+fn recorded_strokes(path: &Path) -> usize {
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).expect("record")).expect("json");
+    v["strokes"].as_array().expect("strokes").len()
+}
+
+fn deck() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/bow.deck")
+}
+
+const DRAW: [&str; 6] = ["--frames", "1-2", "--layers", "--margin", "15", "--clip"];
+
+#[test]
+fn fault_message_names_the_resume_command_which_finishes_the_plot() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let journal = dir.path().join("bow.journal");
+    let (rec1, rec2) = (dir.path().join("1.json"), dir.path().join("2.json"));
+    let p = profile("grbl-servo");
+    let job = deck_job(&deck(), &p, Some(2));
+    let cut = (job.bytes.len() / 2).to_string();
+    let mut d1 = sim_device("grbl-servo", 200.0, &["--disconnect-after", &cut], &rec1);
+    let out = Command::new(OVOID)
+        .current_dir(dir.path())
+        .arg("plot")
+        .arg(deck())
+        .args(DRAW)
+        .args([
+            "--device",
+            "grbl-servo",
+            "--port",
+            &d1.port,
+            "--lookahead",
+            "0",
+        ])
+        .arg("--journal")
+        .arg(&journal)
+        .output()
+        .expect("plot runs");
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("lost the connection to the device"), "{err}");
+    assert!(err.contains("strokes are known drawn"), "{err}");
+    let resume = err
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("to resume: "))
+        .unwrap_or_else(|| panic!("no resume command in {err}"))
+        .to_string();
+    assert!(
+        resume.contains(&format!("--resume {}", journal.display())),
+        "{resume}"
+    );
+    let _ = d1.child.wait();
+    // The device is back (a new pty): the same command with the new port.
+    let mut d2 = sim_device("grbl-servo", 200.0, &[], &rec2);
+    let words: Vec<String> = resume.split(' ').skip(1).map(str::to_string).collect();
+    let at = words.iter().position(|w| w == "--port").expect("--port") + 1;
+    let mut words = words;
+    words[at] = d2.port.clone();
+    let out = Command::new(OVOID)
+        .current_dir(dir.path())
+        .args(&words)
+        .output()
+        .expect("resume runs");
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("plotted"), "{err}");
+    assert!(d2.child.wait().expect("exits").success());
+    let (a, b) = (recorded_strokes(&rec1), recorded_strokes(&rec2));
+    let n = job.strokes as usize;
+    assert!(
+        a + b >= n && a + b <= n + 1,
+        "{a} + {b} strokes for a job of {n}"
+    );
+}
+
+#[test]
+fn send_streams_a_gcode_file() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let p = profile("marlin-servo");
+    let job = deck_job(&deck(), &p, Some(1));
+    let file = dir.path().join("bow.gcode");
+    std::fs::write(&file, &job.files()[0]).expect("write");
+    let rec = dir.path().join("r.json");
+    let mut d = sim_device("marlin-servo", 200.0, &[], &rec);
+    let out = Command::new(OVOID)
+        .current_dir(dir.path())
+        .arg("send")
+        .arg(&file)
+        .args(["--device", "marlin-servo", "--port", &d.port, "--quiet"])
+        .output()
+        .expect("send runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.stderr.is_empty(),
+        "--quiet prints nothing: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(d.child.wait().expect("exits").success());
+    let want = strokes(&ovoid::sim::simulate(&job.files()[0], &p).record).len();
+    assert_eq!(recorded_strokes(&rec), want);
+    assert!(dir.path().join("bow.marlin-servo.journal").exists());
+}
+
+#[test]
+fn ctrl_c_stops_cleanly_with_exit_130() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let rec = dir.path().join("r.json");
+    // Slow enough that the plot is still running when interrupted.
+    let mut d = sim_device("hp7475a", 2.0, &[], &rec);
+    let child = Command::new(OVOID)
+        .current_dir(dir.path())
+        .arg("plot")
+        .arg(deck())
+        .args(DRAW)
+        .args(["--device", "hp7475a", "--port", &d.port])
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("plot runs");
+    std::thread::sleep(Duration::from_millis(1500));
+    let ok = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(ok.success());
+    let out = child.wait_with_output().expect("plot exits");
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted by the user"), "{err}");
+    assert!(err.contains("to resume: ovoid plot"), "{err}");
+    let _ = d.child.wait();
+    let j = ovoid::link::Journal::load(&dir.path().join("bow.hp7475a.journal")).expect("journal");
+    assert!(!j.complete);
+}
