@@ -16,19 +16,19 @@
 //! * [`script`] runs the action cards and yields one [`script::Frame`] per `draw`.
 //! * [`hidden`] computes each ellipsoid's outline and keeps its visible runs.
 //! * [`page`] maps the picture plane onto paper in millimetres.
+//! * [`optimize`] joins, simplifies and orders a sheet's polylines for the pen.
+//! * [`input`] reads SVG drawings made elsewhere into sheets.
 //! * [`output`] writes SVG and the JSON frame dump.
 //! * [`geom`] holds the small geometry shared by the stages.
 
-// The command handlers name the crate `ovoid::…` as the binary does.
-extern crate self as ovoid;
-
-pub mod cmd;
 pub mod deck;
 pub mod device;
 pub mod figure;
 pub mod geom;
 pub mod hidden;
+pub mod input;
 pub mod link;
+pub mod optimize;
 pub mod output;
 pub mod page;
 pub mod render;

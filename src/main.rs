@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use ovoid::cmd;
+mod cmd;
 
 /// Animated cartoons of ellipsoid figures (Herbison-Evans 1974), drawn as SVG
 /// or on pen plotters.
@@ -26,10 +26,12 @@ enum Command {
     Render(cmd::render::RenderArgs),
     /// Validate a deck: print the figure and the number of frames.
     Check(cmd::check::CheckArgs),
-    /// List the device profiles, or show one.
+    /// List the plotter profiles, or show one.
     Devices(cmd::devices::DevicesArgs),
     /// Run an HP-GL or G-code file through the simulated plotter.
     Sim(cmd::sim::SimArgs),
+    /// Join, simplify and reorder the strokes of an SVG for plotting.
+    Optimize(cmd::optimize::OptimizeArgs),
     /// Plot a deck on a plotter over a serial port.
     Plot(cmd::plot::PlotArgs),
     /// Stream an HP-GL or G-code file to a plotter over a serial port.
@@ -62,6 +64,7 @@ fn main() -> ExitCode {
         Command::Check(args) => cmd::check::run(args),
         Command::Devices(args) => cmd::devices::run(args),
         Command::Sim(args) => cmd::sim::run(args),
+        Command::Optimize(args) => cmd::optimize::run(args),
         Command::Plot(args) => cmd::plot::run(args, cli.quiet),
         Command::Send(args) => cmd::send::run(args, cli.quiet),
         Command::SimDevice(args) => cmd::simdev::run(args),

@@ -151,7 +151,12 @@ fn marlin_resend_after_line_noise() {
     let (p, job) = job("marlin-servo");
     let n = job.bytes.len() as u64;
     let f = Faults {
-        corrupt: vec![n / 5, n / 2, n / 2 + 40, n * 4 / 5],
+        // Spread so that every position in a line (line number, command,
+        // checksum, newline) is hit somewhere.
+        corrupt: (0..40)
+            .map(|k| n / 5 + k * 53)
+            .chain([n / 2, n * 4 / 5])
+            .collect(),
         ..Faults::default()
     };
     let (r, d) = run(
@@ -163,13 +168,12 @@ fn marlin_resend_after_line_noise() {
         Journal::new(&job, &p.name),
     );
     r.unwrap_or_else(|s| panic!("{}", s.error));
-    assert_eq!(
-        d.faults_fired
-            .iter()
-            .filter(|f| f.starts_with("corrupted"))
-            .count(),
-        4
-    );
+    let hit = d
+        .faults_fired
+        .iter()
+        .filter(|f| f.starts_with("corrupted"))
+        .count();
+    assert_eq!(hit, 42, "every corruption fired");
     assert_eq!(
         strokes(&d.report.record),
         expected(&job, &p),

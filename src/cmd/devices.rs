@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use crate::device::{DeviceProfile, DeviceRegistry, Protocol};
+use ovoid::device::{DeviceProfile, DeviceRegistry, Protocol};
 
 /// Arguments of `ovoid devices`.
 #[derive(Debug, Clone, clap::Args)]

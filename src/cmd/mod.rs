@@ -1,13 +1,11 @@
-//! The subcommands, one file each (clap argument structs and a `run`), and
-//! how their errors reach the user. The binary (`src/main.rs`) only parses
-//! and dispatches.
+//! The subcommands, one file each, and how their errors reach the user.
 
 use std::process::ExitCode;
 
 pub mod check;
 pub mod devices;
+pub mod optimize;
 pub mod plot;
-#[allow(missing_docs)] // written as a binary module; one flattened field is undocumented
 pub mod render;
 pub mod send;
 pub mod sim;

@@ -11,13 +11,13 @@ use clap::{Args, ValueEnum};
 
 use super::devices::registry;
 use super::render::{DrawArgs, render_deck};
-use crate::device::{DeviceProfile, FlowControl, Job, JobOptions, Protocol, write_job};
-use crate::link::{
+use ovoid::device::{DeviceProfile, FlowControl, Job, JobOptions, Protocol, write_job};
+use ovoid::link::{
     CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Progress, ProgressInfo,
     StreamOptions, open, plan_resume, stream_job,
 };
-use crate::render;
-use crate::simdev::exec::Executor;
+use ovoid::render;
+use ovoid::simdev::exec::Executor;
 
 /// Exit with this status after the message was printed.
 #[derive(Debug, thiserror::Error)]
@@ -316,7 +316,7 @@ pub fn run_link(
                 msg.push_str("; the journal could not be written");
             }
             let code = match s.error {
-                crate::link::LinkError::Cancelled { .. } => 130,
+                ovoid::link::LinkError::Cancelled { .. } => 130,
                 _ => 1,
             };
             Err(Exit { code, message: msg }.into())

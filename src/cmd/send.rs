@@ -9,7 +9,7 @@ use clap::Args;
 
 use super::devices::registry;
 use super::plot::{LinkArgs, run_link};
-use crate::link::file::file_job;
+use ovoid::link::file::file_job;
 
 /// `ovoid send FILE …`
 #[derive(Debug, Args)]

@@ -12,7 +12,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use super::devices::registry;
-use crate::simdev::{Faults, SimDevice, SimOptions};
+use ovoid::simdev::{Faults, SimDevice, SimOptions};
 
 /// `ovoid sim-device …`
 #[derive(Debug, Args)]
@@ -135,7 +135,7 @@ pub fn run(args: &SimDeviceArgs) -> Result<()> {
                 "strokes": strokes,
             }))?
         } else {
-            crate::sim::svg::render_svg(&r.report.record, 0, false)
+            ovoid::sim::svg::render_svg(&r.report.record, 0, false)
         };
         std::fs::write(out, text).with_context(|| format!("cannot write {}", out.display()))?;
     }

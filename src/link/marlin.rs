@@ -43,6 +43,7 @@ pub struct Marlin {
     syncs: usize,
     cancel: CancelToken,
     done: Vec<usize>,
+    kicked: bool,
 }
 
 impl Marlin {
@@ -55,6 +56,7 @@ impl Marlin {
             syncs: 0,
             cancel,
             done: Vec::new(),
+            kicked: false,
         }
     }
 
@@ -132,9 +134,17 @@ impl Marlin {
             io.fill_ready()?;
         }
         while let Some(line) = io.next_line() {
+            self.kicked = false;
             self.handle(io, &line)?;
         }
         if !self.inflight.is_empty() {
+            // A newline lost to line noise leaves Marlin waiting for the end
+            // of the line: one newline completes it, and Marlin asks for the
+            // line again (checksum mismatch, resend).
+            if !self.kicked && io.last_heard.elapsed() > io.timeout / 4 {
+                self.kicked = true;
+                io.write_all(b"\n")?;
+            }
             io.check_silence("an 'ok' from Marlin")?;
         }
         Ok(())

@@ -322,6 +322,16 @@ impl Dev {
             }
             self.input.drain(..=end);
             if !grbl {
+                // A checksum without a line number is refused, as Marlin does.
+                if !cmd.starts_with('N') && cmd.contains('*') {
+                    let last = self.last_n;
+                    let r = format!(
+                        "Error:No Line Number with checksum, Last Line: {last}\nResend: {}\nok\n",
+                        last + 1
+                    );
+                    self.reply(parse, r.as_bytes());
+                    continue;
+                }
                 // N<n> … *<cs>
                 if let Some(rest) = cmd.strip_prefix('N') {
                     let star = cmd.rfind('*');
