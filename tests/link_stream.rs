@@ -1,9 +1,9 @@
 //! Full plots of every deck over a pseudo-terminal, per protocol: no
 //! overflow, and the drawing equals the simulator's run on the job bytes.
 //!
-//! Each deck's first three frames (as layers of one sheet) at 200× the
-//! device's speed and byte rate, to keep the file well under a minute; the
-//! whole decks pass too (about five minutes at 1000×).
+//! Every frame of every deck (as layers of one sheet) at 1000× the
+//! device's speed and byte rate; Marlin, with one line in flight per round
+//! trip, the first eight frames of each deck.
 
 mod link_common;
 
@@ -45,25 +45,27 @@ fn full_plot(device: &str, handshake: HpglHandshake, speed: f64, frames: Option<
 
 #[test]
 fn grbl_every_deck() {
-    full_plot("grbl-servo", HpglHandshake::Query, 200.0, Some(3));
+    full_plot("grbl-servo", HpglHandshake::Query, 1000.0, None);
 }
 
 #[test]
 fn hpgl_query_every_deck() {
-    full_plot("hp7475a", HpglHandshake::Query, 200.0, Some(3));
+    full_plot("hp7475a", HpglHandshake::Query, 1000.0, None);
 }
 
 #[test]
 fn hpgl_xon_xoff_every_deck() {
-    full_plot("hp7475a", HpglHandshake::XonXoff, 200.0, Some(3));
+    full_plot("hp7475a", HpglHandshake::XonXoff, 1000.0, None);
 }
 
 #[test]
 fn hpgl_enq_ack_every_deck() {
-    full_plot("hp7440a", HpglHandshake::EnqAck, 200.0, Some(3));
+    full_plot("hp7440a", HpglHandshake::EnqAck, 1000.0, None);
 }
 
 #[test]
 fn marlin_every_deck() {
-    full_plot("marlin-servo", HpglHandshake::Query, 200.0, Some(3));
+    // One line in flight per round trip: the first 8 frames keep the file
+    // under a minute.
+    full_plot("marlin-servo", HpglHandshake::Query, 1000.0, Some(8));
 }

@@ -351,7 +351,8 @@ pub fn stream_job(
                     }
                 }
                 if job.protocol == Protocol::Hpgl {
-                    driver.send(io, b"PU;")?;
+                    // Lift, and absolute coordinates for the park move.
+                    driver.send(io, b"PU;PA;")?;
                 }
                 for &k in tail.iter().rev() {
                     driver.send(io, job.command_bytes(&job.commands[k]))?;
