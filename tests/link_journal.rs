@@ -215,8 +215,22 @@ fn first_interrupt_finishes_the_stroke_parks_and_resumes_cleanly() {
         // A clean stop: every stroke drawn is whole, and the journal says so.
         assert_eq!(s1.len() as u32, s.journal.strokes_done, "{dev}");
         assert_eq!(&want[..s1.len()], &s1[..], "{dev}");
-        // The pen ended up (parked).
-        assert!(!d1.executed.is_empty());
+        // The pen was lifted and parked (the sheet's end commands).
+        if dev == "hp7475a" {
+            let tail = String::from_utf8_lossy(&d1.executed).to_string();
+            assert!(
+                tail.ends_with("PU;PA;PU11040,7721;SP0;IN;"),
+                "{dev}: ends {:?}",
+                &tail[tail.len() - 40..]
+            );
+        } else {
+            let tail = String::from_utf8_lossy(&d1.executed).to_string();
+            assert!(
+                tail[tail.len() - 30..].contains("G0 X5.000 Y5.000\n"),
+                "{dev}: ends {:?}",
+                &tail[tail.len() - 60..]
+            );
+        }
         let j = Journal::load(&jpath).expect("journal");
         let plan = plan_resume(&job, j.next_command);
         let (r2, d2) = run(
