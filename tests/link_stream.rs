@@ -69,3 +69,83 @@ fn marlin_every_deck() {
     // under a minute.
     full_plot("marlin-servo", HpglHandshake::Query, 1000.0, Some(8));
 }
+
+/// Counts pauses and goes on.
+struct Pauses(usize);
+impl ovoid::link::Progress for Pauses {
+    fn pause(&mut self, _message: &str) -> bool {
+        self.0 += 1;
+        true
+    }
+}
+
+#[test]
+fn sheets_pause_for_the_operator_between_them() {
+    for dev in ["hp7475a", "grbl-servo"] {
+        let p = profile(dev);
+        let deck = ovoid::deck::parse_file(&decks()[0]).expect("deck");
+        let opts = ovoid::render::RenderOptions {
+            margin: 15.0,
+            frames: Some(ovoid::render::FrameRange {
+                first: 1,
+                last: Some(3),
+            }),
+            ..ovoid::render::RenderOptions::default()
+        };
+        let frames = ovoid::render::render_frames(&deck, &opts).expect("render");
+        let sheets = ovoid::render::compose(&frames, &opts).expect("compose");
+        assert_eq!(sheets.len(), 3);
+        let job = ovoid::device::write_job(
+            &sheets,
+            &p,
+            &ovoid::device::JobOptions {
+                clip: true,
+                ..Default::default()
+            },
+        )
+        .expect("job");
+        let mut pauses = Pauses(0);
+        let (r, d) = run_with(
+            &job,
+            &p,
+            sim_opts(200.0, Faults::default()),
+            &stream_opts(HpglHandshake::Query, None),
+            &Plan::full(),
+            Journal::new(&job, &p.name),
+            &mut pauses,
+            &ovoid::link::CancelToken::new(),
+        );
+        r.unwrap_or_else(|s| panic!("{dev}: {}", s.error));
+        assert_eq!(pauses.0, 2, "{dev}: one pause between each two sheets");
+        let want = expected(&job, &p);
+        assert_eq!(strokes(&d.report.record), want, "{dev}");
+        // A fault on the second sheet, then resume from the journal.
+        let dir = tempfile::tempdir().expect("tempdir");
+        let jp = dir.path().join("j");
+        let so = stream_opts(HpglHandshake::Query, Some(jp.clone()));
+        let f = Faults {
+            disconnect_after: Some(job.bytes.len() as u64 / 2),
+            ..Faults::default()
+        };
+        let (r, d1) = run(
+            &job,
+            &p,
+            sim_opts(200.0, f),
+            &so,
+            &Plan::full(),
+            Journal::new(&job, &p.name),
+        );
+        assert!(r.is_err(), "{dev}: the fault stops the job");
+        let j = Journal::load(&jp).expect("journal");
+        let plan = ovoid::link::plan_resume(&job, j.next_command);
+        let (r2, d2) = run(&job, &p, sim_opts(200.0, Faults::default()), &so, &plan, j);
+        r2.unwrap_or_else(|s| panic!("{dev}: resume: {}", s.error));
+        let redrawn = union_redrawn(
+            &want,
+            &strokes(&d1.report.record),
+            &strokes(&d2.report.record),
+            false,
+        );
+        assert!(redrawn <= 2, "{dev}: {redrawn}");
+    }
+}
