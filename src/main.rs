@@ -4,14 +4,25 @@
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory as _, Parser, Subcommand};
 
 mod cmd;
 
 /// Animated cartoons of ellipsoid figures (Herbison-Evans 1974), drawn as SVG
 /// or on pen plotters.
 #[derive(Debug, Parser)]
-#[command(name = "ovoid", version, about, long_about = None, propagate_version = true)]
+#[command(
+    name = "ovoid",
+    version,
+    about,
+    long_about = None,
+    propagate_version = true,
+    after_help = "Start here:\n  \
+        ovoid check decks/walk.deck                 validate a deck, list its figure\n  \
+        ovoid preview decks/walk.deck -o walk.png   see every frame on one picture\n  \
+        ovoid render decks/walk.deck -o out/walk    SVG pages to plot or print\n\n\
+        A first plot step by step: docs/guide.md. The deck language: docs/decks.md."
+)]
 struct Cli {
     /// Say less: no warnings, only errors.
     #[arg(short, long, global = true)]
@@ -22,13 +33,30 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Render a deck's frames with hidden lines removed (SVG or JSON).
+    /// Render a deck's frames with hidden lines removed: SVG, JSON, or HP-GL
+    /// or G-code for a plotter.
+    #[command(after_help = "Examples:\n  \
+        ovoid render decks/walk.deck -o out/walk              out/walk-0001.svg, -0002.svg …\n  \
+        ovoid render decks/walk.deck --tile 4x3 -o walk.svg   contact sheets of 12 frames\n  \
+        ovoid render decks/walk.deck --frames 1 -o -          frame 1 to standard output\n  \
+        ovoid render decks/walk.deck --format hpgl --device hp7475a -o walk   for an HP 7475A")]
     Render(cmd::render::RenderArgs),
     /// Validate a deck: print the figure and the number of frames.
+    #[command(after_help = "Example:\n  ovoid check decks/walk.deck\n\n\
+        Errors name file:line:col and suggest a fix; a deck that checks renders.")]
     Check(cmd::check::CheckArgs),
     /// List the plotter profiles, or show one.
+    #[command(after_help = "Examples:\n  \
+        ovoid devices                          the built-in profiles\n  \
+        ovoid devices show hp7475a             one profile as TOML (a start for your own)\n  \
+        ovoid devices --devices my-plotters/   with the *.toml profiles in a folder")]
     Devices(cmd::devices::DevicesArgs),
-    /// Run an HP-GL or G-code file through the simulated plotter.
+    /// Run a deck, or an HP-GL or G-code file, through the simulated plotter.
+    #[command(after_help = "Examples:\n  \
+        ovoid sim decks/bow.deck --device hp7475a\n  \
+        ovoid sim drawing.hpgl --device hp7475a -o drawn.svg --travel\n\n\
+        Prints the estimated plot time, the pen-down and pen-up distances and every\n\
+        error the device would report; exits 1 when it reports any.")]
     Sim(cmd::sim::SimArgs),
     /// Join, simplify and reorder the strokes of an SVG for plotting.
     Optimize(cmd::optimize::OptimizeArgs),
@@ -38,6 +66,13 @@ enum Command {
     Send(cmd::send::SendArgs),
     /// Run a simulated plotter on a pseudo-terminal (prints its port).
     SimDevice(cmd::simdev::SimDeviceArgs),
+    /// Preview a deck (or an SVG) as PNG: a contact sheet of its frames, an
+    /// animation (APNG), or the pen-up travel drawn over the lines.
+    Preview(cmd::preview::PreviewArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    Completions(cmd::completions::CompletionsArgs),
+    /// Print the man page (roff) of ovoid or of one subcommand.
+    Man(cmd::completions::ManArgs),
 }
 
 fn main() -> ExitCode {
@@ -68,6 +103,9 @@ fn main() -> ExitCode {
         Command::Plot(args) => cmd::plot::run(args, cli.quiet),
         Command::Send(args) => cmd::send::run(args, cli.quiet),
         Command::SimDevice(args) => cmd::simdev::run(args),
+        Command::Preview(args) => cmd::preview::run(args),
+        Command::Completions(args) => cmd::completions::run(args, Cli::command()),
+        Command::Man(args) => cmd::completions::run_man(args, Cli::command()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,6 +7,8 @@
 use std::fmt;
 use std::str::FromStr;
 
+use rayon::prelude::*;
+
 use crate::deck::Deck;
 use crate::device::{self, DeviceError, DeviceProfile};
 use crate::geom::Rect;
@@ -158,6 +160,8 @@ pub struct RenderedFrame {
     pub warnings: Vec<Warning>,
     /// What the engine counted.
     pub stats: hidden::Stats,
+    /// How long the engine took to draw the frame.
+    pub elapsed: std::time::Duration,
 }
 
 /// Why a render failed.
@@ -228,9 +232,11 @@ pub fn render_frames(deck: &Deck, opts: &RenderOptions) -> Result<Vec<RenderedFr
     if frames.is_empty() {
         let what = match opts.frames {
             _ if total == 0 => {
-                "the deck has no `draw` card, so there is nothing to draw".to_string()
+                "the deck has no `draw` card, so there is nothing to draw; add `draw` after the cards that pose the figure".to_string()
             }
-            Some(r) => format!("the deck has {total} frames; --frames {r} selects none of them"),
+            Some(r) => format!(
+                "the deck has {total} frames; --frames {r} selects none of them: choose frames from 1 to {total}"
+            ),
             None => "the deck draws no frames".to_string(),
         };
         return Err(RenderError::NoFrames { what });
@@ -247,7 +253,7 @@ pub fn render_frames(deck: &Deck, opts: &RenderOptions) -> Result<Vec<RenderedFr
                 Placement::Scale(s) => s,
                 Placement::Fit => {
                     let coarse = frames
-                        .iter()
+                        .par_iter()
                         .map(|f| {
                             hidden::render(f, &engine(Sampling::Points(64))).map(|r| r.drawing)
                         })
@@ -263,15 +269,19 @@ pub fn render_frames(deck: &Deck, opts: &RenderOptions) -> Result<Vec<RenderedFr
             Sampling::Tolerance(0.99 * mm / scale)
         }
     };
+    // Frames are independent: drawn in parallel, collected in frame order
+    // (the first error in frame order is the one returned).
     frames
-        .into_iter()
+        .into_par_iter()
         .map(|frame| {
+            let start = std::time::Instant::now();
             let r = hidden::render(&frame, &engine(sampling))?;
             Ok(RenderedFrame {
                 frame,
                 drawing: r.drawing,
                 warnings: r.warnings,
                 stats: r.stats,
+                elapsed: start.elapsed(),
             })
         })
         .collect()

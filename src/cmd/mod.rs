@@ -3,9 +3,12 @@
 use std::process::ExitCode;
 
 pub mod check;
+pub mod completions;
 pub mod devices;
+mod hints;
 pub mod optimize;
 pub mod plot;
+pub mod preview;
 pub mod render;
 pub mod send;
 pub mod sim;
@@ -23,6 +26,14 @@ pub fn report(err: &anyhow::Error) -> ExitCode {
         eprintln!("error: {}", e.message);
         return ExitCode::from(e.code);
     }
+    // The reader went away (`ovoid … | head`): not a failure of ours.
+    let broken_pipe = err.chain().any(|e| {
+        e.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    });
+    if broken_pipe {
+        return ExitCode::SUCCESS;
+    }
     let usage = err.downcast_ref::<UsageError>().is_some();
     // Deck diagnostics already carry `file:line:col: error:`; others get a prefix.
     let text = format!("{err:#}");
@@ -30,6 +41,9 @@ pub fn report(err: &anyhow::Error) -> ExitCode {
         eprintln!("{text}");
     } else {
         eprintln!("error: {text}");
+    }
+    if let Some(hint) = hints::next_step(err) {
+        eprintln!("  help: {hint}");
     }
     if usage {
         eprintln!("For more information, try '--help'.");

@@ -34,6 +34,9 @@ pub enum Format {
 /// Hidden-line methods.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {
+    /// Exact: true perspective outlines, visibility along the eye rays, and
+    /// each visible run ending exactly where it is cut.
+    Exact,
     /// The report's method: orthographic profile and z-parallel visibility test.
     #[value(name = "1974")]
     Report1974,
@@ -42,6 +45,7 @@ pub enum MethodArg {
 impl From<MethodArg> for Method {
     fn from(m: MethodArg) -> Self {
         match m {
+            MethodArg::Exact => Method::Exact,
             MethodArg::Report1974 => Method::Report1974,
         }
     }
@@ -54,7 +58,7 @@ pub struct DrawArgs {
     #[arg(long, value_name = "A-B")]
     pub frames: Option<FrameRange>,
     /// Hidden-line method.
-    #[arg(long, value_enum, default_value = "1974")]
+    #[arg(long, value_enum, default_value = "exact")]
     pub method: MethodArg,
     /// Points on every outline (instead of --tolerance).
     #[arg(long, value_name = "N", conflicts_with = "tolerance", value_parser = clap::value_parser!(u32).range(3..=1_000_000))]
@@ -196,8 +200,10 @@ pub struct RenderArgs {
     /// Stroke width in the SVG, mm.
     #[arg(long, value_name = "MM", default_value_t = 0.3)]
     pub stroke_width: f64,
-    /// Print the pen's figures (pen-down and pen-up length, lifts,
-    /// polylines, points) before and after optimizing, to stderr.
+    /// Print to standard error: per frame, the hidden-line engine's figures
+    /// (ellipsoids, outline points, runs, visibility tests made, time); then
+    /// the pen's figures (pen-down and pen-up length, lifts, polylines,
+    /// points) before and after optimizing.
     #[arg(long)]
     pub stats: bool,
     #[command(flatten)]
@@ -221,7 +227,7 @@ pub fn render_deck(path: &Path, opts: &RenderOptions) -> Result<Vec<RenderedFram
 
 /// Print each kind of engine warning once, at the first frame that has it,
 /// with a count of the other frames that have it too.
-fn report_warnings(frames: &[RenderedFrame]) {
+pub(crate) fn report_warnings(frames: &[RenderedFrame]) {
     let mut kinds: Vec<(std::mem::Discriminant<ovoid::hidden::Warning>, usize)> = Vec::new();
     for w in frames.iter().flat_map(|f| &f.warnings) {
         let kind = std::mem::discriminant(w);
@@ -238,8 +244,32 @@ fn report_warnings(frames: &[RenderedFrame]) {
     }
 }
 
+/// One line per frame on standard error, and a total.
+fn print_engine_stats(frames: &[RenderedFrame]) {
+    let mut total = std::time::Duration::ZERO;
+    for f in frames {
+        let s = &f.stats;
+        total += f.elapsed;
+        eprintln!(
+            "frame {}: {} ellipsoids, {} outline points, {} runs, {} tests, {} transitions, {:.3} ms",
+            f.frame.index,
+            f.frame.ellipsoids.len(),
+            s.points,
+            s.runs,
+            s.tests,
+            s.transitions,
+            f.elapsed.as_secs_f64() * 1e3
+        );
+    }
+    eprintln!(
+        "{} frame(s): {:.3} ms in the hidden-line engine (summed over frames)",
+        frames.len(),
+        total.as_secs_f64() * 1e3
+    );
+}
+
 /// `OUT` with `.ext` (unless it already has it).
-fn with_ext(out: &Path, ext: &str) -> PathBuf {
+pub(crate) fn with_ext(out: &Path, ext: &str) -> PathBuf {
     if out.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext)) {
         out.to_path_buf()
     } else {
@@ -250,7 +280,7 @@ fn with_ext(out: &Path, ext: &str) -> PathBuf {
 }
 
 /// `OUT-0001.ext`, `OUT-0002.ext`, … (an `.ext` already on OUT is dropped first).
-fn numbered(out: &Path, n: usize, ext: &str) -> PathBuf {
+pub(crate) fn numbered(out: &Path, n: usize, ext: &str) -> PathBuf {
     let stem = if out.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext)) {
         out.with_extension("")
     } else {
@@ -280,6 +310,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         return finish(&files, stdout, None);
     }
     let frames = render_deck(&args.deck, &opts)?;
+    if args.stats {
+        print_engine_stats(&frames);
+    }
     let files = match args.format {
         Format::Hpgl | Format::Gcode => unreachable!("handled by device_files"),
         Format::Json => {
@@ -374,6 +407,7 @@ fn device_files(args: &RenderArgs, out: &Path) -> Result<Option<Vec<OutputFile>>
         frames, stats, job, ..
     } = deck_job(&args.deck, &args.draw, profile, &args.target)?;
     if args.stats {
+        print_engine_stats(&frames);
         print_stats(&stats);
     }
     let bytes = job.files();

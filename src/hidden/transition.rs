@@ -1,0 +1,413 @@
+//! Where visibility can change along an outline: the roots of two
+//! trigonometric polynomials of degree 2 per occluder, found by certified
+//! subdivision (reference notes §3d).
+//!
+//! Along outline i, `X(t) = c_i + u·cos t + w·sin t` (map space). For an
+//! occluder j put `d(t) = X(t) − c_j`. Visibility against j can change only
+//! where
+//!
+//! * `dᵀM_j d − 1 = 0`: the outline pierces j's surface, or
+//! * `d_xyᵀS_j d_xy − 1 = 0` (S_j j's profile conic): the outline crosses
+//!   j's outline,
+//!
+//! and each of these is `g(t) = k₀ + k₁cos t + k₂sin t + k₃cos 2t + k₄sin 2t`.
+//!
+//! Roots are isolated by subdividing [0, 2π), with g and g′ known at both
+//! ends of each interval and L₂ = |k₁| + |k₂| + 4(|k₃| + |k₄|) ≥ max|g″|:
+//!
+//! * no root, when g(a), g(b) have one sign and the Taylor lower bounds from
+//!   both ends stay on that side over their halves:
+//!   `|g(a)| ± g′(a)·h/2 − L₂h²/8 > 0` and the same from b;
+//! * exactly one root, when g changes sign and g′ cannot vanish:
+//!   g′(a), g′(b) of one sign with `|g′(a)| + |g′(b)| > L₂·h`.
+//!
+//! A lone sign change is then polished by Newton kept inside the bracket. An interval narrower than
+//! [`MIN_WIDTH`] that is neither certified nor changes sign holds only a
+//! tangency (an even root), which never changes visibility, or two simple
+//! roots closer than [`MIN_WIDTH`] — a sliver far below any drawing
+//! tolerance — and is left out.
+
+use glam::{DMat2, DMat3, DVec3};
+
+/// The narrowest interval subdivision goes to (radians of the outline's
+/// parameter).
+pub const MIN_WIDTH: f64 = 1e-12;
+
+/// `k₀ + k₁cos t + k₂sin t + k₃cos 2t + k₄sin 2t`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrigPoly {
+    /// The coefficients k₀ … k₄.
+    pub k: [f64; 5],
+}
+
+impl TrigPoly {
+    /// `dᵀNd − 1` along `d(t) = d₀ + u cos t + w sin t`, N symmetric 3×3.
+    pub fn quadric(n: &DMat3, d0: DVec3, u: DVec3, w: DVec3) -> Self {
+        let ip = |x: DVec3, y: DVec3| x.dot(*n * y);
+        Self::from_products(
+            ip(d0, d0),
+            ip(d0, u),
+            ip(d0, w),
+            ip(u, u),
+            ip(w, w),
+            ip(u, w),
+        )
+    }
+
+    /// `d_xyᵀSd_xy − 1` (only the x, y parts), S symmetric 2×2.
+    pub fn conic(s: &DMat2, d0: DVec3, u: DVec3, w: DVec3) -> Self {
+        let ip = |x: DVec3, y: DVec3| x.truncate().dot(*s * y.truncate());
+        Self::from_products(
+            ip(d0, d0),
+            ip(d0, u),
+            ip(d0, w),
+            ip(u, u),
+            ip(w, w),
+            ip(u, w),
+        )
+    }
+
+    /// Whether `|d(t)|_S ≥ |d₀|_S − max_t|u cos t + w sin t|_S > 1` for every t:
+    /// the curve stays outside the conic `d_xyᵀSd_xy = 1` (so
+    /// [`conic`](Self::conic) is positive all round), from the largest
+    /// eigenvalue of the Gram matrix of u, w.
+    pub fn conic_outside(s: &DMat2, d0: DVec3, u: DVec3, w: DVec3) -> bool {
+        let ip = |x: DVec3, y: DVec3| x.truncate().dot(*s * y.truncate());
+        let (uu, ww, uw) = (ip(u, u), ip(w, w), ip(u, w));
+        let half = 0.5 * (uu - ww);
+        let reach = (0.5 * (uu + ww) + (half * half + uw * uw).sqrt()).sqrt();
+        ip(d0, d0).sqrt() - reach > 1.0
+    }
+
+    fn from_products(dd: f64, du: f64, dw: f64, uu: f64, ww: f64, uw: f64) -> Self {
+        Self {
+            k: [
+                dd - 1.0 + 0.5 * (uu + ww),
+                2.0 * du,
+                2.0 * dw,
+                0.5 * (uu - ww),
+                uw,
+            ],
+        }
+    }
+
+    /// g(t), given (cos t, sin t).
+    #[inline]
+    pub fn eval_cs(&self, c: f64, s: f64) -> f64 {
+        let k = &self.k;
+        let c2 = c * c - s * s;
+        let s2 = 2.0 * s * c;
+        k[0] + k[1] * c + k[2] * s + k[3] * c2 + k[4] * s2
+    }
+
+    /// g(t).
+    pub fn eval(&self, t: f64) -> f64 {
+        let (s, c) = t.sin_cos();
+        self.eval_cs(c, s)
+    }
+
+    /// (g(t), g′(t)).
+    pub fn eval_d(&self, t: f64) -> (f64, f64) {
+        let (s, c) = t.sin_cos();
+        let k = &self.k;
+        let c2 = c * c - s * s;
+        let s2 = 2.0 * s * c;
+        (
+            k[0] + k[1] * c + k[2] * s + k[3] * c2 + k[4] * s2,
+            -k[1] * s + k[2] * c - 2.0 * k[3] * s2 + 2.0 * k[4] * c2,
+        )
+    }
+
+    /// The sign of g where it has no root at all: `Some(sign)` when
+    /// `|k₀| > |k₁| + |k₂| + |k₃| + |k₄|`.
+    pub fn constant_sign(&self) -> Option<f64> {
+        let k = &self.k;
+        let rest = k[1].abs() + k[2].abs() + k[3].abs() + k[4].abs();
+        (k[0].abs() > rest).then(|| k[0].signum())
+    }
+
+    /// Whether g is zero to rounding (every coefficient below 1e-9).
+    pub fn is_negligible(&self) -> bool {
+        self.k.iter().all(|k| k.abs() < 1e-9)
+    }
+
+    /// (g, g′) given (cos t, sin t).
+    #[inline]
+    fn eval_cs_d(&self, c: f64, s: f64) -> (f64, f64) {
+        let k = &self.k;
+        let c2 = c * c - s * s;
+        let s2 = 2.0 * s * c;
+        (
+            k[0] + k[1] * c + k[2] * s + k[3] * c2 + k[4] * s2,
+            -k[1] * s + k[2] * c - 2.0 * k[3] * s2 + 2.0 * k[4] * c2,
+        )
+    }
+
+    /// The sign changes of g in [0, 2π), in increasing order, pushed onto
+    /// `out`. Returns the number of g evaluations made.
+    pub fn roots(&self, out: &mut Vec<f64>) -> usize {
+        let k = &self.k;
+        let scale = k.iter().map(|x| x.abs()).sum::<f64>();
+        if self.constant_sign().is_some() || scale.is_nan() || scale <= 1e-300 || !scale.is_finite()
+        {
+            return 0;
+        }
+        let l2 = k[1].abs() + k[2].abs() + 4.0 * (k[3].abs() + k[4].abs());
+        let mut iso = Isolate {
+            g: self,
+            l2,
+            evals: 0,
+            out,
+        };
+        // Eight starting intervals, their ends at multiples of π/4 (cos and
+        // sin from a table).
+        const START: usize = 8;
+        const R: f64 = std::f64::consts::FRAC_1_SQRT_2;
+        const CS: [(f64, f64); 8] = [
+            (1.0, 0.0),
+            (R, R),
+            (0.0, 1.0),
+            (-R, R),
+            (-1.0, 0.0),
+            (-R, -R),
+            (0.0, -1.0),
+            (R, -R),
+        ];
+        let h = std::f64::consts::TAU / START as f64;
+        let nodes: [Node; START] = std::array::from_fn(|i| {
+            let (c, s) = CS[i];
+            let (g, d) = self.eval_cs_d(c, s);
+            Node {
+                t: i as f64 * h,
+                c,
+                s,
+                g,
+                d,
+            }
+        });
+        iso.evals += START;
+        for i in 0..START {
+            let mut b = nodes[(i + 1) % START];
+            b.t = (i + 1) as f64 * h;
+            iso.interval(nodes[i], b, 0);
+        }
+        iso.evals
+    }
+}
+
+/// A point of the parameter with its cosine, sine, g and g′.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    t: f64,
+    c: f64,
+    s: f64,
+    g: f64,
+    d: f64,
+}
+
+struct Isolate<'a> {
+    g: &'a TrigPoly,
+    l2: f64,
+    evals: usize,
+    out: &'a mut Vec<f64>,
+}
+
+impl Isolate<'_> {
+    /// `[a, b]`, b − a < π: the midpoint's cosine and sine come from the
+    /// normalised sum of the ends', with no trigonometry.
+    fn interval(&mut self, a: Node, b: Node, depth: u32) {
+        let h = b.t - a.t;
+        let q = self.l2 * h * h / 8.0;
+        if (a.g < 0.0) != (b.g < 0.0) {
+            // g′ keeps one sign over [a, b]: the only root.
+            let monotone = (a.d < 0.0) == (b.d < 0.0) && a.d.abs() + b.d.abs() > self.l2 * h;
+            if monotone || h < MIN_WIDTH || depth > 80 {
+                let t = self.polish(a, b);
+                self.out.push(t);
+                return;
+            }
+        } else {
+            // Lower bounds of |g| from each end over its half.
+            let sg = if a.g < 0.0 { -1.0 } else { 1.0 };
+            let from_a = sg * (a.g + a.d * 0.5 * h) - q;
+            let from_b = sg * (b.g - b.d * 0.5 * h) - q;
+            if from_a > 0.0 && from_b > 0.0 {
+                return;
+            }
+            if h < MIN_WIDTH || depth > 80 {
+                // A tangency, or a sliver narrower than MIN_WIDTH.
+                return;
+            }
+        }
+        let (cm, sm) = (a.c + b.c, a.s + b.s);
+        let k = (cm * cm + sm * sm).sqrt().recip();
+        let (c, s) = (cm * k, sm * k);
+        let (g, d) = self.g.eval_cs_d(c, s);
+        self.evals += 1;
+        let m = Node {
+            t: 0.5 * (a.t + b.t),
+            c,
+            s,
+            g,
+            d,
+        };
+        self.interval(a, m, depth + 1);
+        self.interval(m, b, depth + 1);
+    }
+
+    /// The root in `[a, b]` where g changes sign: Newton from the secant
+    /// point, kept inside the bracket (bisection when it would leave). The
+    /// iterates are `a + δ` with cos δ, sin δ from their Taylor series
+    /// (b − a ≤ π/4), turned from a's cosine and sine: no trigonometry.
+    fn polish(&mut self, a: Node, b: Node) -> f64 {
+        let (mut lo, mut glo, mut hi) = (0.0, a.g, b.t - a.t);
+        let mut x = hi * (a.g / (a.g - b.g));
+        if !(x > lo && x < hi) {
+            x = 0.5 * (lo + hi);
+        }
+        let eval = |x: f64| {
+            if x.abs() <= 0.8 {
+                let (sd, cd) = sin_cos_small(x);
+                self.g.eval_cs_d(a.c * cd - a.s * sd, a.s * cd + a.c * sd)
+            } else {
+                self.g.eval_d(a.t + x)
+            }
+        };
+        for _ in 0..100 {
+            let (g, dg) = eval(x);
+            self.evals += 1;
+            if g == 0.0 {
+                return a.t + x;
+            }
+            if (g < 0.0) == (glo < 0.0) {
+                lo = x;
+                glo = g;
+            } else {
+                hi = x;
+            }
+            let newton = x - g / dg;
+            if newton > lo && newton < hi {
+                let step = (newton - x).abs();
+                // Newton converges quadratically: once the step is below
+                // 1e-8 the error left after it is ~1e-16.
+                if step < 1e-8 {
+                    return a.t + newton;
+                }
+                x = newton;
+            } else {
+                x = 0.5 * (lo + hi);
+            }
+            if hi - lo <= 1e-15 {
+                break;
+            }
+        }
+        a.t + x
+    }
+}
+
+/// (sin x, cos x) for |x| ≤ 0.8 from Taylor series to x²¹ / x²⁰ (the next
+/// terms are below 1e-22).
+#[inline]
+fn sin_cos_small(x: f64) -> (f64, f64) {
+    let x2 = x * x;
+    let mut s = 1.0;
+    let mut c = 1.0;
+    // sin x = x(1 − x²/(2·3)(1 − x²/(4·5)(…))), cos x = 1 − x²/(1·2)(1 − x²/(3·4)(…)).
+    for k in (1..=10).rev() {
+        let k = k as f64;
+        s = 1.0 - x2 / ((2.0 * k) * (2.0 * k + 1.0)) * s;
+        c = 1.0 - x2 / ((2.0 * k - 1.0) * (2.0 * k)) * c;
+    }
+    (x * s, c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::TAU;
+
+    fn roots(p: &TrigPoly) -> Vec<f64> {
+        let mut v = Vec::new();
+        p.roots(&mut v);
+        v
+    }
+
+    #[test]
+    fn a_shifted_circle_crosses_the_unit_circle_at_known_angles() {
+        // d(t) = (0.5, 0, 0) + (cos t, sin t, 0): |d|² − 1 = 0.25 + cos t,
+        // zero at cos t = −¼.
+        let n = DMat3::IDENTITY;
+        let p = TrigPoly::quadric(&n, DVec3::new(0.5, 0.0, 0.0), DVec3::X, DVec3::Y);
+        let r = roots(&p);
+        let t0 = (-0.25f64).acos();
+        assert_eq!(r.len(), 2, "{r:?}");
+        assert!((r[0] - t0).abs() < 1e-14, "{r:?}");
+        assert!((r[1] - (TAU - t0)).abs() < 1e-14, "{r:?}");
+    }
+
+    #[test]
+    fn small_angle_sine_and_cosine_are_exact() {
+        for i in 0..=160 {
+            let x = -0.8 + 0.01 * i as f64;
+            let (s, c) = sin_cos_small(x);
+            assert!(
+                (s - x.sin()).abs() < 2e-16 && (c - x.cos()).abs() < 2e-16,
+                "{x}"
+            );
+        }
+    }
+
+    #[test]
+    fn near_biquadratic_roots_are_not_dropped() {
+        // The reference notes' troublesome pelvis/chest quartic, as a trig
+        // polynomial: g = k0 + k3 cos 2t with tiny odd terms: 4 roots.
+        let p = TrigPoly {
+            k: [0.3, 1e-9, -1e-9, 0.7, 1e-10],
+        };
+        let r = roots(&p);
+        assert_eq!(r.len(), 4, "{r:?}");
+        for t in r {
+            assert!(p.eval(t).abs() < 1e-14);
+        }
+        // A tangency (double root) gives no sign change and no root.
+        let p = TrigPoly {
+            k: [1.0, 1.0, 0.0, 0.0, 0.0],
+        };
+        assert!(roots(&p).is_empty());
+        // Identically zero: nothing.
+        assert!(roots(&TrigPoly { k: [0.0; 5] }).is_empty());
+    }
+
+    #[test]
+    fn random_polynomials_match_dense_sign_changes() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for _ in 0..500 {
+            let p = TrigPoly {
+                k: [rnd(), rnd(), rnd(), rnd(), rnd()],
+            };
+            let r = roots(&p);
+            let n = 20000;
+            let mut dense = 0;
+            for i in 0..n {
+                let a = p.eval(TAU * i as f64 / n as f64);
+                let b = p.eval(TAU * (i + 1) as f64 / n as f64);
+                if (a < 0.0) != (b < 0.0) {
+                    dense += 1;
+                }
+            }
+            assert_eq!(r.len(), dense, "{p:?} {r:?}");
+            for w in r.windows(2) {
+                assert!(w[0] < w[1]);
+            }
+            for t in &r {
+                assert!(p.eval(*t).abs() < 1e-12, "{p:?} {t}");
+            }
+        }
+    }
+}
