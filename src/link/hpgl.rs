@@ -2,7 +2,8 @@
 //! hardwire, with `OA;OE;` sync points.
 //!
 //! * Query (default): before a command that may not fit, ask `ESC.B` (free
-//!   bytes, answered on receipt) and send at most that many bytes.
+//!   bytes, answered on receipt) and send at most that many bytes; a long
+//!   command goes in pieces (the plotter parses as bytes come).
 //! * Xon/Xoff: `ESC.I<threshold>;;17:` + `ESC.N;19:`; the port's software
 //!   flow control holds writes while the plotter has sent XOFF.
 //! * ENQ/ACK: `ESC.H<block>;5;6:`; before each block of at most `block`
@@ -220,15 +221,23 @@ impl Hpgl {
     fn write_block(&mut self, io: &mut Io, chunk: &[u8]) -> Result<(), LinkError> {
         match self.mode {
             HpglHandshake::Query => {
-                let need = chunk.len().min(self.buffer);
-                while self.free < need {
-                    self.free = self.free_space(io)?;
-                    if self.free < need {
-                        std::thread::sleep(Duration::from_millis(2));
+                // The plotter parses as bytes come, so a command may go in
+                // pieces: send what fits as soon as a block's room is free
+                // rather than wait for the whole command's.
+                let mut rest = chunk;
+                while !rest.is_empty() {
+                    let need = rest.len().min(self.block);
+                    while self.free < need {
+                        self.free = self.free_space(io)?;
+                        if self.free < need {
+                            std::thread::sleep(Duration::from_millis(2));
+                        }
                     }
+                    let n = rest.len().min(self.free);
+                    io.write_all(&rest[..n])?;
+                    self.free -= n;
+                    rest = &rest[n..];
                 }
-                io.write_all(chunk)?;
-                self.free -= chunk.len().min(self.free);
             }
             HpglHandshake::EnqAck => {
                 if self.credit + chunk.len() > self.block {

@@ -1,14 +1,24 @@
-//! Marlin streaming: `N<line> <command>*<checksum>`, one line in flight.
+//! Marlin streaming: `N<line> <command>*<checksum>`, several lines in
+//! flight within the receive buffer.
 //!
-//! Marlin answers `ok` when a line is queued. A corrupted line brings
-//! `Error:checksum mismatch…` / `Error:Line Number is not Last Line
-//! Number+1…`, then `Resend: N` and an `ok` that acknowledges nothing: the
-//! host sends line N again (go-back-N; with one line in flight that is the
-//! last line). `busy: processing` keeps a long command from timing out.
+//! Marlin answers `ok` when a line has been taken off its command queue,
+//! so every line not yet acknowledged is in its receive buffer or its
+//! command queue: keeping the unacknowledged bytes under the receive
+//! buffer's size can never overflow it (the same counting Grbl senders
+//! use), and the device always has the next lines at hand.
+//!
+//! A corrupted line brings `Error:checksum mismatch…` / `Error:Line Number
+//! is not Last Line Number+1…`; Marlin then empties its receive buffer and
+//! asks `Resend: N`, followed by an `ok` that acknowledges nothing. Lines
+//! that were still on the wire are refused the same way, each with its
+//! own `Resend: N`. So the host waits until the line has been quiet for a
+//! moment (every refusal in), then sends line N and those after it again
+//! (go-back-N). `busy: processing` keeps a long command from timing out.
 //! `M110 N0` sets the line number at start; `M400` is the sync point (its
 //! `ok` comes once the planner is empty).
 
 use std::collections::VecDeque;
+use std::time::{Duration, Instant};
 
 use super::driver::{Driver, check_immediate};
 use super::error::LinkError;
@@ -39,6 +49,14 @@ pub struct Marlin {
     next_n: u64,
     /// Frames sent and not yet acknowledged (line number, frame, tag).
     inflight: VecDeque<(u64, Vec<u8>, Option<usize>)>,
+    /// Bytes of `inflight`.
+    inflight_bytes: usize,
+    /// Most unacknowledged bytes: the receive buffer less one.
+    window: usize,
+    /// A resend asked for (line number) and when the last request came.
+    resend: Option<(u64, Instant)>,
+    /// How long the line must be quiet before resending.
+    settle: Duration,
     skip_ok: usize,
     syncs: usize,
     cancel: CancelToken,
@@ -46,12 +64,24 @@ pub struct Marlin {
     kicked: bool,
 }
 
+/// How long to wait for every refusal of a bad line to come in: a full
+/// window crossing the line twice, and then some.
+fn settle(window: usize, baud: u32) -> Duration {
+    Duration::from_secs_f64(2.0 * window as f64 * 10.0 / f64::from(baud.max(1)))
+        + Duration::from_millis(20)
+}
+
 impl Marlin {
-    /// A driver.
-    pub fn new(cancel: CancelToken) -> Self {
+    /// A driver for a receive buffer of `rx_size` bytes at `baud`.
+    pub fn new(rx_size: usize, baud: u32, cancel: CancelToken) -> Self {
+        let window = rx_size.saturating_sub(1).max(1);
         Marlin {
             next_n: 1,
             inflight: VecDeque::new(),
+            inflight_bytes: 0,
+            window,
+            resend: None,
+            settle: settle(window, baud),
             skip_ok: 0,
             syncs: 0,
             cancel,
@@ -66,11 +96,12 @@ impl Marlin {
                 self.skip_ok -= 1;
                 return Ok(());
             }
-            let Some((_, _, tag)) = self.inflight.pop_front() else {
+            let Some((_, f, tag)) = self.inflight.pop_front() else {
                 return Err(LinkError::Garbage(format!(
                     "{line} with no line outstanding"
                 )));
             };
+            self.inflight_bytes -= f.len();
             if let Some(t) = tag {
                 self.syncs -= 1;
                 self.done.push(t);
@@ -85,18 +116,15 @@ impl Marlin {
                 .map_err(|_| LinkError::Garbage(line.to_string()))?;
             // The ok that follows acknowledges the request, not a line.
             self.skip_ok += 1;
-            let Some(at) = self.inflight.iter().position(|f| f.0 == n) else {
+            if !self.inflight.iter().any(|f| f.0 == n) {
                 return Err(LinkError::Device {
                     code: format!("Resend: {n}"),
                     meaning: "Marlin asked for a line the host no longer holds".into(),
                 });
-            };
-            let frames: Vec<Vec<u8>> = self.inflight.iter().skip(at).map(|f| f.1.clone()).collect();
-            // Lines after N are discarded by Marlin; with one line in
-            // flight there are none.
-            for f in frames {
-                io.write_all(&f)?;
             }
+            // Lines still on the wire will be refused too: resend once the
+            // line is quiet.
+            self.resend = Some((n, Instant::now()));
             io.expect_reply();
         } else if let Some(e) = line.strip_prefix("Error:") {
             let transmission = ["checksum", "Line Number", "No Checksum", "No Line Number"]
@@ -137,6 +165,22 @@ impl Marlin {
             self.kicked = false;
             self.handle(io, &line)?;
         }
+        if let Some((n, at)) = self.resend
+            && at.elapsed() >= self.settle
+            && io.last_heard.elapsed() >= self.settle
+        {
+            self.resend = None;
+            let frames: Vec<Vec<u8>> = self
+                .inflight
+                .iter()
+                .skip_while(|f| f.0 != n)
+                .map(|f| f.1.clone())
+                .collect();
+            for f in frames {
+                io.write_all(&f)?;
+            }
+            io.expect_reply();
+        }
         if !self.inflight.is_empty() {
             // A newline lost to line noise leaves Marlin waiting for the end
             // of the line: one newline completes it, and Marlin asks for the
@@ -156,14 +200,19 @@ impl Marlin {
         cmd: &[u8],
         tag: Option<usize>,
     ) -> Result<(), LinkError> {
-        while !self.inflight.is_empty() {
+        let n = self.next_n;
+        let f = frame(n, cmd);
+        while !self.inflight.is_empty()
+            && (self.resend.is_some() || self.inflight_bytes + f.len() > self.window)
+        {
             self.poll_once(io)?;
         }
-        let n = self.next_n;
         self.next_n += 1;
-        let f = frame(n, cmd);
-        io.expect_reply();
+        if self.inflight.is_empty() {
+            io.expect_reply();
+        }
         io.write_all(&f)?;
+        self.inflight_bytes += f.len();
         self.inflight.push_back((n, f, tag));
         Ok(())
     }
@@ -171,10 +220,14 @@ impl Marlin {
 
 impl Driver for Marlin {
     fn start(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        if let Some(baud) = io.baud() {
+            self.settle = settle(self.window, baud);
+        }
         // Unnumbered, so it is accepted whatever line Marlin expects.
         io.expect_reply();
         io.write_all(b"M110 N0\n")?;
         self.inflight.push_back((0, Vec::new(), None));
+        self.inflight_bytes = 0;
         while !self.inflight.is_empty() {
             self.poll_once(io)?;
         }
@@ -210,14 +263,29 @@ impl Driver for Marlin {
     }
 
     fn abort(&mut self, io: &mut Io, pen_up: &[u8]) {
-        // Quick stop (discard the planner), then lift the pen.
-        let _ = io.write_all(b"M410\n");
+        // Quick stop (discard the planner), then lift the pen: only into
+        // room the receive buffer has, since a stalled Marlin reads
+        // nothing and bytes beyond its buffer would be lost half-way.
+        let mut bytes = b"M410\n".to_vec();
         for line in pen_up.split_inclusive(|&b| b == b'\n') {
             if !line.starts_with(b"M400") {
-                let _ = io.write_all(line);
+                bytes.extend_from_slice(line);
             }
         }
-        let _ = io.drain();
+        let until = Instant::now() + io.timeout.min(Duration::from_secs(1));
+        while self.inflight_bytes + bytes.len() > self.window && Instant::now() < until {
+            if self.poll_with(io, true).is_err() {
+                break;
+            }
+        }
+        if self.inflight_bytes + bytes.len() <= self.window {
+            let _ = io.write_all(&bytes);
+            let _ = io.drain();
+        } else {
+            log::warn!(
+                "marlin: no room in the receive buffer to stop; the device keeps what it holds"
+            );
+        }
     }
 }
 

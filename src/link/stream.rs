@@ -147,7 +147,11 @@ pub fn driver_for(
             profile.serial.buffer_bytes,
             cancel.clone(),
         )),
-        (Protocol::Gcode, Some(Dialect::Marlin)) => Box::new(Marlin::new(cancel.clone())),
+        (Protocol::Gcode, Some(Dialect::Marlin)) => Box::new(Marlin::new(
+            profile.serial.buffer_bytes,
+            profile.serial.baud,
+            cancel.clone(),
+        )),
         (Protocol::Gcode, _) => Box::new(Grbl::new(
             profile.serial.buffer_bytes,
             opts.unlock,

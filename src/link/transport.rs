@@ -227,6 +227,11 @@ impl Io {
         self.last_heard = Instant::now();
     }
 
+    /// The port's baud rate, when it has one.
+    pub fn baud(&self) -> Option<u32> {
+        self.port.baud_rate().ok().filter(|&b| b > 0)
+    }
+
     /// Wait until everything written has left the host.
     pub fn drain(&mut self) -> Result<(), LinkError> {
         self.port.flush().map_err(io_error)

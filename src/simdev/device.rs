@@ -16,6 +16,10 @@ use crate::link::marlin::checksum;
 const XON: u8 = 0x11;
 const XOFF: u8 = 0x13;
 const PLANNER_BLOCKS: usize = 16;
+/// Simulated seconds a reboot takes (a bootloader's wait).
+const BOOT_S: f64 = 0.5;
+/// How long a device told to stop may make no progress before it quits.
+const JAMMED: Duration = Duration::from_secs(2);
 
 struct Dev {
     profile: DeviceProfile,
@@ -55,6 +59,8 @@ struct Dev {
     hold: bool,
     last_n: i64,
     halted: bool,
+    /// Rebooting until then: bytes arriving are lost.
+    boot_until: f64,
 }
 
 impl Dev {
@@ -78,6 +84,9 @@ impl Dev {
     fn receive(&mut self, b: u8, t: f64) {
         self.received += 1;
         self.first_byte.get_or_insert(t);
+        if t < self.boot_until {
+            return;
+        }
         if self.is_hpgl() {
             self.receive_hpgl(b, t);
         } else {
@@ -195,7 +204,14 @@ impl Dev {
     fn execute_hpgl(&mut self, now: f64) {
         loop {
             let Some(end) = self.input.iter().position(|&(b, _)| b == b';') else {
-                return;
+                // A plotter parses as bytes come: the complete coordinate
+                // pairs of a PU/PD/PA/PR still being received are plotted
+                // before its terminator arrives, so a command longer than
+                // the buffer (or than the Xoff threshold) never jams it.
+                if !self.execute_partial(now) {
+                    return;
+                }
+                continue;
             };
             let complete = self.input[end].1;
             let start = self.exec_free.max(complete);
@@ -227,6 +243,28 @@ impl Dev {
         }
     }
 
+    /// Plot the complete coordinate pairs at the head of an unterminated
+    /// PU/PD/PA/PR, keeping its mnemonic for the rest. Returns whether any
+    /// were plotted.
+    fn execute_partial(&mut self, now: f64) -> bool {
+        let bytes: Vec<u8> = self.input.iter().map(|&(b, _)| b).collect();
+        let Some(split) = pairs_prefix(&bytes) else {
+            return false;
+        };
+        let complete = self.input[split.separator].1;
+        let start = self.exec_free.max(complete);
+        if start > now {
+            return false;
+        }
+        let mut cmd = bytes[..split.separator].to_vec();
+        cmd.push(b';');
+        self.input.drain(split.numbers..=split.separator);
+        self.flow(start);
+        self.executed.extend_from_slice(&cmd);
+        self.run_exec(&cmd, start);
+        true
+    }
+
     fn receive_line(&mut self, b: u8, t: f64) {
         let grbl = self.profile.dialect != Some(Dialect::Marlin);
         if grbl {
@@ -254,7 +292,7 @@ impl Dev {
                     return;
                 }
                 0x18 => {
-                    self.reset(t, "soft reset");
+                    self.reset(t, "soft reset", false);
                     return;
                 }
                 _ => {}
@@ -263,8 +301,17 @@ impl Dev {
         self.push_input(b, t);
     }
 
-    fn reset(&mut self, t: f64, why: &str) {
+    /// Reset. A `reboot` (power, DTR, watchdog) takes [`BOOT_S`] during
+    /// which arriving bytes are lost, then the banner; a soft reset is
+    /// at once.
+    fn reset(&mut self, t: f64, why: &str, reboot: bool) {
         self.fired.push(format!("reset ({why})"));
+        let t = if reboot {
+            self.boot_until = t + BOOT_S;
+            self.boot_until
+        } else {
+            t
+        };
         let moving = self.exec_free > t;
         self.input.clear();
         self.planner.clear();
@@ -330,6 +377,8 @@ impl Dev {
                         last + 1
                     );
                     self.reply(parse, r.as_bytes());
+                    // Marlin empties its receive buffer after a bad line.
+                    self.input.clear();
                     continue;
                 }
                 // N<n> … *<cs>
@@ -355,6 +404,7 @@ impl Dev {
                         let r =
                             format!("Error:{why}, Last Line: {last}\nResend: {}\nok\n", last + 1);
                         self.reply(parse, r.as_bytes());
+                        self.input.clear();
                         continue;
                     }
                     self.last_n = n;
@@ -466,6 +516,7 @@ pub(super) fn run(
         hold: false,
         last_n: 0,
         halted: false,
+        boot_until: 0.0,
         opts,
     };
     let faults = d.opts.faults.clone();
@@ -478,6 +529,7 @@ pub(super) fn run(
     let mut storm_next = 64u64;
     let mut buf = [0u8; 4096];
     let mut connected = true;
+    let mut stuck: Option<((u64, u64, usize, usize), Instant)> = None;
     loop {
         let real = Instant::now();
         if let Some(u) = stalled_until {
@@ -553,7 +605,7 @@ pub(super) fn run(
             }
             if !reset_done && faults.reset_after.is_some_and(|n| r >= n) {
                 reset_done = true;
-                d.reset(arrive, "injected");
+                d.reset(arrive, "injected", true);
             }
             if !garbage_done && faults.garbage_after.is_some_and(|n| r >= n) {
                 garbage_done = true;
@@ -590,8 +642,21 @@ pub(super) fn run(
             }
         }
         let idle = d.wire.is_empty() && d.out.is_empty() && d.exec_free <= now;
-        if stop.load(Ordering::SeqCst) && idle {
-            break;
+        if stop.load(Ordering::SeqCst) {
+            if idle || d.halted {
+                break;
+            }
+            // Told to stop but jammed (the wire held by an Xoff no one
+            // will lift, a command that never completes): once nothing
+            // has moved for a while and nothing is executing, give up
+            // rather than wait for ever.
+            let mark = (d.received, d.commands, d.executed.len(), d.out.len());
+            if stuck.as_ref().is_none_or(|(m, _)| *m != mark) || d.exec_free > now {
+                stuck = Some((mark, Instant::now()));
+            } else if stuck.as_ref().is_some_and(|(_, t)| t.elapsed() > JAMMED) {
+                d.fired.push("stopped while jammed".into());
+                break;
+            }
         }
         std::thread::sleep(Duration::from_micros(150));
     }
@@ -609,5 +674,74 @@ pub(super) fn run(
         busy_s: d.busy,
         wire_busy_s: d.wire_busy,
         faults_fired: d.fired,
+    }
+}
+
+/// Where the complete coordinate pairs of an unterminated PU/PD/PA/PR end.
+#[derive(Debug, PartialEq, Eq)]
+struct PairsPrefix {
+    /// Index of the first number (just after the mnemonic).
+    numbers: usize,
+    /// Index of the separator after the last complete pair.
+    separator: usize,
+}
+
+/// The complete pairs of `bytes` (an HP-GL command without its `;`): a
+/// number is complete once a separator follows it.
+fn pairs_prefix(bytes: &[u8]) -> Option<PairsPrefix> {
+    let start = bytes.iter().position(|b| !b.is_ascii_whitespace())?;
+    let mnemonic = bytes.get(start..start + 2)?.to_ascii_uppercase();
+    if !matches!(&mnemonic[..], b"PU" | b"PD" | b"PA" | b"PR") {
+        return None;
+    }
+    let numbers = start + 2;
+    let mut count = 0usize;
+    let mut in_number = false;
+    let mut last_pair_end = None;
+    for (i, &b) in bytes.iter().enumerate().skip(numbers) {
+        match b {
+            b'0'..=b'9' | b'+' | b'-' | b'.' => in_number = true,
+            b',' | b' ' | b'\r' | b'\n' | b'\t' => {
+                if in_number {
+                    in_number = false;
+                    count += 1;
+                    if count.is_multiple_of(2) {
+                        last_pair_end = Some(i);
+                    }
+                }
+            }
+            // Anything else: leave it to the terminator.
+            _ => return None,
+        }
+    }
+    last_pair_end.map(|separator| PairsPrefix { numbers, separator })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn complete_pairs_before_the_terminator() {
+        assert_eq!(
+            pairs_prefix(b"PD10,20,30,40,5"),
+            Some(PairsPrefix {
+                numbers: 2,
+                separator: 13
+            })
+        );
+        // The second pair's y has no separator yet: only the first pair.
+        assert_eq!(
+            pairs_prefix(b" PA1,2,3,4"),
+            Some(PairsPrefix {
+                numbers: 3,
+                separator: 6
+            })
+        );
+        assert_eq!(pairs_prefix(b"PD10,20"), None);
+        assert_eq!(pairs_prefix(b"PD10,"), None);
+        assert_eq!(pairs_prefix(b"SP1,2,"), None);
+        assert_eq!(pairs_prefix(b"LBab,cd,"), None);
+        assert_eq!(pairs_prefix(b""), None);
     }
 }

@@ -39,7 +39,8 @@ pub struct Faults {
     /// Report an error when executing this command (0-based, counted over
     /// the commands the device executed).
     pub error_at: Option<u64>,
-    /// Reset (lose everything, print the banner) after this many bytes.
+    /// Reboot (lose everything, ignore what arrives while booting, then
+    /// print the banner) after this many bytes.
     pub reset_after: Option<u64>,
     /// Write garbage on the line after this many bytes.
     pub garbage_after: Option<u64>,

@@ -112,6 +112,7 @@ pub fn run_with(
     progress: &mut dyn Progress,
     cancel: &CancelToken,
 ) -> (Result<StreamReport, Box<Stopped>>, SimResult) {
+    let _watchdog = Watchdog::start(WATCHDOG);
     let dev = SimDevice::spawn(profile, sim).expect("pty");
     let mut serial = profile.serial.clone();
     if stream.hpgl_handshake == HpglHandshake::XonXoff {
@@ -132,6 +133,37 @@ pub fn run_with(
     drop(io);
     let res = dev.finish().expect("device thread");
     (r, res)
+}
+
+/// How long one run may take before the test process gives up: a link
+/// test must fail, never hang.
+pub const WATCHDOG: Duration = Duration::from_secs(240);
+
+/// Ends the test process if it is not dropped in time.
+pub struct Watchdog(Option<std::sync::mpsc::Sender<()>>);
+
+impl Watchdog {
+    /// Arm for `limit`.
+    pub fn start(limit: Duration) -> Self {
+        let (tx, rx) = std::sync::mpsc::channel::<()>();
+        std::thread::spawn(move || {
+            if let Err(std::sync::mpsc::RecvTimeoutError::Timeout) = rx.recv_timeout(limit) {
+                eprintln!(
+                    "link test run exceeded {limit:?}: a sender or the simulated device hangs"
+                );
+                std::process::exit(101);
+            }
+        });
+        Watchdog(Some(tx))
+    }
+}
+
+impl Drop for Watchdog {
+    fn drop(&mut self) {
+        if let Some(tx) = self.0.take() {
+            let _ = tx.send(());
+        }
+    }
 }
 
 /// Stream options for tests.
