@@ -85,16 +85,17 @@ impl Drop for Tmpfs {
     }
 }
 
-/// Fills the file system holding `dir` at the `at`-th progress update.
+/// Fills the file system holding `dir` once `at` strokes are confirmed
+/// (confirmations may come in batches, so not at a count of updates).
 struct FillDisk {
     dir: PathBuf,
-    at: usize,
+    at: u32,
     n: usize,
 }
 impl Progress for FillDisk {
-    fn update(&mut self, _info: &ProgressInfo) {
-        self.n += 1;
-        if self.n == self.at {
+    fn update(&mut self, info: &ProgressInfo) {
+        if self.n == 0 && info.strokes_done >= self.at && info.strokes_done < info.strokes {
+            self.n += 1;
             let chunk = vec![0u8; 4096];
             let mut f = std::fs::File::create(self.dir.join("filler")).expect("filler");
             use std::io::Write;
@@ -122,7 +123,7 @@ fn disk_full_mid_job_stops_safely_and_keeps_the_last_journal() {
     let so = stream_opts(HpglHandshake::Query, Some(jpath.clone()));
     let mut fill = FillDisk {
         dir: mnt.clone(),
-        at: 10,
+        at: 4,
         n: 0,
     };
     let (r, d1) = run_with(
@@ -155,17 +156,18 @@ fn disk_full_mid_job_stops_safely_and_keeps_the_last_journal() {
     assert!(redrawn <= 2, "{redrawn}");
 }
 
-/// Requests a stop at the `at`-th progress update (as Ctrl-C would).
+/// Interrupts (once or twice, as Ctrl-C would) once `at` strokes are
+/// confirmed drawn.
 struct Interrupt {
     cancel: CancelToken,
-    at: usize,
+    at: u32,
     n: usize,
     twice: bool,
 }
 impl Progress for Interrupt {
-    fn update(&mut self, _info: &ProgressInfo) {
-        self.n += 1;
-        if self.n == self.at {
+    fn update(&mut self, info: &ProgressInfo) {
+        if self.n == 0 && info.strokes_done >= self.at && info.strokes_done < info.strokes {
+            self.n += 1;
             self.cancel.request();
             if self.twice {
                 self.cancel.request();
@@ -190,7 +192,7 @@ fn first_interrupt_finishes_the_stroke_parks_and_resumes_cleanly() {
         let cancel = CancelToken::new();
         let mut int = Interrupt {
             cancel: cancel.clone(),
-            at: 12,
+            at: 5,
             n: 0,
             twice: false,
         };
@@ -257,7 +259,7 @@ fn second_interrupt_stops_at_once() {
     let cancel = CancelToken::new();
     let mut int = Interrupt {
         cancel: cancel.clone(),
-        at: 12,
+        at: 5,
         n: 0,
         twice: true,
     };

@@ -29,7 +29,8 @@ pub struct SimDeviceArgs {
     /// Write what was drawn here on exit (.svg or .json).
     #[arg(long, value_name = "OUT")]
     pub record: Option<PathBuf>,
-    /// Exit after this many seconds without input once something came.
+    /// Exit once the device has been idle (no input, nothing to draw) this
+    /// many seconds after something came.
     #[arg(long, value_name = "S")]
     pub exit_after: Option<f64>,
     /// Close the line after this many bytes.

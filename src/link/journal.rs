@@ -81,7 +81,16 @@ impl Journal {
             message,
         };
         let text = fs::read_to_string(path).map_err(|e| bad(format!("cannot read it: {e}")))?;
-        let j: Journal = serde_json::from_str(&text)
+        Self::parse(&text, path)
+    }
+
+    /// Read a journal from its text (`path` names it in errors).
+    pub fn parse(text: &str, path: &Path) -> Result<Self, LinkError> {
+        let bad = |message: String| LinkError::Journal {
+            path: path.to_path_buf(),
+            message,
+        };
+        let j: Journal = serde_json::from_str(text)
             .map_err(|e| bad(format!("not an ovoid plot journal ({e})")))?;
         if j.version != JOURNAL_VERSION {
             return Err(bad(format!(

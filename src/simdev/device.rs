@@ -368,6 +368,10 @@ impl Dev {
                 return;
             }
             self.input.drain(..=end);
+            if !grbl && cmd.is_empty() {
+                // Marlin skips empty lines without a reply (Grbl answers ok).
+                continue;
+            }
             if !grbl {
                 // A checksum without a line number is refused, as Marlin does.
                 if !cmd.starts_with('N') && cmd.contains('*') {
@@ -543,13 +547,13 @@ pub(super) fn run(
         }
         now += real.duration_since(last).as_secs_f64() * speed;
         last = real;
+        let mut active = false;
         // Host bytes onto the wire.
         if connected {
             match master.read(&mut buf) {
                 Ok(n) => {
                     if n > 0 {
-                        let ms = started.elapsed().as_millis() as u64 + 1;
-                        last_input_ms.store(ms, Ordering::SeqCst);
+                        active = true;
                     }
                     for &b in &buf[..n] {
                         d.wire.push_back((b, now));
@@ -642,6 +646,11 @@ pub(super) fn run(
             }
         }
         let idle = d.wire.is_empty() && d.out.is_empty() && d.exec_free <= now;
+        // Busy since input first came: receiving or executing.
+        if active || (d.received > 0 && !idle && !d.halted) {
+            let ms = started.elapsed().as_millis() as u64 + 1;
+            last_input_ms.store(ms, Ordering::SeqCst);
+        }
         if stop.load(Ordering::SeqCst) {
             if idle || d.halted {
                 break;

@@ -153,7 +153,8 @@ impl SimHandle {
         &self.path
     }
 
-    /// Whether input came once and none for `d` since.
+    /// Whether input came once and the device has been idle (nothing
+    /// received, on the wire or executing) for `d` since.
     pub fn is_quiet_for(&self, d: std::time::Duration) -> bool {
         let last = self.last_input_ms.load(Ordering::SeqCst);
         last > 0 && self.started.elapsed().as_millis() as u64 > last + d.as_millis() as u64
