@@ -21,7 +21,7 @@ struct Dev {
 
 fn sim_device(device: &str, speed: f64, extra: &[&str], record: &Path) -> Dev {
     let mut child = Command::new(OVOID)
-        .args(["sim-device", "--device", device, "--exit-after", "1.5"])
+        .args(["sim-device", "--device", device])
         .args(["--speed", &speed.to_string()])
         .arg("--record")
         .arg(record)
@@ -37,6 +37,19 @@ fn sim_device(device: &str, speed: f64, extra: &[&str], record: &Path) -> Dev {
     let port = line.trim().to_string();
     assert!(port.starts_with("/dev/pts/"), "{port:?}");
     Dev { child, port }
+}
+
+impl Dev {
+    /// Stop the device as a user would (Ctrl-C: it writes its record and
+    /// exits 0) once the sender is done with it, and wait for it.
+    fn stop(&mut self) -> std::process::ExitStatus {
+        let ok = Command::new("kill")
+            .args(["-INT", &self.child.id().to_string()])
+            .status()
+            .expect("kill");
+        assert!(ok.success());
+        self.child.wait().expect("sim-device exits")
+    }
 }
 
 fn recorded_strokes(path: &Path) -> usize {
@@ -90,7 +103,7 @@ fn fault_message_names_the_resume_command_which_finishes_the_plot() {
         resume.contains(&format!("--resume {}", journal.display())),
         "{resume}"
     );
-    let _ = d1.child.wait();
+    let _ = d1.stop();
     // The device is back (a new pty): the same command with the new port.
     let mut d2 = sim_device("grbl-servo", 200.0, &[], &rec2);
     let words: Vec<String> = resume.split(' ').skip(1).map(str::to_string).collect();
@@ -105,7 +118,7 @@ fn fault_message_names_the_resume_command_which_finishes_the_plot() {
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert!(out.status.success(), "{err}");
     assert!(err.contains("plotted"), "{err}");
-    assert!(d2.child.wait().expect("exits").success());
+    assert!(d2.stop().success());
     let (a, b) = (recorded_strokes(&rec1), recorded_strokes(&rec2));
     let n = job.strokes as usize;
     assert!(
@@ -140,7 +153,7 @@ fn send_streams_a_gcode_file() {
         "--quiet prints nothing: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(d.child.wait().expect("exits").success());
+    assert!(d.stop().success());
     let want = strokes(&ovoid::sim::simulate(&job.files()[0], &p).record).len();
     assert_eq!(recorded_strokes(&rec), want);
     assert!(dir.path().join("bow.marlin-servo.journal").exists());
@@ -172,7 +185,7 @@ fn ctrl_c_stops_cleanly_with_exit_130() {
     assert_eq!(out.status.code(), Some(130), "{err}");
     assert!(err.contains("interrupted by the user"), "{err}");
     assert!(err.contains("to resume: ovoid plot"), "{err}");
-    let _ = d.child.wait();
+    let _ = d.stop();
     let j = ovoid::link::Journal::load(&dir.path().join("bow.hp7475a.journal")).expect("journal");
     assert!(!j.complete);
 }

@@ -10,13 +10,12 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
 use super::devices::registry;
-use super::render::{DrawArgs, render_deck};
-use ovoid::device::{DeviceProfile, FlowControl, Job, JobOptions, Protocol, write_job};
+use super::render::{DrawArgs, deck_job};
+use ovoid::device::{DeviceProfile, FlowControl, Job, JobOptions, Protocol};
 use ovoid::link::{
     CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Progress, ProgressInfo,
     StreamOptions, open, plan_resume, stream_job,
 };
-use ovoid::render;
 use ovoid::simdev::exec::Executor;
 
 /// Exit with this status after the message was printed.
@@ -101,6 +100,10 @@ pub struct PlotArgs {
     /// Clip to the device's hard-clip area instead of refusing.
     #[arg(long)]
     pub clip: bool,
+    /// Draw each layer (each frame, with --layers or --tile) with the next
+    /// pen in the carousel instead of pen 1 throughout.
+    #[arg(long)]
+    pub pen_per_layer: bool,
     /// The serial link.
     #[command(flatten)]
     pub link: LinkArgs,
@@ -110,18 +113,13 @@ pub struct PlotArgs {
 pub fn run(args: &PlotArgs, quiet: bool) -> Result<()> {
     let reg = registry(args.link.devices.as_deref())?;
     let profile = reg.get(&args.link.device)?.clone();
-    let opts = args.draw.options()?;
-    let frames = render_deck(&args.deck, &opts)?;
-    let sheets = render::compose(&frames, &opts)?;
-    let job = write_job(
-        &sheets,
-        &profile,
-        &JobOptions {
-            paper: args.device_paper.clone(),
-            clip: args.clip,
-            ..JobOptions::default()
-        },
-    )?;
+    let opts = JobOptions {
+        paper: args.device_paper.clone(),
+        clip: args.clip,
+        pen_per_layer: args.pen_per_layer,
+        ..JobOptions::default()
+    };
+    let job = deck_job(&args.deck, &args.draw, &profile, &opts)?.job;
     run_link(&job, &profile, &args.link, &args.deck, quiet)
 }
 

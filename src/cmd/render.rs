@@ -144,6 +144,17 @@ pub struct DeviceArgs {
     pub pen_per_layer: bool,
 }
 
+impl DeviceArgs {
+    /// The job options these flags ask for.
+    pub fn job_options(&self) -> JobOptions {
+        JobOptions {
+            clip: self.clip,
+            pen_per_layer: self.pen_per_layer,
+            ..JobOptions::default()
+        }
+    }
+}
+
 /// A deck made ready for a device.
 pub struct DeckJob {
     /// The rendered frames.
@@ -162,20 +173,12 @@ pub fn deck_job(
     deck: &Path,
     draw: &DrawArgs,
     profile: &DeviceProfile,
-    target: &DeviceArgs,
+    job_options: &JobOptions,
 ) -> Result<DeckJob> {
     let opts = render::fit_to_device(&draw.options()?, profile)?;
     let frames = render_deck(deck, &opts)?;
     let (sheets, stats) = render::optimize_sheets(render::layout(&frames, &opts)?, &opts);
-    let job = device::write_job(
-        &sheets,
-        profile,
-        &JobOptions {
-            clip: target.clip,
-            pen_per_layer: target.pen_per_layer,
-            ..JobOptions::default()
-        },
-    )?;
+    let job = device::write_job(&sheets, profile, job_options)?;
     Ok(DeckJob {
         frames,
         sheets,
@@ -405,7 +408,7 @@ fn device_files(args: &RenderArgs, out: &Path) -> Result<Option<Vec<OutputFile>>
     }
     let DeckJob {
         frames, stats, job, ..
-    } = deck_job(&args.deck, &args.draw, profile, &args.target)?;
+    } = deck_job(&args.deck, &args.draw, profile, &args.target.job_options())?;
     if args.stats {
         print_engine_stats(&frames);
         print_stats(&stats);

@@ -58,7 +58,7 @@ pub fn run_to(args: &SimArgs, out: &mut dyn Write) -> anyhow::Result<()> {
             sheets,
             job,
             ..
-        } = deck_job(&args.input, &args.draw, profile, &args.target)?;
+        } = deck_job(&args.input, &args.draw, profile, &args.target.job_options())?;
         let paper = Placement::new(profile, &sheets[0].paper, None)?.paper.name;
         writeln!(
             out,

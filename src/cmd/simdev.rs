@@ -48,7 +48,7 @@ pub struct SimDeviceArgs {
     /// Report an error at this command (0-based).
     #[arg(long, value_name = "COMMAND")]
     pub error_at: Option<u64>,
-    /// Reset (banner, buffer lost) after this many bytes.
+    /// Reboot (buffer lost, then the banner) after this many bytes.
     #[arg(long, value_name = "BYTES")]
     pub reset_after: Option<u64>,
     /// Put garbage on the line after this many bytes.
