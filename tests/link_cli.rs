@@ -189,3 +189,43 @@ fn ctrl_c_stops_cleanly_with_exit_130() {
     let j = ovoid::link::Journal::load(&dir.path().join("bow.hp7475a.journal")).expect("journal");
     assert!(!j.complete);
 }
+
+#[test]
+fn plot_fits_the_drawing_to_the_device_as_render_does() {
+    // With default options the page margin lies inside the HP 7475A's hard
+    // clip; plot must widen it as render does, and draw what render writes.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let render = Command::new(OVOID)
+        .current_dir(dir.path())
+        .arg("render")
+        .arg(deck())
+        .args(["--frames", "1", "--format", "hpgl", "--device", "hp7475a"])
+        .args(["-o", "bow"])
+        .output()
+        .expect("render runs");
+    assert!(
+        render.status.success(),
+        "{}",
+        String::from_utf8_lossy(&render.stderr)
+    );
+    let hpgl = std::fs::read(dir.path().join("bow.hpgl")).expect("bow.hpgl");
+    let p = profile("hp7475a");
+    let want = strokes(&ovoid::sim::simulate(&hpgl, &p).record);
+    assert!(!want.is_empty());
+    let rec = dir.path().join("r.json");
+    let mut d = sim_device("hp7475a", 200.0, &[], &rec);
+    let out = Command::new(OVOID)
+        .current_dir(dir.path())
+        .arg("plot")
+        .arg(deck())
+        .args(["--frames", "1", "--device", "hp7475a", "--port", &d.port])
+        .output()
+        .expect("plot runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(d.stop().success());
+    assert_eq!(recorded_strokes(&rec), want.len());
+}
