@@ -1,7 +1,7 @@
 //! Link efficiency against the simulated devices: link utilization, device
 //! idle time, and the plot time against max(motion time, bytes ÷ link
-//! rate). Runs a few short plots (sped-up simulated clock) and prints the
-//! figures; `cargo bench --bench link`.
+//! rate). Runs a few short plots (sped-up simulated clock, journal kept as
+//! `ovoid plot` keeps it) and prints the figures; `cargo bench --bench link`.
 
 use std::path::Path;
 use std::time::Duration;
@@ -72,9 +72,13 @@ fn main() {
             )
             .expect("open");
             let mut io = Io::new(port, Duration::from_secs(5));
+            // With a journal, as `ovoid plot` streams: its atomic writes
+            // after every confirmed stroke are part of the cost.
+            let dir = tempfile::tempdir().expect("tempdir");
             let so = StreamOptions {
                 hpgl_handshake: hs,
                 lookahead,
+                journal: Some(dir.path().join("bench.journal")),
                 ..StreamOptions::default()
             };
             let r = stream_job(
