@@ -60,6 +60,12 @@ enum Command {
     Sim(cmd::sim::SimArgs),
     /// Join, simplify and reorder the strokes of an SVG for plotting.
     Optimize(cmd::optimize::OptimizeArgs),
+    /// Plot a deck on a plotter over a serial port.
+    Plot(cmd::plot::PlotArgs),
+    /// Stream an HP-GL or G-code file to a plotter over a serial port.
+    Send(cmd::send::SendArgs),
+    /// Run a simulated plotter on a pseudo-terminal (prints its port).
+    SimDevice(cmd::simdev::SimDeviceArgs),
     /// Preview a deck (or an SVG) as PNG: a contact sheet of its frames, an
     /// animation (APNG), or the pen-up travel drawn over the lines.
     Preview(cmd::preview::PreviewArgs),
@@ -94,6 +100,9 @@ fn main() -> ExitCode {
         Command::Devices(args) => cmd::devices::run(args),
         Command::Sim(args) => cmd::sim::run(args),
         Command::Optimize(args) => cmd::optimize::run(args),
+        Command::Plot(args) => cmd::plot::run(args, cli.quiet),
+        Command::Send(args) => cmd::send::run(args, cli.quiet),
+        Command::SimDevice(args) => cmd::simdev::run(args),
         Command::Preview(args) => cmd::preview::run(args),
         Command::Completions(args) => cmd::completions::run(args, Cli::command()),
         Command::Man(args) => cmd::completions::run_man(args, Cli::command()),

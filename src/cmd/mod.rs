@@ -7,9 +7,12 @@ pub mod completions;
 pub mod devices;
 mod hints;
 pub mod optimize;
+pub mod plot;
 pub mod preview;
 pub mod render;
+pub mod send;
 pub mod sim;
+pub mod simdev;
 
 /// A mistake in how the command was called (exit code 2), as opposed to bad
 /// input (exit code 1).
@@ -19,6 +22,10 @@ pub struct UsageError(pub String);
 
 /// Print an error with its causes and choose the exit code.
 pub fn report(err: &anyhow::Error) -> ExitCode {
+    if let Some(e) = err.downcast_ref::<plot::Exit>() {
+        eprintln!("error: {}", e.message);
+        return ExitCode::from(e.code);
+    }
     // The reader went away (`ovoid … | head`): not a failure of ours.
     let broken_pipe = err.chain().any(|e| {
         e.downcast_ref::<std::io::Error>()
