@@ -52,6 +52,17 @@ const SAMPLE_X: [f64; 7] = [
     1.0 + std::f64::consts::SQRT_2,
 ];
 
+/// `(1 + x²)²` at [`SAMPLE_X`]: P there is this times g at the sample.
+const SAMPLE_W: [f64; 7] = [
+    4.0 * (2.0 + std::f64::consts::SQRT_2) * (2.0 + std::f64::consts::SQRT_2),
+    4.0,
+    4.0 * (2.0 - std::f64::consts::SQRT_2) * (2.0 - std::f64::consts::SQRT_2),
+    1.0,
+    4.0 * (2.0 - std::f64::consts::SQRT_2) * (2.0 - std::f64::consts::SQRT_2),
+    4.0,
+    4.0 * (2.0 + std::f64::consts::SQRT_2) * (2.0 + std::f64::consts::SQRT_2),
+];
+
 /// The most bracketed-Newton steps per root (bisection halves the bracket
 /// at every step that Newton would leave it, so 200 is never reached).
 const MAX_STEPS: usize = 200;
@@ -61,11 +72,12 @@ const MAX_STEPS: usize = 200;
 /// when the coefficients are not finite or g is zero at every sample.
 pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
     let mut evals = 8;
+    let mut g = [0.0f64; 8];
     let mut best = (0, 0.0f64);
     for (m, &(c, s)) in CS.iter().enumerate() {
-        let g = k[0] + k[1] * c + k[2] * s + k[3] * (c * c - s * s) + k[4] * (2.0 * s * c);
-        if g.abs() > best.1.abs() {
-            best = (m, g);
+        g[m] = k[0] + k[1] * c + k[2] * s + k[3] * (c * c - s * s) + k[4] * (2.0 * s * c);
+        if g[m].abs() > best.1.abs() {
+            best = (m, g[m]);
         }
     }
     if !(best.1.is_finite() && best.1 != 0.0) {
@@ -80,7 +92,7 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
     let k2 = k[2] * c1 - k[1] * s1;
     let k3 = k[3] * c2 + k[4] * s2;
     let k4 = k[4] * c2 - k[3] * s2;
-    // (1 + x²)²g = a₄x⁴ + a₃x³ + a₂x² + a₁x + a₀, made monic.
+    // (1 + x²)²g = a₄x⁴ + a₃x³ + a₂x² + a₁x + a₀, made monic; a₄ = g(t*).
     let inv = (k0 - k1 + k3).recip();
     let b = [
         (k0 + k1 + k3) * inv,
@@ -91,17 +103,16 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
     if !b.iter().all(|v| v.is_finite()) {
         return None;
     }
+    let value = |x: f64| (((x + b[3]) * x + b[2]) * x + b[1]) * x + b[0];
+    let slope = |x: f64| ((4.0 * x + 3.0 * b[3]) * x + 2.0 * b[2]) * x + b[1];
     let p = |x: f64| {
-        let v = (((x + b[3]) * x + b[2]) * x + b[1]) * x + b[0];
-        let d = ((4.0 * x + 3.0 * b[3]) * x + 2.0 * b[2]) * x + b[1];
         let dd = (12.0 * x + 6.0 * b[3]) * x + 2.0 * b[2];
-        [v, d, dd]
+        [value(x), slope(x), dd]
     };
     let dp = |x: f64| {
-        let v = ((4.0 * x + 3.0 * b[3]) * x + 2.0 * b[2]) * x + b[1];
         let d = (12.0 * x + 6.0 * b[3]) * x + 2.0 * b[2];
         let dd = 24.0 * x + 6.0 * b[3];
-        [v, d, dd]
+        [slope(x), d, dd]
     };
     // P″/12 = x² + (b₃/2)x + b₂/6: its roots split (−B, B), which holds
     // every root of P, into pieces where P is convex or concave.
@@ -119,31 +130,36 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
         (f64::NAN, f64::NAN)
     };
     // The pieces: split at the turning points of P′ and, to start every
-    // search close, at the images x = tan(τ/2) of the other seven samples.
-    let mut knots = [0.0f64; 11];
-    knots[0] = -bound;
+    // search close, at the images x = tan(τ/2) of the other seven samples,
+    // where P = (1 + x²)²·g/a₄ is known from the samples already made.
+    // Each knot is (x, P(x)).
+    let mut knots = [(0.0f64, 0.0f64); 11];
+    knots[0] = (-bound, value(-bound));
     let mut n = 1;
-    let mut add = |v: f64| {
-        if v > -bound && v < bound {
-            knots[n] = v;
+    let mut add = |x: f64, v: f64| {
+        if x > -bound && x < bound {
+            knots[n] = (x, v);
             n += 1;
         }
     };
     // Merge the two sorted lists (NaN, no turning points, merges last and
-    // is left out).
+    // is left out). Sample i is at τ = (i − 3)·π/4, t = φ + τ.
     let turns = [concave.0, concave.1];
     let mut e = 0;
-    for v in SAMPLE_X {
-        while e < 2 && turns[e] <= v {
-            add(turns[e]);
+    for (i, (&x, &w)) in SAMPLE_X.iter().zip(&SAMPLE_W).enumerate() {
+        while e < 2 && turns[e] <= x {
+            add(turns[e], value(turns[e]));
+            evals += 1;
             e += 1;
         }
-        add(v);
+        add(x, w * g[(m + 5 + i) % 8] * inv);
     }
-    for &v in &turns[e..] {
-        add(v);
+    for &x in &turns[e..] {
+        add(x, value(x));
+        evals += 1;
     }
-    knots[n] = bound;
+    knots[n] = (bound, value(bound));
+    evals += 2;
     let knots = &knots[..=n];
     let start = out.len();
     let phi = m as f64 * FRAC_PI_4;
@@ -165,12 +181,16 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
             s: sp * ct + cp * st,
         });
     };
-    let mut fa = p(knots[0]);
-    evals += 1;
     for w in knots.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let fb = p(b);
-        evals += 1;
+        let ((a, fa), (b, fb)) = (w[0], w[1]);
+        if (fa < 0.0) != (fb < 0.0) {
+            // One root, searched from the secant point.
+            let x0 = secant(a, fa, b, fb);
+            let (x, e) = solve(&p, a, b, fa < 0.0, x0, p(x0));
+            evals += e + 1;
+            push(x);
+            continue;
+        }
         // σ = −1 where P is concave (between the roots of P″), +1 where
         // convex.
         let mid = 0.5 * (a + b);
@@ -179,31 +199,29 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
         } else {
             1.0
         };
-        if (fa[0] < 0.0) != (fb[0] < 0.0) {
-            // One root, searched from the secant point.
-            let x0 = secant(a, fa[0], b, fb[0]);
-            let (x, e) = solve(&p, a, b, fa[0] < 0.0, x0, p(x0));
-            evals += e + 1;
-            push(x);
-        } else if sigma * fa[0] > 0.0 && sigma * fa[1] < 0.0 && sigma * fb[1] > 0.0 {
-            // Convex and positive at both ends (or concave and negative),
-            // turning inside: two roots when the turning point (the root of
-            // P′, monotone here) is on the other side of zero.
-            let x0 = secant(a, fa[1], b, fb[1]);
-            let (mid, e) = solve(&dp, a, b, fa[1] < 0.0, x0, dp(x0));
-            let fm = p(mid);
+        if sigma * fa <= 0.0 {
+            continue;
+        }
+        // Convex and positive at both ends (or concave and negative),
+        // turning inside: two roots when the turning point (the root of
+        // P′, monotone here) is on the other side of zero.
+        let (da, db) = (slope(a), slope(b));
+        evals += 2;
+        if sigma * da < 0.0 && sigma * db > 0.0 {
+            let x0 = secant(a, da, b, db);
+            let (mid, e) = solve(&dp, a, b, da < 0.0, x0, dp(x0));
+            let fm = value(mid);
             evals += e + 2;
-            if (fm[0] < 0.0) != (fa[0] < 0.0) {
-                let x0 = secant(a, fa[0], mid, fm[0]);
-                let (x, e) = solve(&p, a, mid, fa[0] < 0.0, x0, p(x0));
+            if (fm < 0.0) != (fa < 0.0) {
+                let x0 = secant(a, fa, mid, fm);
+                let (x, e) = solve(&p, a, mid, fa < 0.0, x0, p(x0));
                 push(x);
-                let y0 = secant(mid, fm[0], b, fb[0]);
-                let (y, f) = solve(&p, mid, b, fm[0] < 0.0, y0, p(y0));
+                let y0 = secant(mid, fm, b, fb);
+                let (y, f) = solve(&p, mid, b, fm < 0.0, y0, p(y0));
                 push(y);
                 evals += e + f + 2;
             }
         }
-        fa = fb;
     }
     out[start..].sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
     Some(evals)
