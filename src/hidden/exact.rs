@@ -536,7 +536,25 @@ pub fn render_with(
     opts: &EngineOptions,
     parallel: bool,
 ) -> Result<Rendered, HiddenError> {
-    let images = map_frame(frame)?;
+    render_ordered(frame, opts, parallel, ORDER_FROM)
+}
+
+/// [`render_with`], the outlines taken in picture order when the frame has
+/// at least `order_from` of them.
+fn render_ordered(
+    frame: &Frame,
+    opts: &EngineOptions,
+    parallel: bool,
+    order_from: usize,
+) -> Result<Rendered, HiddenError> {
+    let mut images = map_frame(frame)?;
+    // Work on the outlines in picture order, so an outline's occluders lie
+    // near it in memory (a frame's ellipsoids come in any order); `index`
+    // maps back to the frame's own.
+    let index = (images.len() >= order_from).then(|| spatial_order(&images));
+    if let Some(index) = &index {
+        images = index.iter().map(|&i| images[i as usize]).collect();
+    }
     let occ: Vec<Occluder> = images
         .iter()
         .map(|m| Occluder {
@@ -557,6 +575,7 @@ pub fn render_with(
     let (cands, _) = candidates(&images, &feet, &far);
     let job = Job {
         frame,
+        index: index.as_deref(),
         opts,
         images: &images,
         curves: &curves,
@@ -592,6 +611,10 @@ pub fn render_with(
             job.outline(i, &mut stats, &mut scratch, &mut runs)?;
         }
     }
+    if index.is_some() {
+        // Back to the frame's order (an outline's runs stay in order).
+        runs.sort_by_key(|r| r.ellipsoid);
+    }
     stats.runs = runs.len();
     Ok(Rendered {
         drawing: Drawing { runs },
@@ -609,9 +632,52 @@ fn add(total: &mut Stats, s: &Stats) {
     total.evaluations += s.evaluations;
 }
 
+/// Below this many ellipsoids a frame's data sits in cache whatever its
+/// order, and [`spatial_order`] is not worth its sort.
+const ORDER_FROM: usize = 2048;
+
+/// The order of the outlines along a Z-order (Morton) curve through their
+/// centres on the picture plane.
+fn spatial_order(images: &[Mapped]) -> Vec<u32> {
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for m in images {
+        let c = m.centre.truncate();
+        if c.is_finite() {
+            lo = lo.min(c);
+            hi = hi.max(c);
+        }
+    }
+    let scale = 65535.0 / (hi - lo).max_element().max(f64::MIN_POSITIVE);
+    // Spread the low 16 bits of v to the even bits.
+    let spread = |v: u32| {
+        let v = (v | (v << 8)) & 0x00ff_00ff;
+        let v = (v | (v << 4)) & 0x0f0f_0f0f;
+        let v = (v | (v << 2)) & 0x3333_3333;
+        (v | (v << 1)) & 0x5555_5555
+    };
+    let code = |m: &Mapped| {
+        // Not finite (never met after a successful map): last.
+        let q = ((m.centre.truncate() - lo) * scale).clamp(DVec2::ZERO, DVec2::splat(65535.0));
+        if q.is_finite() {
+            spread(q.x as u32) | (spread(q.y as u32) << 1)
+        } else {
+            u32::MAX
+        }
+    };
+    let mut keyed: Vec<(u32, u32)> = images
+        .iter()
+        .enumerate()
+        .map(|(i, m)| (code(m), i as u32))
+        .collect();
+    keyed.sort_unstable();
+    keyed.into_iter().map(|(_, i)| i).collect()
+}
+
 /// What every outline of a frame shares.
 struct Job<'a> {
     frame: &'a Frame,
+    /// The frame's index of each outline, when they are not in its order.
+    index: Option<&'a [u32]>,
     opts: &'a EngineOptions,
     images: &'a [Mapped],
     curves: &'a [Outline],
@@ -630,6 +696,7 @@ impl Job<'_> {
         runs: &mut Vec<Run>,
     ) -> Result<(), HiddenError> {
         let (frame, img) = (self.frame, &self.images[i]);
+        let own = self.index.map_or(i, |index| index[i] as usize);
         let dz = frame.view.z;
         let beta = img.conic.semi_axes().0 * dz.abs();
         let p = self.opts.sampling.points_in(frame, beta)?;
@@ -649,7 +716,7 @@ impl Job<'_> {
         let degenerate = || HiddenError::Degenerate {
             card: frame.card.clone(),
             frame: frame.index,
-            ellipsoid: frame.ellipsoids[i].name.clone(),
+            ellipsoid: frame.ellipsoids[own].name.clone(),
         };
         match vis {
             Visibility::Hidden => stats.hidden_points += p,
@@ -659,7 +726,7 @@ impl Job<'_> {
                     return Err(degenerate());
                 }
                 runs.push(Run {
-                    ellipsoid: i,
+                    ellipsoid: own,
                     line: Polyline::closed(pts),
                 });
             }
@@ -673,7 +740,7 @@ impl Job<'_> {
                         return Err(degenerate());
                     }
                     runs.push(Run {
-                        ellipsoid: i,
+                        ellipsoid: own,
                         line: Polyline::open(pts),
                     });
                 }
@@ -761,6 +828,79 @@ mod tests {
             back: m.z_back(),
             inv: m.matrix.inverse(),
         }
+    }
+
+    #[test]
+    fn picture_order_changes_nothing_but_the_work_order() {
+        // A random cloud: drawn in the frame's order and in picture order,
+        // the runs are the same, run for run, and come in the frame's order.
+        let mut seed = 5u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let ellipsoids = (0..300)
+            .map(|k| Ellipsoid {
+                name: format!("e{k}"),
+                centre: DVec3::new(
+                    rnd() * 200.0 - 100.0,
+                    rnd() * 200.0 - 100.0,
+                    300.0 + rnd() * 300.0,
+                ),
+                axes: DVec3::new(2.0 + rnd() * 12.0, 2.0 + rnd() * 12.0, 2.0 + rnd() * 12.0),
+                rotation: DMat3::from_rotation_x(rnd() * 6.0) * DMat3::from_rotation_z(rnd() * 6.0),
+            })
+            .collect();
+        let frame = Frame {
+            index: 1,
+            card: crate::deck::Span {
+                file: std::sync::Arc::from("t.deck"),
+                line: 1,
+                col: 1,
+            },
+            view: DVec3::new(0.0, 0.0, 300.0),
+            ellipsoids,
+        };
+        let opts = EngineOptions::default();
+        let plain = render_ordered(&frame, &opts, false, usize::MAX).unwrap();
+        let ordered = render_ordered(&frame, &opts, false, 0).unwrap();
+        let (a, b) = (&plain.drawing.runs, &ordered.drawing.runs);
+        assert!(a.len() > 100, "{} runs", a.len());
+        assert_eq!(a.len(), b.len());
+        assert!(a.windows(2).all(|w| w[0].ellipsoid <= w[1].ellipsoid));
+        for (ra, rb) in a.iter().zip(b) {
+            assert_eq!(ra.ellipsoid, rb.ellipsoid);
+            assert_eq!(ra.line.points.len(), rb.line.points.len());
+            for (p, q) in ra.line.points.iter().zip(&rb.line.points) {
+                assert!((*p - *q).length() < 1e-9, "{p} {q}");
+            }
+        }
+        assert_eq!(plain.stats.hidden_points, ordered.stats.hidden_points);
+    }
+
+    #[test]
+    fn spatial_order_is_a_permutation_along_the_picture() {
+        let images: Vec<Mapped> = (0..64)
+            .map(|k| {
+                let e = Ellipsoid {
+                    name: "e".into(),
+                    // Reversed rows: picture order is not the frame's.
+                    centre: DVec3::new(f64::from(7 - k % 8), f64::from(7 - k / 8), 40.0),
+                    axes: DVec3::splat(0.2),
+                    rotation: DMat3::IDENTITY,
+                };
+                map_ellipsoid(&e, DVec3::ZERO, 40.0).unwrap()
+            })
+            .collect();
+        let order = spatial_order(&images);
+        let mut seen = order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..64).collect::<Vec<u32>>());
+        // The lowest-left centre comes first, the top-right one last.
+        assert_eq!(order[0], 63);
+        assert_eq!(order[63], 0);
     }
 
     #[test]
