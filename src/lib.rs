@@ -35,3 +35,6 @@ pub mod render;
 pub mod script;
 pub mod sim;
 pub mod simdev;
+
+#[cfg(test)]
+mod test_rng;

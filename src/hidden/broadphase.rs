@@ -132,13 +132,8 @@ mod tests {
 
     #[test]
     fn grid_finds_exactly_the_overlapping_pairs() {
-        let mut seed = 7u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::test_rng::Lcg::new(7);
+        let mut rnd = || rng.unit();
         for n in [0, 1, 2, 5, 50, 400] {
             let mut boxes: Vec<Aabb> = (0..n)
                 .map(|_| {

@@ -73,13 +73,8 @@ mod tests {
 
     #[test]
     fn random_arcs_match_a_dense_grid() {
-        let mut seed = 3u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::test_rng::Lcg::new(3);
+        let mut rnd = || rng.unit();
         const N: usize = 2000;
         for round in 0..300 {
             let mut cover = Cover::default();

@@ -55,6 +55,18 @@ struct Occluder {
 }
 
 impl Occluder {
+    /// The occluder of a mapped ellipsoid.
+    fn of(m: &Mapped) -> Self {
+        Self {
+            centre: m.centre,
+            m: m.matrix,
+            s: m.conic.matrix(),
+            front: m.z_front(),
+            back: m.z_back(),
+            inv: m.matrix.inverse(),
+        }
+    }
+
     /// Whether this ellipsoid hides the map-space point `q`: `q` is inside,
     /// or the z′-parallel line (the eye ray) meets the ellipsoid in front of
     /// `q`. With `A = m33`, `B = m13·d_x + m23·d_y`, `f = (d)ᵀM d − 1` and
@@ -555,17 +567,7 @@ fn render_ordered(
     if let Some(index) = &index {
         images = index.iter().map(|&i| images[i as usize]).collect();
     }
-    let occ: Vec<Occluder> = images
-        .iter()
-        .map(|m| Occluder {
-            centre: m.centre,
-            m: m.matrix,
-            s: m.conic.matrix(),
-            front: m.z_front(),
-            back: m.z_back(),
-            inv: m.matrix.inverse(),
-        })
-        .collect();
+    let occ: Vec<Occluder> = images.iter().map(Occluder::of).collect();
     let curves: Vec<Outline> = images.iter().map(Outline::of).collect();
     let feet: Vec<Footprint> = images
         .iter()
@@ -819,28 +821,12 @@ mod tests {
     use super::*;
     use crate::hidden::projective::map_ellipsoid;
 
-    fn occluder(m: &Mapped) -> Occluder {
-        Occluder {
-            centre: m.centre,
-            m: m.matrix,
-            s: m.conic.matrix(),
-            front: m.z_front(),
-            back: m.z_back(),
-            inv: m.matrix.inverse(),
-        }
-    }
-
     #[test]
     fn picture_order_changes_nothing_but_the_work_order() {
         // A random cloud: drawn in the frame's order and in picture order,
         // the runs are the same, run for run, and come in the frame's order.
-        let mut seed = 5u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::test_rng::Lcg::new(5);
+        let mut rnd = || rng.unit();
         let ellipsoids = (0..300)
             .map(|k| Ellipsoid {
                 name: format!("e{k}"),
@@ -908,13 +894,8 @@ mod tests {
         // Random pairs: when j is called wholly behind the curve's plane,
         // no point of the curve is hidden by it; wholly in front, a point is
         // hidden exactly when it is inside j's outline.
-        let mut seed = 17u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::test_rng::Lcg::new(17);
+        let mut rnd = || rng.unit();
         let (mut front, mut back) = (0, 0);
         for _ in 0..400 {
             let mut e = || Ellipsoid {
@@ -930,7 +911,7 @@ mod tests {
                 map_ellipsoid(&a, DVec3::ZERO, 22.0).unwrap(),
                 map_ellipsoid(&b, DVec3::ZERO, 22.0).unwrap(),
             );
-            let (curve, o) = (Outline::of(&ia), occluder(&ib));
+            let (curve, o) = (Outline::of(&ia), Occluder::of(&ib));
             let side = plane_side(&curve, &o);
             for k in 0..720 {
                 let q = curve.at(k as f64 * TAU / 720.0);

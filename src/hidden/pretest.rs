@@ -107,13 +107,8 @@ mod tests {
 
     #[test]
     fn the_grid_tags_exactly_what_all_pairs_tag() {
-        let mut seed = 3u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::test_rng::Lcg::new(3);
+        let mut rnd = || rng.unit();
         for n in [0, 1, 2, 30, 300] {
             let mut s: Vec<Ellipsoid> = (0..n)
                 .map(|_| sphere(rnd() * 200.0 - 100.0, rnd() * 50.0, 10.0, 0.1 + rnd() * 8.0))

@@ -341,13 +341,8 @@ mod tests {
 
     #[test]
     fn random_polynomials_match_dense_sign_scanning() {
-        let mut seed = 99u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut rng = crate::test_rng::Lcg::new(99);
+        let mut rnd = || rng.signed();
         for i in 0..3000 {
             // Every third one with coefficients of very different sizes.
             let scale = |r: f64| {

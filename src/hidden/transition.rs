@@ -437,13 +437,8 @@ mod tests {
 
     #[test]
     fn random_polynomials_match_dense_sign_changes() {
-        let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut rng = crate::test_rng::Lcg::new(12345);
+        let mut rnd = || rng.signed();
         for _ in 0..500 {
             let p = TrigPoly {
                 k: [rnd(), rnd(), rnd(), rnd(), rnd()],

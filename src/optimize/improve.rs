@@ -251,13 +251,8 @@ mod tests {
     fn never_worse_on_a_grid_of_segments() {
         // A deterministic pseudo-random set; the result must be a permutation
         // with travel not above the start's.
-        let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::test_rng::Lcg::new(12345);
+        let mut rnd = || rng.unit();
         let nodes: Vec<(DVec2, DVec2)> = (0..300)
             .map(|_| {
                 let a = v(rnd() * 100.0, rnd() * 100.0);
