@@ -32,3 +32,15 @@ pub(crate) fn check_immediate(cancel: &CancelToken) -> Result<(), LinkError> {
         Ok(())
     }
 }
+
+/// Read the device's replies — waiting for some when `wait`, else only what
+/// has already arrived — unless an immediate stop has been asked for.
+pub(crate) fn read_replies(io: &mut Io, cancel: &CancelToken, wait: bool) -> Result<(), LinkError> {
+    check_immediate(cancel)?;
+    if wait {
+        io.fill()?;
+    } else {
+        io.fill_ready()?;
+    }
+    Ok(())
+}

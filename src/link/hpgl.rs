@@ -20,7 +20,7 @@
 use std::collections::VecDeque;
 use std::time::Duration;
 
-use super::driver::{Driver, check_immediate};
+use super::driver::{Driver, read_replies};
 use super::error::LinkError;
 use super::stream::CancelToken;
 use super::transport::Io;
@@ -173,12 +173,7 @@ impl Hpgl {
     }
 
     fn poll_with(&mut self, io: &mut Io, wait: bool) -> Result<(), LinkError> {
-        check_immediate(&self.cancel)?;
-        if wait {
-            io.fill()?;
-        } else {
-            io.fill_ready()?;
-        }
+        read_replies(io, &self.cancel, wait)?;
         if self.mode == HpglHandshake::EnqAck {
             while io.take_byte(0x06) {
                 self.credit = 0;

@@ -20,7 +20,7 @@
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
-use super::driver::{Driver, check_immediate};
+use super::driver::{Driver, read_replies};
 use super::error::LinkError;
 use super::stream::CancelToken;
 use super::transport::Io;
@@ -155,12 +155,7 @@ impl Marlin {
     }
 
     fn poll_with(&mut self, io: &mut Io, wait: bool) -> Result<(), LinkError> {
-        check_immediate(&self.cancel)?;
-        if wait {
-            io.fill()?;
-        } else {
-            io.fill_ready()?;
-        }
+        read_replies(io, &self.cancel, wait)?;
         while let Some(line) = io.next_line() {
             self.kicked = false;
             self.handle(io, &line)?;
