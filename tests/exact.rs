@@ -2,40 +2,17 @@
 //! oracle (tests/oracle).
 
 mod oracle;
-
-use std::sync::Arc;
+mod scene;
 
 use glam::{DMat3, DVec2, DVec3};
-use ovoid::deck::Span;
 use ovoid::figure::Ellipsoid;
 use ovoid::hidden::{EngineOptions, HiddenError, Method, Rendered, Sampling, render};
 use ovoid::script::Frame;
 use proptest::prelude::*;
+use scene::{ell, sphere};
 
 fn frame(view: DVec3, ellipsoids: Vec<Ellipsoid>) -> Frame {
-    Frame {
-        index: 3,
-        card: Span {
-            file: Arc::from("scene.deck"),
-            line: 12,
-            col: 1,
-        },
-        view,
-        ellipsoids,
-    }
-}
-
-fn ell(name: &str, centre: DVec3, axes: DVec3, rotation: DMat3) -> Ellipsoid {
-    Ellipsoid {
-        name: name.into(),
-        centre,
-        axes,
-        rotation,
-    }
-}
-
-fn sphere(name: &str, x: f64, y: f64, z: f64, r: f64) -> Ellipsoid {
-    ell(name, DVec3::new(x, y, z), DVec3::splat(r), DMat3::IDENTITY)
+    scene::frame_at(3, 12, 1, view, ellipsoids)
 }
 
 fn exact(sampling: Sampling) -> EngineOptions {

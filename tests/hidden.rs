@@ -1,46 +1,21 @@
 //! The 1974 hidden-line engine on scenes whose answer is known by hand,
 //! and on random scenes checked by an independent ray test.
 
+mod scene;
+
 use std::f64::consts::{PI, TAU};
-use std::sync::Arc;
 
 use glam::{DMat3, DVec2, DVec3};
-use ovoid::deck::Span;
 use ovoid::figure::Ellipsoid;
 use ovoid::hidden::{
     EngineOptions, HiddenError, Method, Rendered, Sampling, Warning, profile_polygon, render,
 };
 use ovoid::script::Frame;
 use proptest::prelude::*;
-
-fn span() -> Span {
-    Span {
-        file: Arc::from("scene.deck"),
-        line: 7,
-        col: 3,
-    }
-}
+use scene::{ell, sphere};
 
 fn frame(view: DVec3, ellipsoids: Vec<Ellipsoid>) -> Frame {
-    Frame {
-        index: 1,
-        card: span(),
-        view,
-        ellipsoids,
-    }
-}
-
-fn ell(name: &str, centre: DVec3, axes: DVec3, rotation: DMat3) -> Ellipsoid {
-    Ellipsoid {
-        name: name.into(),
-        centre,
-        axes,
-        rotation,
-    }
-}
-
-fn sphere(name: &str, x: f64, y: f64, z: f64, r: f64) -> Ellipsoid {
-    ell(name, DVec3::new(x, y, z), DVec3::splat(r), DMat3::IDENTITY)
+    scene::frame_at(1, 7, 3, view, ellipsoids)
 }
 
 fn points(p: usize) -> EngineOptions {
