@@ -8,12 +8,14 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use link_common::*;
+use ovoid::device::{DeviceProfile, Job};
 use ovoid::link::{
-    CancelToken, HpglHandshake, Journal, LinkError, Plan, Progress, ProgressInfo, plan_resume,
+    CancelToken, HpglHandshake, Journal, LinkError, Plan, Progress, ProgressInfo, Stopped,
+    StreamOptions, StreamReport, plan_resume,
 };
-use ovoid::simdev::Faults;
+use ovoid::simdev::{Faults, SimResult};
 
-fn wave(device: &str, frames: u32) -> (ovoid::device::DeviceProfile, ovoid::device::Job) {
+fn wave(device: &str, frames: u32) -> (DeviceProfile, Job) {
     let p = profile(device);
     let deck = Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/wave.deck");
     let job = deck_job(&deck, &p, Some(frames));
@@ -176,6 +178,33 @@ impl Progress for Interrupt {
     }
 }
 
+/// The whole job streamed to a simulated device, with Ctrl-C pressed (twice
+/// when `twice`) once 5 strokes are confirmed drawn.
+fn run_interrupted(
+    job: &Job,
+    p: &DeviceProfile,
+    so: &StreamOptions,
+    twice: bool,
+) -> (Result<StreamReport, Box<Stopped>>, SimResult) {
+    let cancel = CancelToken::new();
+    let mut int = Interrupt {
+        cancel: cancel.clone(),
+        at: 5,
+        n: 0,
+        twice,
+    };
+    run_with(
+        job,
+        p,
+        sim_opts(200.0, Faults::default()),
+        so,
+        &Plan::full(),
+        Journal::new(job, &p.name),
+        &mut int,
+        &cancel,
+    )
+}
+
 #[test]
 fn first_interrupt_finishes_the_stroke_parks_and_resumes_cleanly() {
     for (dev, hs) in [
@@ -189,23 +218,7 @@ fn first_interrupt_finishes_the_stroke_parks_and_resumes_cleanly() {
         let jpath = dir.path().join("j");
         let mut so = stream_opts(hs, Some(jpath.clone()));
         so.lookahead = 0;
-        let cancel = CancelToken::new();
-        let mut int = Interrupt {
-            cancel: cancel.clone(),
-            at: 5,
-            n: 0,
-            twice: false,
-        };
-        let (r, d1) = run_with(
-            &job,
-            &p,
-            sim_opts(200.0, Faults::default()),
-            &so,
-            &Plan::full(),
-            Journal::new(&job, &p.name),
-            &mut int,
-            &cancel,
-        );
+        let (r, d1) = run_interrupted(&job, &p, &so, false);
         let s = r.expect_err("interrupted");
         assert!(
             matches!(s.error, LinkError::Cancelled { immediate: false }),
@@ -256,23 +269,7 @@ fn second_interrupt_stops_at_once() {
     let dir = tempfile::tempdir().expect("tempdir");
     let jpath = dir.path().join("j");
     let so = stream_opts(HpglHandshake::Query, Some(jpath.clone()));
-    let cancel = CancelToken::new();
-    let mut int = Interrupt {
-        cancel: cancel.clone(),
-        at: 5,
-        n: 0,
-        twice: true,
-    };
-    let (r, d1) = run_with(
-        &job,
-        &p,
-        sim_opts(200.0, Faults::default()),
-        &so,
-        &Plan::full(),
-        Journal::new(&job, &p.name),
-        &mut int,
-        &cancel,
-    );
+    let (r, d1) = run_interrupted(&job, &p, &so, true);
     let s = r.expect_err("interrupted");
     assert!(
         matches!(s.error, LinkError::Cancelled { immediate: true }),
