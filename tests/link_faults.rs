@@ -9,7 +9,7 @@ use std::path::Path;
 
 use link_common::*;
 use ovoid::device::{DeviceProfile, Job};
-use ovoid::link::{HpglHandshake, Journal, LinkError, Plan, plan_resume};
+use ovoid::link::{HpglHandshake, Journal, LinkError, plan_resume};
 use ovoid::simdev::Faults;
 
 const SPEED: f64 = 200.0;
@@ -46,14 +46,7 @@ fn fault_then_resume(
     so.lookahead = lookahead;
     so.timeout = std::time::Duration::from_millis(800);
     let what = format!("{device} {hs:?} {faults:?}");
-    let (r1, d1) = run(
-        &job,
-        &p,
-        sim_opts(SPEED, faults),
-        &so,
-        &Plan::full(),
-        Journal::new(&job, &p.name),
-    );
+    let (r1, d1) = run_fresh(&job, &p, sim_opts(SPEED, faults), &so);
     let stopped = match r1 {
         Ok(_) => panic!(
             "{what}: the fault did not stop the job (fired: {:?})",
@@ -189,14 +182,7 @@ fn short_stall_and_xoff_storm_are_survived() {
             ..Faults::default()
         };
         let so = stream_opts(hs, None);
-        let (r, d) = run(
-            &job,
-            &p,
-            sim_opts(SPEED, f),
-            &so,
-            &Plan::full(),
-            Journal::new(&job, &p.name),
-        );
+        let (r, d) = run_fresh(&job, &p, sim_opts(SPEED, f), &so);
         r.unwrap_or_else(|s| panic!("{dev} {hs:?}: {}", s.error));
         assert_eq!(d.overflows, 0);
         assert!(d.faults_fired.iter().any(|f| f.starts_with("stall")));

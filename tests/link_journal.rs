@@ -62,14 +62,7 @@ fn unwritable_journal_stops_before_anything_moves() {
     // Root can write almost anywhere, but not new files under /proc.
     let path = PathBuf::from("/proc/ovoid-no-such-dir/plot.journal");
     let so = stream_opts(HpglHandshake::Query, Some(path));
-    let (r, d) = run(
-        &job,
-        &p,
-        sim_opts(200.0, Faults::default()),
-        &so,
-        &Plan::full(),
-        Journal::new(&job, &p.name),
-    );
+    let (r, d) = run_fresh(&job, &p, sim_opts(200.0, Faults::default()), &so);
     let s = r.expect_err("must refuse");
     assert!(matches!(s.error, LinkError::Journal { .. }), "{}", s.error);
     assert!(!s.saved);

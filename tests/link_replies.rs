@@ -6,7 +6,7 @@ mod link_common;
 use std::path::Path;
 
 use link_common::*;
-use ovoid::link::{HpglHandshake, Journal, LinkError, Plan};
+use ovoid::link::{HpglHandshake, LinkError};
 use ovoid::simdev::{Faults, SimOptions};
 
 fn job(device: &str) -> (ovoid::device::DeviceProfile, ovoid::device::Job) {
@@ -30,14 +30,7 @@ fn replies_split_into_single_bytes() {
             split_replies: true,
             ..SimOptions::default()
         };
-        let (r, d) = run(
-            &job,
-            &p,
-            sim,
-            &stream_opts(hs, None),
-            &Plan::full(),
-            Journal::new(&job, &p.name),
-        );
+        let (r, d) = run_fresh(&job, &p, sim, &stream_opts(hs, None));
         r.unwrap_or_else(|s| panic!("{dev}: {}", s.error));
         assert_eq!(strokes(&d.report.record), expected(&job, &p), "{dev}");
     }
@@ -52,14 +45,7 @@ fn grbl_status_reports_interleaved_with_oks() {
         split_replies: true,
         ..SimOptions::default()
     };
-    let (r, d) = run(
-        &job,
-        &p,
-        sim,
-        &stream_opts(HpglHandshake::Query, None),
-        &Plan::full(),
-        Journal::new(&job, &p.name),
-    );
+    let (r, d) = run_fresh(&job, &p, sim, &stream_opts(HpglHandshake::Query, None));
     r.unwrap_or_else(|s| panic!("{}", s.error));
     assert_eq!(d.overflows, 0);
     assert_eq!(strokes(&d.report.record), expected(&job, &p));
@@ -73,13 +59,11 @@ fn malformed_reply_stops_with_the_reply_quoted() {
             garbage_after: Some(job.bytes.len() as u64 / 3),
             ..Faults::default()
         };
-        let (r, _) = run(
+        let (r, _) = run_fresh(
             &job,
             &p,
             sim_opts(200.0, f),
             &stream_opts(HpglHandshake::Query, None),
-            &Plan::full(),
-            Journal::new(&job, &p.name),
         );
         let s = r.expect_err("garbage must stop the job");
         match &s.error {
@@ -97,28 +81,14 @@ fn grbl_alarm_at_start_needs_unlock() {
         start_in_alarm: true,
         ..SimOptions::default()
     };
-    let (r, d) = run(
-        &job,
-        &p,
-        sim(),
-        &stream_opts(HpglHandshake::Query, None),
-        &Plan::full(),
-        Journal::new(&job, &p.name),
-    );
+    let (r, d) = run_fresh(&job, &p, sim(), &stream_opts(HpglHandshake::Query, None));
     let s = r.expect_err("locked");
     assert!(matches!(s.error, LinkError::Locked { .. }), "{}", s.error);
     assert!(s.error.to_string().contains("--unlock"));
     assert!(d.executed.is_empty(), "nothing sent to a locked controller");
     let mut so = stream_opts(HpglHandshake::Query, None);
     so.unlock = true;
-    let (r, d) = run(
-        &job,
-        &p,
-        sim(),
-        &so,
-        &Plan::full(),
-        Journal::new(&job, &p.name),
-    );
+    let (r, d) = run_fresh(&job, &p, sim(), &so);
     r.unwrap_or_else(|s| panic!("{}", s.error));
     assert_eq!(strokes(&d.report.record), expected(&job, &p));
 }
@@ -130,13 +100,11 @@ fn grbl_error_names_its_meaning() {
         error_at: Some(40),
         ..Faults::default()
     };
-    let (r, _) = run(
+    let (r, _) = run_fresh(
         &job,
         &p,
         sim_opts(200.0, f),
         &stream_opts(HpglHandshake::Query, None),
-        &Plan::full(),
-        Journal::new(&job, &p.name),
     );
     let s = r.expect_err("error");
     let text = s.error.to_string();
@@ -159,13 +127,11 @@ fn marlin_resend_after_line_noise() {
             .collect(),
         ..Faults::default()
     };
-    let (r, d) = run(
+    let (r, d) = run_fresh(
         &job,
         &p,
         sim_opts(200.0, f),
         &stream_opts(HpglHandshake::Query, None),
-        &Plan::full(),
-        Journal::new(&job, &p.name),
     );
     r.unwrap_or_else(|s| panic!("{}", s.error));
     let hit = d

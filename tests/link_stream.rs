@@ -16,13 +16,11 @@ fn full_plot(device: &str, handshake: HpglHandshake, speed: f64, frames: Option<
     for deck in decks() {
         let job = deck_job(&deck, &p, frames);
         let want = expected(&job, &p);
-        let (r, res) = run(
+        let (r, res) = run_fresh(
             &job,
             &p,
             sim_opts(speed, Faults::default()),
             &stream_opts(handshake, None),
-            &Plan::full(),
-            Journal::new(&job, &p.name),
         );
         let rep = r.unwrap_or_else(|s| panic!("{}: {device}: {}", deck.display(), s.error));
         assert_eq!(
@@ -127,14 +125,7 @@ fn sheets_pause_for_the_operator_between_them() {
             disconnect_after: Some(job.bytes.len() as u64 / 2),
             ..Faults::default()
         };
-        let (r, d1) = run(
-            &job,
-            &p,
-            sim_opts(200.0, f),
-            &so,
-            &Plan::full(),
-            Journal::new(&job, &p.name),
-        );
+        let (r, d1) = run_fresh(&job, &p, sim_opts(200.0, f), &so);
         assert!(r.is_err(), "{dev}: the fault stops the job");
         let j = Journal::load(&jp).expect("journal");
         let plan = ovoid::link::plan_resume(&job, j.next_command);

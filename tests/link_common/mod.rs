@@ -100,6 +100,24 @@ pub fn run(
     )
 }
 
+/// The whole job from its start, with a fresh journal (kept where `stream`
+/// says).
+pub fn run_fresh(
+    job: &Job,
+    profile: &DeviceProfile,
+    sim: SimOptions,
+    stream: &StreamOptions,
+) -> (Result<StreamReport, Box<Stopped>>, SimResult) {
+    run(
+        job,
+        profile,
+        sim,
+        stream,
+        &Plan::full(),
+        Journal::new(job, &profile.name),
+    )
+}
+
 /// [`run`] with a progress receiver and a cancel token.
 #[allow(clippy::too_many_arguments)]
 pub fn run_with(
