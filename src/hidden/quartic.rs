@@ -52,17 +52,6 @@ const SAMPLE_X: [f64; 7] = [
     1.0 + std::f64::consts::SQRT_2,
 ];
 
-/// `(1 + x²)²` at [`SAMPLE_X`]: P there is this times g at the sample.
-const SAMPLE_W: [f64; 7] = [
-    4.0 * (2.0 + std::f64::consts::SQRT_2) * (2.0 + std::f64::consts::SQRT_2),
-    4.0,
-    4.0 * (2.0 - std::f64::consts::SQRT_2) * (2.0 - std::f64::consts::SQRT_2),
-    1.0,
-    4.0 * (2.0 - std::f64::consts::SQRT_2) * (2.0 - std::f64::consts::SQRT_2),
-    4.0,
-    4.0 * (2.0 + std::f64::consts::SQRT_2) * (2.0 + std::f64::consts::SQRT_2),
-];
-
 /// The most bracketed-Newton steps per root (bisection halves the bracket
 /// at every step that Newton would leave it, so 200 is never reached).
 const MAX_STEPS: usize = 200;
@@ -105,15 +94,9 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
     }
     let value = |x: f64| (((x + b[3]) * x + b[2]) * x + b[1]) * x + b[0];
     let slope = |x: f64| ((4.0 * x + 3.0 * b[3]) * x + 2.0 * b[2]) * x + b[1];
-    let p = |x: f64| {
-        let dd = (12.0 * x + 6.0 * b[3]) * x + 2.0 * b[2];
-        [value(x), slope(x), dd]
-    };
-    let dp = |x: f64| {
-        let d = (12.0 * x + 6.0 * b[3]) * x + 2.0 * b[2];
-        let dd = 24.0 * x + 6.0 * b[3];
-        [slope(x), d, dd]
-    };
+    let bend = |x: f64| (12.0 * x + 6.0 * b[3]) * x + 2.0 * b[2];
+    let p = |x: f64| [value(x), slope(x), bend(x)];
+    let dp = |x: f64| [slope(x), bend(x), 24.0 * x + 6.0 * b[3]];
     // P″/12 = x² + (b₃/2)x + b₂/6: its roots split (−B, B), which holds
     // every root of P, into pieces where P is convex or concave.
     let bound = 1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -146,13 +129,14 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
     // is left out). Sample i is at τ = (i − 3)·π/4, t = φ + τ.
     let turns = [concave.0, concave.1];
     let mut e = 0;
-    for (i, (&x, &w)) in SAMPLE_X.iter().zip(&SAMPLE_W).enumerate() {
+    for (i, &x) in SAMPLE_X.iter().enumerate() {
         while e < 2 && turns[e] <= x {
             add(turns[e], value(turns[e]));
             evals += 1;
             e += 1;
         }
-        add(x, w * g[(m + 5 + i) % 8] * inv);
+        let w = 1.0 + x * x;
+        add(x, w * w * g[(m + 5 + i) % 8] * inv);
     }
     for &x in &turns[e..] {
         add(x, value(x));
