@@ -11,6 +11,7 @@ pub mod broadphase;
 pub mod cover;
 pub mod error;
 pub mod exact;
+pub mod ferrari;
 pub mod method_1974;
 pub mod options;
 pub mod pretest;

@@ -11,7 +11,11 @@
 //!    `x = tan(τ/2)`, `τ = t − φ`. Then `(1 + x²)²·g = P(x)`, a quartic with
 //!    the same sign as g whose leading coefficient is g(t*): its roots are
 //!    bounded (Cauchy: `|x| < 1 + max|b_i|` ≤ about 20 after dividing by it).
-//! 3. P″ is a quadratic: its roots split the line where P′ is monotone, so
+//! 3. Where it is well conditioned, P's roots come in closed form
+//!    ([`ferrari`](super::ferrari)), accepted only if they agree with the
+//!    signs of P at the samples' images (an odd number of roots between
+//!    two knots of opposite sign, an even number otherwise). Else:
+//!    P″ is a quadratic: its roots split the line where P′ is monotone, so
 //!    each sign change of P′ between them brackets exactly one root of P′,
 //!    found by Newton kept inside the bracket. Those roots split the line
 //!    where P is monotone; each sign change of P between them brackets one
@@ -60,6 +64,12 @@ const MAX_STEPS: usize = 200;
 /// `out`, and the number of evaluations made; `None` (and nothing pushed)
 /// when the coefficients are not finite or g is zero at every sample.
 pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
+    roots_with(k, out, true).map(|(evals, _)| evals)
+}
+
+/// [`roots`], trying the closed form first only when `closed_form`; also
+/// whether the closed form gave the answer.
+fn roots_with(k: &[f64; 5], out: &mut Vec<Root>, closed_form: bool) -> Option<(usize, bool)> {
     let mut evals = 8;
     let mut g = [0.0f64; 8];
     let mut best = (0, 0.0f64);
@@ -92,6 +102,67 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
     if !b.iter().all(|v| v.is_finite()) {
         return None;
     }
+    let bound = 1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    // P at the images x = tan(τ/2) of the seven other samples, known from
+    // the samples already made: P = (1 + x²)²·g/a₄. Sample i is at
+    // τ = (i − 3)·π/4, t = φ + τ.
+    let samples: [(f64, f64); 7] = std::array::from_fn(|i| {
+        let x = SAMPLE_X[i];
+        let w = 1.0 + x * x;
+        (x, w * w * g[(m + 5 + i) % 8] * inv)
+    });
+    let start = out.len();
+    let phi = m as f64 * FRAC_PI_4;
+    let (cp, sp) = CS[m];
+    let mut push = |x: f64| {
+        let t = phi + 2.0 * x.atan();
+        // cos and sin of τ = 2·atan x, rational in x, turned by φ.
+        let d = (1.0 + x * x).recip();
+        let (ct, st) = ((1.0 - x * x) * d, 2.0 * x * d);
+        out.push(Root {
+            t: if t >= TAU {
+                t - TAU
+            } else if t < 0.0 {
+                t + TAU
+            } else {
+                t
+            },
+            c: cp * ct - sp * st,
+            s: sp * ct + cp * st,
+        });
+    };
+    // The closed form, where it is well conditioned and agrees with the
+    // signs at the samples; else the search.
+    let closed = closed_form
+        .then(|| super::ferrari::real_roots(&b, bound))
+        .flatten();
+    let answered = match closed {
+        Some((xs, n, e)) if agrees(&xs[..n], &samples, bound) => {
+            evals += e;
+            xs[..n].iter().for_each(|&x| push(x));
+            true
+        }
+        other => {
+            evals += other.map_or(0, |(_, _, e)| e);
+            evals += search(&b, bound, &samples, &mut push);
+            false
+        }
+    };
+    out[start..].sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
+    Some((evals, answered))
+}
+
+/// The sign changes of the monic quartic b (roots inside (−bound, bound))
+/// by isolation through its derivatives (see the module notes), each passed
+/// to `push`; `samples` are P's known values at the sample images. Returns
+/// the evaluations made.
+fn search(
+    b: &[f64; 4],
+    bound: f64,
+    samples: &[(f64, f64); 7],
+    push: &mut impl FnMut(f64),
+) -> usize {
+    let mut evals = 0;
     let value = |x: f64| (((x + b[3]) * x + b[2]) * x + b[1]) * x + b[0];
     let slope = |x: f64| ((4.0 * x + 3.0 * b[3]) * x + 2.0 * b[2]) * x + b[1];
     let bend = |x: f64| (12.0 * x + 6.0 * b[3]) * x + 2.0 * b[2];
@@ -99,7 +170,6 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
     let dp = |x: f64| [slope(x), bend(x), 24.0 * x + 6.0 * b[3]];
     // P″/12 = x² + (b₃/2)x + b₂/6: its roots split (−B, B), which holds
     // every root of P, into pieces where P is convex or concave.
-    let bound = 1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let (h, q) = (0.25 * b[3], b[2] / 6.0);
     let disc = h * h - q;
     let concave = if disc > 0.0 {
@@ -126,17 +196,16 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
         }
     };
     // Merge the two sorted lists (NaN, no turning points, merges last and
-    // is left out). Sample i is at τ = (i − 3)·π/4, t = φ + τ.
+    // is left out).
     let turns = [concave.0, concave.1];
     let mut e = 0;
-    for (i, &x) in SAMPLE_X.iter().enumerate() {
+    for &(x, v) in samples {
         while e < 2 && turns[e] <= x {
             add(turns[e], value(turns[e]));
             evals += 1;
             e += 1;
         }
-        let w = 1.0 + x * x;
-        add(x, w * w * g[(m + 5 + i) % 8] * inv);
+        add(x, v);
     }
     for &x in &turns[e..] {
         add(x, value(x));
@@ -145,26 +214,6 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
     knots[n] = (bound, value(bound));
     evals += 2;
     let knots = &knots[..=n];
-    let start = out.len();
-    let phi = m as f64 * FRAC_PI_4;
-    let (cp, sp) = CS[m];
-    let mut push = |x: f64| {
-        let t = phi + 2.0 * x.atan();
-        // cos and sin of τ = 2·atan x, rational in x, turned by φ.
-        let d = (1.0 + x * x).recip();
-        let (ct, st) = ((1.0 - x * x) * d, 2.0 * x * d);
-        out.push(Root {
-            t: if t >= TAU {
-                t - TAU
-            } else if t < 0.0 {
-                t + TAU
-            } else {
-                t
-            },
-            c: cp * ct - sp * st,
-            s: sp * ct + cp * st,
-        });
-    };
     for w in knots.windows(2) {
         let ((a, fa), (b, fb)) = (w[0], w[1]);
         if (fa < 0.0) != (fb < 0.0) {
@@ -207,8 +256,37 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
             }
         }
     }
-    out[start..].sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
-    Some(evals)
+    evals
+}
+
+/// Whether the roots `xs` (ascending) agree with P's signs at the sample
+/// knots inside (−bound, bound) and at ±bound (where P > 0): between two
+/// knots an odd number of roots when the signs differ, an even number when
+/// not, and no root on a knot.
+fn agrees(xs: &[f64], samples: &[(f64, f64); 7], bound: f64) -> bool {
+    let mut below = 0;
+    let mut sign = false; // P(−bound) < 0: never
+    let knots = samples
+        .iter()
+        .filter(|(x, _)| x.abs() < bound)
+        .copied()
+        .chain(std::iter::once((bound, 1.0)));
+    for (x, v) in knots {
+        let mut here = 0;
+        while below < xs.len() && xs[below] < x {
+            below += 1;
+            here += 1;
+        }
+        if below < xs.len() && xs[below] == x {
+            return false;
+        }
+        let negative = v < 0.0;
+        if (here % 2 == 1) != (negative != sign) {
+            return false;
+        }
+        sign = negative;
+    }
+    below == xs.len()
 }
 
 /// Where the chord from (a, fa) to (b, fb) crosses zero, or the midpoint
@@ -357,6 +435,32 @@ mod tests {
                 assert!((a < 0.0) != (b < 0.0), "{k:?} {t}");
             }
         }
+    }
+
+    #[test]
+    fn the_closed_form_and_the_search_agree() {
+        // Outline-like polynomials (a constant term near the others' size,
+        // so most have real roots) and raw random ones.
+        let mut rng = crate::test_rng::Lcg::new(7);
+        let mut closed = 0;
+        for i in 0..20_000 {
+            let k: [f64; 5] = std::array::from_fn(|_| rng.signed());
+            let k = if i % 2 == 0 {
+                [k[0] * 0.5, k[1], k[2], 0.3 * k[3], 0.3 * k[4]]
+            } else {
+                k
+            };
+            let (mut fast, mut slow) = (Vec::new(), Vec::new());
+            let (_, answered) = roots_with(&k, &mut fast, true).expect("finite");
+            roots_with(&k, &mut slow, false).expect("finite");
+            assert_eq!(fast.len(), slow.len(), "{k:?} {fast:?} {slow:?}");
+            for (a, b) in fast.iter().zip(&slow) {
+                assert!((a.t - b.t).abs() < 1e-11, "{k:?} {fast:?} {slow:?}");
+            }
+            closed += usize::from(answered);
+        }
+        // The closed form is the common path, not a rarity.
+        assert!(closed > 19_000, "{closed}");
     }
 
     #[test]
