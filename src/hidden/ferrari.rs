@@ -104,7 +104,7 @@ fn resolvent_root(p: f64, q: f64, r: f64) -> Option<f64> {
     let big_q = -p * p * p / 108.0 + p * r / 3.0 - 0.125 * q * q;
     let disc = 0.25 * big_q * big_q + big_p * big_p * big_p / 27.0;
     let z = if disc > 0.0 {
-        let u = -big_q.signum() * (0.5 * big_q.abs() + disc.sqrt()).cbrt();
+        let u = -big_q.signum() * cbrt(0.5 * big_q.abs() + disc.sqrt());
         if u == 0.0 { 0.0 } else { u - big_p / (3.0 * u) }
     } else {
         let rho = (-big_p / 3.0).max(0.0).sqrt();
@@ -127,6 +127,24 @@ fn resolvent_root(p: f64, q: f64, r: f64) -> Option<f64> {
     m.is_finite().then_some(m)
 }
 
+/// ∛x for x > 0: a first guess from the exponent (its high word divided
+/// by three, fdlibm's bias added; within about 1/32), then two Halley
+/// steps, each tripling the digits. (The root is polished by Newton on the
+/// resolvent afterwards.) `f64::cbrt` for anything not normal.
+#[inline]
+fn cbrt(x: f64) -> f64 {
+    if !x.is_normal() || x < 0.0 {
+        return x.cbrt();
+    }
+    let hi = (x.to_bits() >> 32) as u32;
+    let mut y = f64::from_bits(u64::from(hi / 3 + 715_094_163) << 32);
+    for _ in 0..2 {
+        let y3 = y * y * y;
+        y *= (y3 + 2.0 * x) / (2.0 * y3 + x);
+    }
+    y
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -144,6 +162,21 @@ mod tests {
             poly = next;
         }
         [poly[0], poly[1], poly[2], poly[3]]
+    }
+
+    #[test]
+    fn cube_roots_are_exact_to_rounding() {
+        let mut x = 1e-290;
+        while x < 1e290 {
+            for f in [1.0, 1.7, 2.9, 5.3, 7.99] {
+                let v = x * f;
+                let y = cbrt(v);
+                assert!((y - v.cbrt()).abs() <= 1e-14 * v.cbrt(), "{v}: {y}");
+            }
+            x *= 1e7;
+        }
+        assert_eq!(cbrt(0.0), 0.0);
+        assert_eq!(cbrt(8.0), 2.0);
     }
 
     #[test]
