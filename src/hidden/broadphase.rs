@@ -83,29 +83,32 @@ pub fn overlapping_pairs(boxes: &[Aabb], mut found: impl FnMut(usize, usize)) {
     for k in 1..start.len() {
         start[k] += start[k - 1];
     }
+    // Each cell's boxes side by side (with their indices), so a cell's
+    // pairs are tried over contiguous memory.
     let mut fill = start.clone();
-    let mut entries = vec![0u32; start[nx * ny]];
+    let mut entries = vec![(0u32, [0.0f64; 4]); start[nx * ny]];
     for (i, b) in boxes.iter().enumerate().filter(|(_, b)| finite(b)) {
         let (x0, x1, y0, y1) = span(b);
         for y in y0..=y1 {
             for x in x0..=x1 {
                 let c = y * nx + x;
-                entries[fill[c]] = i as u32;
+                entries[fill[c]] = (i as u32, [b.0.x, b.0.y, b.1.x, b.1.y]);
                 fill[c] += 1;
             }
         }
     }
     for c in 0..nx * ny {
         let here = &entries[start[c]..start[c + 1]];
-        for (k, &i) in here.iter().enumerate() {
-            let bi = &boxes[i as usize];
-            for &j in &here[k + 1..] {
-                let bj = &boxes[j as usize];
-                if !overlap(bi, bj) {
+        for (k, &(i, bi)) in here.iter().enumerate() {
+            for &(j, bj) in &here[k + 1..] {
+                // Non-short-circuit: one well-predicted branch per pair.
+                let meet =
+                    (bi[0] <= bj[2]) & (bj[0] <= bi[2]) & (bi[1] <= bj[3]) & (bj[1] <= bi[3]);
+                if !meet {
                     continue;
                 }
-                let corner = bi.0.max(bj.0);
-                if index(corner.y, lo.y, ny) * nx + index(corner.x, lo.x, nx) == c {
+                let (cx, cy) = (bi[0].max(bj[0]), bi[1].max(bj[1]));
+                if index(cy, lo.y, ny) * nx + index(cx, lo.x, nx) == c {
                     let (i, j) = (i as usize, j as usize);
                     found(i.min(j), i.max(j));
                 }

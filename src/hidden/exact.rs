@@ -232,12 +232,10 @@ impl Candidates {
 pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candidates, usize) {
     let n = images.len();
     let boxes: Vec<Aabb> = images.iter().map(Mapped::outline_box).collect();
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    order.sort_unstable_by(|&a, &b| {
-        images[a as usize]
-            .z_front()
-            .total_cmp(&images[b as usize].z_front())
-    });
+    let fronts: Vec<f64> = images.iter().map(Mapped::z_front).collect();
+    let mut keyed: Vec<(f64, u32)> = fronts.iter().copied().zip(0..n as u32).collect();
+    keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let order: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
     let mut rank = vec![0u32; n];
     for (r, &i) in order.iter().enumerate() {
         rank[i as usize] = r as u32;
@@ -247,7 +245,7 @@ pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candid
     let mut pairs = 0;
     overlapping_pairs(&boxes, |i, j| {
         pairs += 1;
-        let (ij, ji) = (images[j].z_front() < far[i], images[i].z_front() < far[j]);
+        let (ij, ji) = (fronts[j] < far[i], fronts[i] < far[j]);
         if !(ij || ji) || separated(&feet[i], &feet[j]) {
             return;
         }
