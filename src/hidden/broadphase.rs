@@ -86,29 +86,32 @@ pub fn overlapping_pairs(boxes: &[Aabb], mut found: impl FnMut(usize, usize)) {
     // Each cell's boxes side by side (with their indices), so a cell's
     // pairs are tried over contiguous memory.
     let mut fill = start.clone();
-    let mut entries = vec![(0u32, [0.0f64; 4]); start[nx * ny]];
+    // An entry: the box's index, its corners and its low cell (x, y).
+    let mut entries = vec![(0u32, [0.0f64; 4], 0u32, 0u32); start[nx * ny]];
     for (i, b) in boxes.iter().enumerate().filter(|(_, b)| finite(b)) {
         let (x0, x1, y0, y1) = span(b);
         for y in y0..=y1 {
             for x in x0..=x1 {
                 let c = y * nx + x;
-                entries[fill[c]] = (i as u32, [b.0.x, b.0.y, b.1.x, b.1.y]);
+                entries[fill[c]] = (i as u32, [b.0.x, b.0.y, b.1.x, b.1.y], x0 as u32, y0 as u32);
                 fill[c] += 1;
             }
         }
     }
     for c in 0..nx * ny {
         let here = &entries[start[c]..start[c + 1]];
-        for (k, &(i, bi)) in here.iter().enumerate() {
-            for &(j, bj) in &here[k + 1..] {
+        let (cx, cy) = ((c % nx) as u32, (c / nx) as u32);
+        for (k, &(i, bi, xi, yi)) in here.iter().enumerate() {
+            for &(j, bj, xj, yj) in &here[k + 1..] {
                 // Non-short-circuit: one well-predicted branch per pair.
                 let meet =
                     (bi[0] <= bj[2]) & (bj[0] <= bi[2]) & (bi[1] <= bj[3]) & (bj[1] <= bi[3]);
                 if !meet {
                     continue;
                 }
-                let (cx, cy) = (bi[0].max(bj[0]), bi[1].max(bj[1]));
-                if index(cy, lo.y, ny) * nx + index(cx, lo.x, nx) == c {
+                // The cell of the intersection's low corner (the cell index
+                // is monotone, so it is the larger of the two low cells).
+                if xi.max(xj) == cx && yi.max(yj) == cy {
                     let (i, j) = (i as usize, j as usize);
                     found(i.min(j), i.max(j));
                 }
