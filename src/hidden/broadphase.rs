@@ -99,13 +99,19 @@ pub fn overlapping_pairs(boxes: &[Aabb], mut found: impl FnMut(usize, usize)) {
         }
     }
     for c in 0..nx * ny {
-        let here = &entries[start[c]..start[c + 1]];
+        let here = &mut entries[start[c]..start[c + 1]];
+        // Sorted by their left sides, a box's partners in x are the boxes
+        // after it up to the first that starts right of it.
+        here.sort_unstable_by(|a, b| a.1[0].total_cmp(&b.1[0]));
+        let here = &*here;
         let (cx, cy) = ((c % nx) as u32, (c / nx) as u32);
         for (k, &(i, bi, xi, yi)) in here.iter().enumerate() {
             for &(j, bj, xj, yj) in &here[k + 1..] {
+                if bj[0] > bi[2] {
+                    break;
+                }
                 // Non-short-circuit: one well-predicted branch per pair.
-                let meet =
-                    (bi[0] <= bj[2]) & (bj[0] <= bi[2]) & (bi[1] <= bj[3]) & (bj[1] <= bi[3]);
+                let meet = (bi[1] <= bj[3]) & (bj[1] <= bi[3]);
                 if !meet {
                     continue;
                 }
