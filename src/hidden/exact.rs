@@ -412,6 +412,9 @@ fn visibility(
                     stats.tests += 1;
                     return Visibility::Hidden;
                 }
+                // All j hides is in the cover: no point need be tested
+                // against it.
+                continue;
             }
             active.push(j);
             continue;
@@ -449,6 +452,10 @@ fn visibility(
         let mid = 0.5 * (a.t + tb);
         if cover.contains(if mid >= TAU { mid - TAU } else { mid }) {
             hidden.push(true);
+            continue;
+        }
+        if active.is_empty() {
+            hidden.push(false);
             continue;
         }
         let q = outline.at_cs(mid_cs(&a, &b, tb - a.t, mid));
