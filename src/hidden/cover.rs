@@ -1,6 +1,8 @@
 //! The part of an outline's parameter circle [0, 2π) already known hidden,
 //! as a union of closed arcs: once it is the whole circle the outline is
-//! hidden and the remaining occluders need not be looked at.
+//! hidden and the remaining occluders need not be looked at. The arcs'
+//! ends are roots (with their cosine and sine), so when nothing but the
+//! cover hides the outline its visible arcs are the cover's gaps.
 
 use std::f64::consts::TAU;
 
@@ -9,8 +11,20 @@ use super::transition::Root;
 /// A union of closed arcs of [0, 2π), kept as sorted disjoint intervals.
 #[derive(Debug, Default, Clone)]
 pub struct Cover {
-    spans: Vec<(f64, f64)>,
+    spans: Vec<(Root, Root)>,
 }
+
+/// t = 0 and t = 2π, where an arc through 0 is split.
+const START: Root = Root {
+    t: 0.0,
+    c: 1.0,
+    s: 0.0,
+};
+const END: Root = Root {
+    t: TAU,
+    c: 1.0,
+    s: 0.0,
+};
 
 impl Cover {
     /// Empty it.
@@ -20,10 +34,10 @@ impl Cover {
 
     /// Add the arc from `a` to `b` going forward (`a`, `b` in [0, 2π];
     /// `b < a` wraps through 0).
-    pub fn add(&mut self, a: f64, b: f64) {
-        if b < a {
-            self.insert(a, TAU);
-            self.insert(0.0, b);
+    pub fn add(&mut self, a: Root, b: Root) {
+        if b.t < a.t {
+            self.insert(a, END);
+            self.insert(START, b);
         } else {
             self.insert(a, b);
         }
@@ -38,32 +52,64 @@ impl Cover {
         let n = roots.len();
         let start = usize::from(!first_negative);
         for k in (start..n).step_by(2) {
-            self.add(roots[k].t, roots[(k + 1) % n].t);
+            self.add(roots[k], roots[(k + 1) % n]);
         }
     }
 
-    fn insert(&mut self, a: f64, b: f64) {
+    fn insert(&mut self, a: Root, b: Root) {
         // The first span ending at or after a, and the first starting after b.
-        let lo = self.spans.partition_point(|s| s.1 < a);
-        let hi = self.spans.partition_point(|s| s.0 <= b);
+        let lo = self.spans.partition_point(|s| s.1.t < a.t);
+        let hi = self.spans.partition_point(|s| s.0.t <= b.t);
         if lo == hi {
             self.spans.insert(lo, (a, b));
         } else {
-            let merged = (a.min(self.spans[lo].0), b.max(self.spans[hi - 1].1));
+            let (first, last) = (self.spans[lo].0, self.spans[hi - 1].1);
+            let merged = (
+                if first.t < a.t { first } else { a },
+                if last.t > b.t { last } else { b },
+            );
             self.spans.drain(lo + 1..hi);
             self.spans[lo] = merged;
         }
     }
 
+    /// Whether nothing is covered.
+    pub fn is_empty(&self) -> bool {
+        self.spans.is_empty()
+    }
+
     /// Whether the arcs cover the whole circle.
     pub fn is_full(&self) -> bool {
-        matches!(self.spans.as_slice(), [(a, b)] if *a <= 0.0 && *b >= TAU)
+        matches!(self.spans.as_slice(), [(a, b)] if a.t <= 0.0 && b.t >= TAU)
     }
 
     /// Whether `t` (in [0, 2π)) is covered.
     pub fn contains(&self, t: f64) -> bool {
-        let k = self.spans.partition_point(|s| s.1 < t);
-        k < self.spans.len() && self.spans[k].0 <= t
+        let k = self.spans.partition_point(|s| s.1.t < t);
+        k < self.spans.len() && self.spans[k].0.t <= t
+    }
+
+    /// The arcs not covered, `[t_a, t_b]` with 0 ≤ t_a < 2π and
+    /// t_a < t_b ≤ t_a + 2π, in order, leaving out any no longer than
+    /// 1e-12; none for an empty cover.
+    pub fn gaps(&self) -> Vec<(Root, Root)> {
+        let n = self.spans.len();
+        let mut gaps = Vec::with_capacity(n);
+        for k in 0..n {
+            let a = self.spans[k].1;
+            let mut b = self.spans[(k + 1) % n].0;
+            if k + 1 == n {
+                b.t += TAU;
+            }
+            if b.t - a.t > 1e-12 {
+                gaps.push(if a.t >= TAU {
+                    (Root { t: a.t - TAU, ..a }, Root { t: b.t - TAU, ..b })
+                } else {
+                    (a, b)
+                });
+            }
+        }
+        gaps
     }
 }
 
@@ -84,7 +130,7 @@ mod tests {
                 let a = rnd() * TAU;
                 let len = rnd() * TAU * if round % 2 == 0 { 0.3 } else { 1.0 };
                 let b = (a + len) % TAU;
-                cover.add(a, b);
+                cover.add(Root::at(a), Root::at(b));
                 for (i, g) in grid.iter_mut().enumerate() {
                     let t = (i as f64 + 0.5) * TAU / N as f64;
                     let along = (t - a).rem_euclid(TAU);
@@ -97,7 +143,23 @@ mod tests {
             }
             assert_eq!(cover.is_full(), grid.iter().all(|g| *g), "round {round}");
             for w in cover.spans.windows(2) {
-                assert!(w[0].1 < w[1].0, "{:?}", cover.spans);
+                assert!(w[0].1.t < w[1].0.t, "{:?}", cover.spans);
+            }
+            // The gaps are exactly the uncovered grid points, and their
+            // ends carry their own cosine and sine.
+            let gaps = cover.gaps();
+            for (i, g) in grid.iter().enumerate() {
+                let t = (i as f64 + 0.5) * TAU / N as f64;
+                let open = gaps
+                    .iter()
+                    .any(|(a, b)| (a.t..=b.t).contains(&t) || (a.t..=b.t).contains(&(t + TAU)));
+                assert_eq!(open, !*g, "round {round}, t = {t}: {gaps:?}");
+            }
+            for (a, b) in &gaps {
+                assert!((0.0..TAU).contains(&a.t) && a.t < b.t && b.t <= a.t + TAU);
+                for r in [a, b] {
+                    assert!((r.c - r.t.cos()).abs() < 1e-12 && (r.s - r.t.sin()).abs() < 1e-12);
+                }
             }
         }
     }
@@ -112,7 +174,8 @@ mod tests {
         c.add_alternating(&r(&[0.5, 5.0]), false);
         assert!(c.contains(6.1) && c.contains(0.2) && !c.contains(0.7) && !c.contains(2.5));
         assert!(!c.is_full());
-        c.add(0.4, 3.5);
-        assert!(c.is_full());
+        assert_eq!(c.gaps().len(), 2);
+        c.add(Root::at(0.4), Root::at(3.5));
+        assert!(c.is_full() && c.gaps().is_empty());
     }
 }

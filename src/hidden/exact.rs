@@ -441,6 +441,21 @@ fn visibility(
     if breaks.is_empty() {
         return Visibility::Whole;
     }
+    if active.is_empty() {
+        // Only the cover hides anything (roots not among its ends came
+        // from occluders found to hide nothing): the visible arcs are its
+        // gaps.
+        if cover.is_empty() {
+            return Visibility::Whole;
+        }
+        let arcs = cover.gaps();
+        stats.transitions += 2 * arcs.len();
+        return if arcs.is_empty() {
+            Visibility::Hidden
+        } else {
+            Visibility::Arcs(arcs)
+        };
+    }
     breaks.sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
     breaks.dedup_by(|a, b| (a.t - b.t).abs() < 1e-15);
     let n = breaks.len();
@@ -452,10 +467,6 @@ fn visibility(
         let mid = 0.5 * (a.t + tb);
         if cover.contains(if mid >= TAU { mid - TAU } else { mid }) {
             hidden.push(true);
-            continue;
-        }
-        if active.is_empty() {
-            hidden.push(false);
             continue;
         }
         let q = outline.at_cs(mid_cs(&a, &b, tb - a.t, mid));
