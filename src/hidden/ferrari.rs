@@ -50,47 +50,54 @@ pub fn real_roots(b: &[f64; 4], bound: f64) -> Option<([f64; 4], usize, usize)> 
     if da.abs() <= TINY * scale || db.abs() <= TINY * scale {
         return None;
     }
-    let mut xs = [0.0f64; 4];
-    let mut n = 0;
-    // y² + sy + (base − h): the root of larger size first, the other from
-    // the product (no cancellation).
-    if da > 0.0 {
-        let big = -0.5 * (s + da.sqrt());
-        xs[0] = big - a;
-        xs[1] = (base - h) / big - a;
-        n = 2;
-    }
-    if db > 0.0 {
-        let big = 0.5 * (s + db.sqrt());
-        xs[n] = big - a;
-        xs[n + 1] = (base + h) / big - a;
-        n += 2;
-    }
-    let mut evals = 0;
-    for x in &mut xs[..n] {
+    // y² + sy + (base − h) and y² − sy + (base + h): the root of larger
+    // size first, the other from the product (no cancellation). All four
+    // are worked out and polished, the real ones kept by masks and the
+    // others set to +∞ before sorting, with no branch on which are real
+    // (that is random, and a mispredicted branch costs more than the
+    // arithmetic).
+    let real = [da > 0.0, da > 0.0, db > 0.0, db > 0.0];
+    let n = 2 * usize::from(da > 0.0) + 2 * usize::from(db > 0.0);
+    let big_a = -0.5 * (s + da.max(0.0).sqrt());
+    let big_b = 0.5 * (s + db.max(0.0).sqrt());
+    let mut xs = [
+        big_a - a,
+        (base - h) / big_a - a,
+        big_b - a,
+        (base + h) / big_b - a,
+    ];
+    let mut ok = true;
+    for (x, &real) in xs.iter_mut().zip(&real) {
         let (v, d) = (value(*x), slope(*x));
-        evals += 1;
         let step = v / d;
         let small = step.abs() <= 1e-6 * (1.0 + x.abs());
         *x -= step;
         let inside = x.abs() < bound;
-        if !(small && inside) {
-            return None;
-        }
+        ok &= !real | (small & inside);
+        *x = if real { *x } else { f64::INFINITY };
     }
-    let xs_n = &mut xs[..n];
-    xs_n.sort_unstable_by(f64::total_cmp);
+    if !ok {
+        return None;
+    }
+    // A sorting network (the real roots are finite, so min and max order
+    // them; +∞ goes last).
+    for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
+        let (lo, hi) = (xs[i].min(xs[j]), xs[i].max(xs[j]));
+        (xs[i], xs[j]) = (lo, hi);
+    }
     // Distinct, and P negative, positive, negative between them.
-    for (k, w) in xs_n.windows(2).enumerate() {
-        let apart = w[1] - w[0] > 1e-7 * (1.0 + w[0].abs().max(w[1].abs()));
-        if !apart {
-            return None;
-        }
-        let v = value(0.5 * (w[0] + w[1]));
-        evals += 1;
-        if (v < 0.0) != (k % 2 == 0) || v == 0.0 {
-            return None;
-        }
+    let mut evals = n;
+    for k in 0..3 {
+        let (x0, x1) = (xs[k], xs[k + 1]);
+        let apart = x1 - x0 > 1e-7 * (1.0 + x0.abs().max(x1.abs()));
+        let v = value(0.5 * (x0 + x1));
+        let sign = (v < 0.0) == (k % 2 == 0) && v != 0.0;
+        let used = k + 1 < n;
+        evals += usize::from(used);
+        ok &= !used | (apart & sign);
+    }
+    if !ok {
+        return None;
     }
     Some((xs, n, evals))
 }

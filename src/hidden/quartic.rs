@@ -75,9 +75,12 @@ fn roots_with(k: &[f64; 5], out: &mut Vec<Root>, closed_form: bool) -> Option<(u
     let mut best = (0, 0.0f64);
     for (m, &(c, s)) in CS.iter().enumerate() {
         g[m] = k[0] + k[1] * c + k[2] * s + k[3] * (c * c - s * s) + k[4] * (2.0 * s * c);
-        if g[m].abs() > best.1.abs() {
-            best = (m, g[m]);
-        }
+        // A select, not a branch (which sample is largest is random).
+        let larger = g[m].abs() > best.1.abs();
+        best = (
+            if larger { m } else { best.0 },
+            if larger { g[m] } else { best.1 },
+        );
     }
     if !(best.1.is_finite() && best.1 != 0.0) {
         return None;
@@ -119,14 +122,10 @@ fn roots_with(k: &[f64; 5], out: &mut Vec<Root>, closed_form: bool) -> Option<(u
         // cos and sin of τ = 2·atan x, rational in x, turned by φ.
         let d = (1.0 + x * x).recip();
         let (ct, st) = ((1.0 - x * x) * d, 2.0 * x * d);
+        // Into [0, 2π) without a branch: t ± 2π or t + 0.
+        let turns = f64::from(u8::from(t < 0.0)) - f64::from(u8::from(t >= TAU));
         out.push(Root {
-            t: if t >= TAU {
-                t - TAU
-            } else if t < 0.0 {
-                t + TAU
-            } else {
-                t
-            },
+            t: t + TAU * turns,
             c: cp * ct - sp * st,
             s: sp * ct + cp * st,
         });
@@ -137,7 +136,7 @@ fn roots_with(k: &[f64; 5], out: &mut Vec<Root>, closed_form: bool) -> Option<(u
         .then(|| super::ferrari::real_roots(&b, bound))
         .flatten();
     let answered = match closed {
-        Some((xs, n, e)) if agrees(&xs[..n], &samples, bound) => {
+        Some((xs, n, e)) if agrees(&xs, n, &samples, bound) => {
             evals += e;
             xs[..n].iter().for_each(|&x| push(x));
             true
@@ -259,34 +258,25 @@ fn search(
     evals
 }
 
-/// Whether the roots `xs` (ascending) agree with P's signs at the sample
-/// knots inside (−bound, bound) and at ±bound (where P > 0): between two
-/// knots an odd number of roots when the signs differ, an even number when
-/// not, and no root on a knot.
-fn agrees(xs: &[f64], samples: &[(f64, f64); 7], bound: f64) -> bool {
-    let mut below = 0;
-    let mut sign = false; // P(−bound) < 0: never
-    let knots = samples
-        .iter()
-        .filter(|(x, _)| x.abs() < bound)
-        .copied()
-        .chain(std::iter::once((bound, 1.0)));
-    for (x, v) in knots {
-        let mut here = 0;
-        while below < xs.len() && xs[below] < x {
-            below += 1;
-            here += 1;
+/// Whether the roots `xs[..n]` agree with P's signs at the sample knots
+/// inside (−bound, bound): P > 0 at −bound, so P is negative at a knot
+/// exactly when an odd number of roots lie below it; and no root is on a
+/// knot. Written without branches (the outcomes are random, and a
+/// mispredicted branch costs more than the whole test).
+fn agrees(xs: &[f64; 4], n: usize, samples: &[(f64, f64); 7], bound: f64) -> bool {
+    let r: [f64; 4] = std::array::from_fn(|i| if i < n { xs[i] } else { f64::INFINITY });
+    let mut ok = true;
+    for &(x, v) in samples {
+        let mut below = 0u32;
+        let mut on = false;
+        for &root in &r {
+            below += u32::from(root < x);
+            on |= root == x;
         }
-        if below < xs.len() && xs[below] == x {
-            return false;
-        }
-        let negative = v < 0.0;
-        if (here % 2 == 1) != (negative != sign) {
-            return false;
-        }
-        sign = negative;
+        let outside = x.abs() >= bound;
+        ok &= outside | (!on & ((below & 1 == 1) == (v < 0.0)));
     }
-    below == xs.len()
+    ok
 }
 
 /// Where the chord from (a, fa) to (b, fb) crosses zero, or the midpoint
