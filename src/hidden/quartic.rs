@@ -147,7 +147,15 @@ fn roots_with(k: &[f64; 5], out: &mut Vec<Root>, closed_form: bool) -> Option<(u
             false
         }
     };
-    out[start..].sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
+    let found = &mut out[start..];
+    if let [a, b] = found {
+        // The common case, two roots: ordered by a select, not a branch.
+        let swap = b.t < a.t;
+        let (lo, hi) = (if swap { *b } else { *a }, if swap { *a } else { *b });
+        (*a, *b) = (lo, hi);
+    } else {
+        found.sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
+    }
     Some((evals, answered))
 }
 
