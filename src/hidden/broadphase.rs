@@ -110,14 +110,12 @@ pub fn overlapping_pairs(boxes: &[Aabb], mut found: impl FnMut(usize, usize)) {
                 if bj[0] > bi[2] {
                     break;
                 }
-                // Non-short-circuit: one well-predicted branch per pair.
+                // They meet in y, and this is the cell of the intersection's
+                // low corner (the cell index is monotone, so it is the
+                // larger of the two low cells): one branch, not short-circuit.
                 let meet = (bi[1] <= bj[3]) & (bj[1] <= bi[3]);
-                if !meet {
-                    continue;
-                }
-                // The cell of the intersection's low corner (the cell index
-                // is monotone, so it is the larger of the two low cells).
-                if xi.max(xj) == cx && yi.max(yj) == cy {
+                let mine = (xi.max(xj) == cx) & (yi.max(yj) == cy);
+                if meet & mine {
                     let (i, j) = (i as usize, j as usize);
                     found(i.min(j), i.max(j));
                 }
