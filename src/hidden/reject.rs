@@ -31,6 +31,8 @@ pub struct Footprint {
     pub s: DMat2,
     /// S⁻¹.
     pub inv: DMat2,
+    /// det S.
+    pub det: f64,
 }
 
 impl Footprint {
@@ -40,6 +42,7 @@ impl Footprint {
             centre,
             s,
             inv: s.inverse(),
+            det: s.determinant(),
         }
     }
 
@@ -67,6 +70,11 @@ pub fn separated(a: &Footprint, b: &Footprint) -> bool {
 /// Whether the closed region of `a` lies certainly strictly inside the
 /// region of `b`.
 pub fn inside(a: &Footprint, b: &Footprint) -> bool {
+    // λ_max ≥ √(λ₁λ₂) = √(det S_b / det S_a) ≥ 1 when a is no smaller
+    // than b: then a cannot be inside.
+    if b.det >= a.det {
+        return false;
+    }
     let d = a.centre - b.centre;
     let off = d.dot(b.s * d).sqrt();
     // λ_max of X = S_b·S_a⁻¹ (similar to a symmetric positive definite
