@@ -9,7 +9,7 @@ use std::path::Path;
 
 use link_common::*;
 use ovoid::device::{DeviceProfile, Job};
-use ovoid::link::{HpglHandshake, Journal, LinkError, plan_resume};
+use ovoid::link::{HpglHandshake, Journal, LinkError};
 use ovoid::simdev::Faults;
 
 const SPEED: f64 = 200.0;
@@ -65,10 +65,8 @@ fn fault_then_resume(
     j.check_matches(&job, &p.name, &jpath)
         .expect("journal matches");
     assert!(!j.stopped.is_empty());
-    let plan = plan_resume(&job, j.next_command);
     let so2 = stream_opts(hs, Some(jpath.clone()));
-    let (r2, d2) = run(&job, &p, sim_opts(SPEED, Faults::default()), &so2, &plan, j);
-    r2.unwrap_or_else(|s| panic!("{what}: resume failed: {}", s.error));
+    let d2 = resume(&job, &p, SPEED, &so2, j, &what);
     assert_eq!(d2.overflows, 0);
     let done = Journal::load(&jpath).expect("journal");
     assert!(done.complete);
@@ -88,71 +86,72 @@ fn points(job: &Job) -> Vec<u64> {
     vec![n / 5, n / 2, n * 4 / 5]
 }
 
-#[test]
-fn disconnect() {
+/// For every set-up and every place `at` of `places(job)`: `fault(at)`
+/// stops the job as `is_expected` says, and the resume completes it
+/// (lookahead 0 and 1 alternately).
+fn at_each_place(
+    places: impl Fn(&Job) -> Vec<u64>,
+    fault: impl Fn(u64) -> Faults,
+    is_expected: &dyn Fn(&LinkError) -> bool,
+) {
     for (dev, hs) in setups() {
         let job = job_for(&profile(dev));
-        for (k, at) in points(&job).into_iter().enumerate() {
-            let f = Faults {
-                disconnect_after: Some(at),
-                ..Faults::default()
-            };
-            fault_then_resume(dev, hs, f, (k % 2) as u32, &|e| {
-                matches!(e, LinkError::Disconnected(_))
-            });
+        for (k, at) in places(&job).into_iter().enumerate() {
+            fault_then_resume(dev, hs, fault(at), (k % 2) as u32, is_expected);
         }
     }
+}
+
+#[test]
+fn disconnect() {
+    at_each_place(
+        points,
+        |at| Faults {
+            disconnect_after: Some(at),
+            ..Faults::default()
+        },
+        &|e| matches!(e, LinkError::Disconnected(_)),
+    );
 }
 
 #[test]
 fn reset_banner_or_silence() {
-    for (dev, hs) in setups() {
-        let job = job_for(&profile(dev));
-        for (k, at) in points(&job).into_iter().enumerate() {
-            let f = Faults {
-                reset_after: Some(at),
-                ..Faults::default()
-            };
-            fault_then_resume(dev, hs, f, (k % 2) as u32, &|e| {
-                // Grbl and Marlin print a banner; an HP plotter just goes
-                // quiet.
-                matches!(e, LinkError::Reset { .. } | LinkError::Timeout { .. })
-            });
-        }
-    }
+    at_each_place(
+        points,
+        |at| Faults {
+            reset_after: Some(at),
+            ..Faults::default()
+        },
+        // Grbl and Marlin print a banner; an HP plotter just goes quiet.
+        &|e| matches!(e, LinkError::Reset { .. } | LinkError::Timeout { .. }),
+    );
 }
 
 #[test]
 fn garbage_on_the_line() {
-    for (dev, hs) in setups() {
-        let job = job_for(&profile(dev));
-        for (k, at) in points(&job).into_iter().enumerate() {
-            let f = Faults {
-                garbage_after: Some(at),
-                ..Faults::default()
-            };
-            fault_then_resume(dev, hs, f, (k % 2) as u32, &|e| {
-                matches!(e, LinkError::Garbage(_))
-            });
-        }
-    }
+    at_each_place(
+        points,
+        |at| Faults {
+            garbage_after: Some(at),
+            ..Faults::default()
+        },
+        &|e| matches!(e, LinkError::Garbage(_)),
+    );
 }
 
 #[test]
 fn device_error_mid_job() {
-    for (dev, hs) in setups() {
-        let job = job_for(&profile(dev));
-        let n = job.commands.len() as u64;
-        for (k, at) in [n / 4, n / 2, n * 3 / 4].into_iter().enumerate() {
-            let f = Faults {
-                error_at: Some(at),
-                ..Faults::default()
-            };
-            fault_then_resume(dev, hs, f, (k % 2) as u32, &|e| {
-                matches!(e, LinkError::Device { .. })
-            });
-        }
-    }
+    at_each_place(
+        |job| {
+            let n = job.commands.len() as u64;
+            vec![n / 4, n / 2, n * 3 / 4]
+        },
+        |at| Faults {
+            error_at: Some(at),
+            ..Faults::default()
+        },
+        &|e| matches!(e, LinkError::Device { .. }),
+    );
 }
 
 #[test]

@@ -11,7 +11,7 @@ use link_common::*;
 use ovoid::device::{DeviceProfile, Job};
 use ovoid::link::{
     CancelToken, HpglHandshake, Journal, LinkError, Plan, Progress, ProgressInfo, Stopped,
-    StreamOptions, StreamReport, plan_resume,
+    StreamOptions, StreamReport,
 };
 use ovoid::simdev::{Faults, SimResult};
 
@@ -139,9 +139,7 @@ fn disk_full_mid_job_stops_safely_and_keeps_the_last_journal() {
     assert!(j.strokes_done > 0 && j.strokes_done < job.strokes);
     // Free the space, resume.
     std::fs::remove_file(mnt.join("filler")).expect("rm");
-    let plan = plan_resume(&job, j.next_command);
-    let (r2, d2) = run(&job, &p, sim_opts(200.0, Faults::default()), &so, &plan, j);
-    r2.unwrap_or_else(|s| panic!("resume: {}", s.error));
+    let d2 = resume(&job, &p, 200.0, &so, j, "full disk");
     let redrawn = union_redrawn(
         &want,
         &strokes(&d1.report.record),
@@ -240,16 +238,8 @@ fn first_interrupt_finishes_the_stroke_parks_and_resumes_cleanly() {
             );
         }
         let j = Journal::load(&jpath).expect("journal");
-        let plan = plan_resume(&job, j.next_command);
-        let (r2, d2) = run(
-            &job,
-            &p,
-            sim_opts(200.0, Faults::default()),
-            &stream_opts(hs, Some(jpath.clone())),
-            &plan,
-            j,
-        );
-        r2.unwrap_or_else(|s| panic!("{dev}: resume: {}", s.error));
+        let so = stream_opts(hs, Some(jpath.clone()));
+        let d2 = resume(&job, &p, 200.0, &so, j, dev);
         let redrawn = union_redrawn(&want, &s1, &strokes(&d2.report.record), false);
         assert_eq!(redrawn, 0, "{dev}: a clean stop redraws nothing");
     }
@@ -274,9 +264,7 @@ fn second_interrupt_stops_at_once() {
         String::from_utf8_lossy(&d1.executed[d1.executed.len().saturating_sub(20)..]).to_string();
     assert!(tail.ends_with("PU;SP0;"), "{tail:?}");
     let j = Journal::load(&jpath).expect("journal");
-    let plan = plan_resume(&job, j.next_command);
-    let (r2, d2) = run(&job, &p, sim_opts(200.0, Faults::default()), &so, &plan, j);
-    r2.unwrap_or_else(|s| panic!("resume: {}", s.error));
+    let d2 = resume(&job, &p, 200.0, &so, j, "second interrupt");
     union_redrawn(
         &want,
         &strokes(&d1.report.record),

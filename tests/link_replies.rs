@@ -16,6 +16,23 @@ fn job(device: &str) -> (ovoid::device::DeviceProfile, ovoid::device::Job) {
     (p, j)
 }
 
+/// The whole job with `faults`, ESC.B query handshake, no journal.
+fn run_with_faults(
+    job: &ovoid::device::Job,
+    p: &ovoid::device::DeviceProfile,
+    faults: Faults,
+) -> (
+    Result<ovoid::link::StreamReport, Box<ovoid::link::Stopped>>,
+    ovoid::simdev::SimResult,
+) {
+    run_fresh(
+        job,
+        p,
+        sim_opts(200.0, faults),
+        &stream_opts(HpglHandshake::Query, None),
+    )
+}
+
 #[test]
 fn replies_split_into_single_bytes() {
     for (dev, hs) in [
@@ -59,12 +76,7 @@ fn malformed_reply_stops_with_the_reply_quoted() {
             garbage_after: Some(job.bytes.len() as u64 / 3),
             ..Faults::default()
         };
-        let (r, _) = run_fresh(
-            &job,
-            &p,
-            sim_opts(200.0, f),
-            &stream_opts(HpglHandshake::Query, None),
-        );
+        let (r, _) = run_with_faults(&job, &p, f);
         let s = r.expect_err("garbage must stop the job");
         match &s.error {
             LinkError::Garbage(text) => assert!(text.contains("garbage"), "{dev}: {text:?}"),
@@ -100,12 +112,7 @@ fn grbl_error_names_its_meaning() {
         error_at: Some(40),
         ..Faults::default()
     };
-    let (r, _) = run_fresh(
-        &job,
-        &p,
-        sim_opts(200.0, f),
-        &stream_opts(HpglHandshake::Query, None),
-    );
+    let (r, _) = run_with_faults(&job, &p, f);
     let s = r.expect_err("error");
     let text = s.error.to_string();
     assert!(
@@ -127,12 +134,7 @@ fn marlin_resend_after_line_noise() {
             .collect(),
         ..Faults::default()
     };
-    let (r, d) = run_fresh(
-        &job,
-        &p,
-        sim_opts(200.0, f),
-        &stream_opts(HpglHandshake::Query, None),
-    );
+    let (r, d) = run_with_faults(&job, &p, f);
     r.unwrap_or_else(|s| panic!("{}", s.error));
     let hit = d
         .faults_fired

@@ -128,9 +128,7 @@ fn sheets_pause_for_the_operator_between_them() {
         let (r, d1) = run_fresh(&job, &p, sim_opts(200.0, f), &so);
         assert!(r.is_err(), "{dev}: the fault stops the job");
         let j = Journal::load(&jp).expect("journal");
-        let plan = ovoid::link::plan_resume(&job, j.next_command);
-        let (r2, d2) = run(&job, &p, sim_opts(200.0, Faults::default()), &so, &plan, j);
-        r2.unwrap_or_else(|s| panic!("{dev}: resume: {}", s.error));
+        let d2 = resume(&job, &p, 200.0, &so, j, dev);
         let redrawn = union_redrawn(
             &want,
             &strokes(&d1.report.record),

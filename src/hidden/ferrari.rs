@@ -86,6 +86,8 @@ pub fn real_roots(b: &[f64; 4], bound: f64) -> Option<([f64; 4], usize, usize)> 
         (xs[i], xs[j]) = (lo, hi);
     }
     // Distinct, and P negative, positive, negative between them.
+    // (Evaluations counted as those whose results are used: the masked
+    // ones are made too, but only so as not to branch.)
     let mut evals = n;
     for k in 0..3 {
         let (x0, x1) = (xs[k], xs[k + 1]);

@@ -118,6 +118,30 @@ pub fn run_fresh(
     )
 }
 
+/// The resume of a stopped job from its journal `j` (as `--resume` does),
+/// with no faults: it must finish (`what` names the case if not). Returns
+/// the device side.
+pub fn resume(
+    job: &Job,
+    profile: &DeviceProfile,
+    speed: f64,
+    stream: &StreamOptions,
+    j: Journal,
+    what: &str,
+) -> SimResult {
+    let plan = ovoid::link::plan_resume(job, j.next_command);
+    let (r, d) = run(
+        job,
+        profile,
+        sim_opts(speed, Faults::default()),
+        stream,
+        &plan,
+        j,
+    );
+    r.unwrap_or_else(|s| panic!("{what}: resume: {}", s.error));
+    d
+}
+
 /// [`run`] with a progress receiver and a cancel token.
 #[allow(clippy::too_many_arguments)]
 pub fn run_with(
