@@ -57,14 +57,22 @@ impl Footprint {
 /// Whether the closed regions of `a` and `b` are certainly disjoint: a
 /// separating line normal to the line of centres d, to `S_a d` or to
 /// `S_b d` (the last two are the tangent lines of a and b facing the other).
+///
+/// Along n the gap is `n·d > (h_a + h_b)(1 + MARGIN)`; squared, with
+/// `L = (n·d)²/(1 + MARGIN)² − h_a² − h_b²`, it is `n·d > 0`, `L > 0` and
+/// `L² > 4h_a²h_b²`: no square root, and the three normals tried without a
+/// branch (which of them separates is random). The margin is far above the
+/// rounding of L, so a touching pair is never called disjoint.
 pub fn separated(a: &Footprint, b: &Footprint) -> bool {
+    const SHRINK: f64 = 1.0 / ((1.0 + MARGIN) * (1.0 + MARGIN));
     let d = b.centre - a.centre;
     let gap = |n: DVec2| {
         let along = n.dot(d);
-        let reach = a.support2(n).sqrt() + b.support2(n).sqrt();
-        along > reach * (1.0 + MARGIN)
+        let (ha2, hb2) = (a.support2(n), b.support2(n));
+        let l = along * along * SHRINK - ha2 - hb2;
+        (along > 0.0) & (l > 0.0) & (l * l > 4.0 * ha2 * hb2)
     };
-    gap(d) || gap(a.s * d) || gap(b.s * d)
+    gap(d) | gap(a.s * d) | gap(b.s * d)
 }
 
 /// Whether the closed region of `a` lies certainly strictly inside the
