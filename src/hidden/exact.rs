@@ -47,8 +47,7 @@ struct Occluder {
     centre: DVec3,
     m: DMat3,
     s: DMat2,
-    /// The image's nearest and farthest z′.
-    front: f64,
+    /// The image's farthest z′ (its nearest is kept with the candidates).
     back: f64,
     /// M⁻¹, for the support function `h(n) = √(nᵀM⁻¹n)`.
     inv: DMat3,
@@ -61,7 +60,6 @@ impl Occluder {
             centre: m.centre,
             m: m.matrix,
             s: m.conic.matrix(),
-            front: m.z_front(),
             back: m.z_back(),
             inv: m.matrix.inverse(),
         }
@@ -202,15 +200,17 @@ pub struct Candidates {
     list: Vec<u32>,
     /// The ellipsoids sorted by the front of their image.
     order: Vec<u32>,
+    /// Their fronts, in that order.
+    front: Vec<f64>,
 }
 
 impl Candidates {
-    /// Outline i's candidates, nearest front first.
-    pub fn of(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+    /// Outline i's candidates, nearest front first, each with its front.
+    pub fn of(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
         let (a, b) = (self.start[i] as usize, self.start[i + 1] as usize);
         self.list[a..b]
             .iter()
-            .map(|&r| self.order[r as usize] as usize)
+            .map(|&r| (self.order[r as usize] as usize, self.front[r as usize]))
     }
 
     /// The number of (outline, candidate) entries.
@@ -235,7 +235,8 @@ pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candid
     let fronts: Vec<f64> = images.iter().map(Mapped::z_front).collect();
     let mut keyed: Vec<(f64, u32)> = fronts.iter().copied().zip(0..n as u32).collect();
     keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let order: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
+    let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
+    let front: Vec<f64> = keyed.iter().map(|&(f, _)| f).collect();
     let mut rank = vec![0u32; n];
     for (r, &i) in order.iter().enumerate() {
         rank[i as usize] = r as u32;
@@ -272,7 +273,15 @@ pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candid
     for i in 0..n {
         list[start[i] as usize..start[i + 1] as usize].sort_unstable();
     }
-    (Candidates { start, list, order }, pairs)
+    (
+        Candidates {
+            start,
+            list,
+            order,
+            front,
+        },
+        pairs,
+    )
 }
 
 /// Where an ellipsoid lies against the plane of an outline curve.
@@ -317,6 +326,10 @@ pub enum Visibility {
 /// Reusable buffers for [`visibility`].
 #[derive(Debug, Default)]
 pub struct Scratch {
+    /// The occluders whose outline crossings are wanted (and whether each
+    /// lies wholly in front), with their outlines' polynomials.
+    pending: Vec<(usize, bool)>,
+    polys: Vec<TrigPoly>,
     breaks: Vec<Root>,
     active: Vec<usize>,
     hidden: Vec<bool>,
@@ -329,13 +342,15 @@ pub struct Scratch {
 fn visibility(
     outline: &Outline,
     me: &Footprint,
-    cands: impl Iterator<Item = usize>,
+    cands: impl Iterator<Item = (usize, f64)>,
     occ: &[Occluder],
     feet: &[Footprint],
     stats: &mut Stats,
     scratch: &mut Scratch,
 ) -> Visibility {
     let Scratch {
+        pending,
+        polys,
         breaks,
         active,
         hidden,
@@ -345,13 +360,19 @@ fn visibility(
     active.clear();
     cover.clear();
     let (near, far) = outline.depth();
-    for j in cands {
-        let o = &occ[j];
+    // First the tests that need no roots, giving the occluders whose
+    // outline crossings are wanted (with g, their outline's polynomial);
+    // then those crossings, found a few at a time side by side, and what
+    // they mean, occluder by occluder.
+    pending.clear();
+    polys.clear();
+    for (j, front) in cands {
         // The candidates come nearest front first: from here on none is
         // nearer than the curve's farthest point, so none hides any of it.
-        if o.front >= far {
+        if front >= far {
             break;
         }
+        let o = &occ[j];
         stats.pairs += 1;
         // j's outline lies inside this one: the curve is wholly outside
         // j's outline and j hides none of it.
@@ -378,11 +399,34 @@ fn visibility(
         // (Pairs whose outlines are certainly disjoint were left out by
         // `candidates`; a bound on g alone, tried here, never caught one
         // more in the benchmark scenes.)
-        let d0 = outline.centre - o.centre;
-        let gd = TrigPoly::conic(&o.s, d0, outline.u, outline.w);
-        let before = breaks.len();
-        stats.evaluations += gd.roots(breaks);
-        if breaks.len() == before {
+        pending.push((j, in_front));
+        polys.push(TrigPoly::conic(
+            &o.s,
+            outline.centre - o.centre,
+            outline.u,
+            outline.w,
+        ));
+    }
+    // The crossings of every occluder of a batch go onto `breaks` at once,
+    // occluder k's from `ends[k − 1]` (the batch's start for the first) to
+    // `ends[k]`.
+    let mut ends = [0; 4];
+    let mut batch_start = 0;
+    for (k, (&(j, in_front), gd)) in pending.iter().zip(polys.iter()).enumerate() {
+        let o = &occ[j];
+        let lane = k % 4;
+        if lane == 0 {
+            batch_start = breaks.len();
+            let few = &polys[k..polys.len().min(k + 4)];
+            stats.evaluations += TrigPoly::roots_of_few(few, breaks, &mut ends);
+        }
+        let from = if lane == 0 {
+            batch_start
+        } else {
+            ends[lane - 1]
+        };
+        let crossings = from..ends[lane];
+        if crossings.is_empty() {
             // Never crossing j's outline: outside it at PROBE, j hides none
             // of the curve, whatever its surface does; inside it with j in
             // front, j hides all of it.
@@ -396,7 +440,7 @@ fn visibility(
         } else if in_front {
             // j hides exactly the arcs inside its outline: once those of
             // the occluders in front cover the circle, the outline is hidden.
-            let new = &breaks[before..];
+            let new = &breaks[crossings];
             if new.len() % 2 == 0 {
                 // g is negative from new[0] to new[1] when it is positive
                 // before new[0], at t = 0 (no trigonometry), unless g(0) is
@@ -419,14 +463,16 @@ fn visibility(
             active.push(j);
             continue;
         }
+        let d0 = outline.centre - o.centre;
         let gf = TrigPoly::quadric(&o.m, d0, outline.u, outline.w);
         if gd.is_negligible() && gf.is_negligible() {
             // The outline lies on j's surface and on j's outline (j is the
             // same ellipsoid): j grazes it everywhere and hides none of it.
             continue;
         }
+        let before = breaks.len();
         stats.evaluations += gf.roots(breaks);
-        if breaks.len() == before {
+        if crossings.is_empty() && breaks.len() == before {
             // Visibility against j is the same all round: one test, at a
             // parameter no symmetric pose puts a tangency on (t = 0 is an
             // axis intercept, where symmetric figures touch).

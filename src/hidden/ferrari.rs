@@ -20,35 +20,74 @@
 /// made of is within reach of rounding.
 const TINY: f64 = 1e-9;
 
+use std::array::from_fn;
+
 /// The real roots (sign changes) of P, ascending, all inside
 /// `(−bound, bound)`, each polished by one Newton step; with the number of
 /// evaluations of P made. `None` when the case is ill-conditioned (see the
 /// module notes).
 pub fn real_roots(b: &[f64; 4], bound: f64) -> Option<([f64; 4], usize, usize)> {
-    let [b0, b1, b2, b3] = *b;
-    let value = |x: f64| (((x + b3) * x + b2) * x + b1) * x + b0;
-    let slope = |x: f64| ((4.0 * x + 3.0 * b3) * x + 2.0 * b2) * x + b1;
-    // Depressed: x = y − a.
-    let a = 0.25 * b3;
-    let a2 = a * a;
-    let p = b2 - 6.0 * a2;
-    let q = b1 - 2.0 * a * b2 + 8.0 * a2 * a;
-    let r = b0 - a * b1 + a2 * b2 - 3.0 * a2 * a2;
-    let m = resolvent_root(p, q, r)?;
-    let terms = 1.0 + p.abs() + r.abs().sqrt();
-    // (Comparisons written so that a NaN refuses.)
-    let clear = m > TINY * terms;
-    if !clear {
-        return None;
+    let mut r = Lanes::default();
+    real_roots_lanes(&[*b], &[bound], &mut r);
+    r.ok[0].then_some((r.xs[0], r.n[0], r.evals[0]))
+}
+
+/// The answers of [`real_roots_lanes`], lane by lane.
+#[derive(Debug, Clone, Copy)]
+pub struct Lanes<const N: usize> {
+    /// The roots, ascending, +∞ past the real ones.
+    pub xs: [[f64; 4]; N],
+    /// How many are real.
+    pub n: [usize; N],
+    /// The evaluations of P made.
+    pub evals: [usize; N],
+    /// Whether the lane is answered (else it was refused as
+    /// ill-conditioned).
+    pub ok: [bool; N],
+}
+
+impl<const N: usize> Default for Lanes<N> {
+    fn default() -> Self {
+        Self {
+            xs: [[0.0; 4]; N],
+            n: [0; N],
+            evals: [0; N],
+            ok: [false; N],
+        }
     }
-    let s = (2.0 * m).sqrt();
-    let h = q / (2.0 * s);
-    let base = 0.5 * p + m;
+}
+
+/// [`real_roots`] for N quartics at once, worked side by side: each step
+/// is one operation on every lane (the solution is a long chain of square
+/// roots and divisions, so chains interleaved take little longer than
+/// one).
+pub fn real_roots_lanes<const N: usize>(b: &[[f64; 4]; N], bound: &[f64; N], out: &mut Lanes<N>) {
+    let value = |l: usize, x: f64| {
+        let [b0, b1, b2, b3] = b[l];
+        (((x + b3) * x + b2) * x + b1) * x + b0
+    };
+    let slope = |l: usize, x: f64| {
+        let [_, b1, b2, b3] = b[l];
+        ((4.0 * x + 3.0 * b3) * x + 2.0 * b2) * x + b1
+    };
+    // Depressed: x = y − a.
+    let a: [f64; N] = from_fn(|l| 0.25 * b[l][3]);
+    let a2: [f64; N] = from_fn(|l| a[l] * a[l]);
+    let p: [f64; N] = from_fn(|l| b[l][2] - 6.0 * a2[l]);
+    let q: [f64; N] = from_fn(|l| b[l][1] - 2.0 * a[l] * b[l][2] + 8.0 * a2[l] * a[l]);
+    let r: [f64; N] = from_fn(|l| b[l][0] - a[l] * b[l][1] + a2[l] * b[l][2] - 3.0 * a2[l] * a2[l]);
+    let m = resolvent_roots(&p, &q, &r);
+    // (Comparisons written so that a NaN refuses.)
+    let mut ok: [bool; N] = from_fn(|l| m[l] > TINY * (1.0 + p[l].abs() + r[l].abs().sqrt()));
+    let s: [f64; N] = from_fn(|l| (2.0 * m[l]).sqrt());
+    let h: [f64; N] = from_fn(|l| q[l] / (2.0 * s[l]));
+    let base: [f64; N] = from_fn(|l| 0.5 * p[l] + m[l]);
     // The discriminants s² − 4(base ∓ h).
-    let scale = 2.0 * (p.abs() + m) + 4.0 * h.abs();
-    let (da, db) = (2.0 * m - 4.0 * (base - h), 2.0 * m - 4.0 * (base + h));
-    if da.abs() <= TINY * scale || db.abs() <= TINY * scale {
-        return None;
+    let da: [f64; N] = from_fn(|l| 2.0 * m[l] - 4.0 * (base[l] - h[l]));
+    let db: [f64; N] = from_fn(|l| 2.0 * m[l] - 4.0 * (base[l] + h[l]));
+    for l in 0..N {
+        let scale = 2.0 * (p[l].abs() + m[l]) + 4.0 * h[l].abs();
+        ok[l] &= da[l].abs() > TINY * scale && db[l].abs() > TINY * scale;
     }
     // y² + sy + (base − h) and y² − sy + (base + h): the root of larger
     // size first, the other from the product (no cancellation). All four
@@ -56,84 +95,98 @@ pub fn real_roots(b: &[f64; 4], bound: f64) -> Option<([f64; 4], usize, usize)> 
     // others set to +∞ before sorting, with no branch on which are real
     // (that is random, and a mispredicted branch costs more than the
     // arithmetic).
-    let real = [da > 0.0, da > 0.0, db > 0.0, db > 0.0];
-    let n = 2 * usize::from(da > 0.0) + 2 * usize::from(db > 0.0);
-    let big_a = -0.5 * (s + da.max(0.0).sqrt());
-    let big_b = 0.5 * (s + db.max(0.0).sqrt());
-    let mut xs = [
-        big_a - a,
-        (base - h) / big_a - a,
-        big_b - a,
-        (base + h) / big_b - a,
-    ];
-    let mut ok = true;
-    for (x, &real) in xs.iter_mut().zip(&real) {
-        let (v, d) = (value(*x), slope(*x));
-        let step = v / d;
-        let small = step.abs() <= 1e-6 * (1.0 + x.abs());
-        *x -= step;
-        let inside = x.abs() < bound;
-        ok &= !real | (small & inside);
-        *x = if real { *x } else { f64::INFINITY };
+    let big_a: [f64; N] = from_fn(|l| -0.5 * (s[l] + da[l].max(0.0).sqrt()));
+    let big_b: [f64; N] = from_fn(|l| 0.5 * (s[l] + db[l].max(0.0).sqrt()));
+    let mut xs: [[f64; 4]; N] = from_fn(|l| {
+        [
+            big_a[l] - a[l],
+            (base[l] - h[l]) / big_a[l] - a[l],
+            big_b[l] - a[l],
+            (base[l] + h[l]) / big_b[l] - a[l],
+        ]
+    });
+    for l in 0..N {
+        let real = [da[l] > 0.0, da[l] > 0.0, db[l] > 0.0, db[l] > 0.0];
+        for (x, &real) in xs[l].iter_mut().zip(&real) {
+            let step = value(l, *x) / slope(l, *x);
+            let small = step.abs() <= 1e-6 * (1.0 + x.abs());
+            *x -= step;
+            let inside = x.abs() < bound[l];
+            ok[l] &= !real | (small & inside);
+            *x = if real { *x } else { f64::INFINITY };
+        }
+        // A sorting network (the real roots are finite, so min and max
+        // order them; +∞ goes last).
+        let x = &mut xs[l];
+        for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
+            let (lo, hi) = (x[i].min(x[j]), x[i].max(x[j]));
+            (x[i], x[j]) = (lo, hi);
+        }
     }
-    if !ok {
-        return None;
-    }
-    // A sorting network (the real roots are finite, so min and max order
-    // them; +∞ goes last).
-    for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
-        let (lo, hi) = (xs[i].min(xs[j]), xs[i].max(xs[j]));
-        (xs[i], xs[j]) = (lo, hi);
-    }
-    // Distinct, and P negative, positive, negative between them.
-    // (Evaluations counted as those whose results are used: the masked
-    // ones are made too, but only so as not to branch.)
+    let n: [usize; N] = from_fn(|l| 2 * usize::from(da[l] > 0.0) + 2 * usize::from(db[l] > 0.0));
     let mut evals = n;
-    for k in 0..3 {
-        let (x0, x1) = (xs[k], xs[k + 1]);
-        let apart = x1 - x0 > 1e-7 * (1.0 + x0.abs().max(x1.abs()));
-        let v = value(0.5 * (x0 + x1));
-        let sign = (v < 0.0) == (k % 2 == 0) && v != 0.0;
-        let used = k + 1 < n;
-        evals += usize::from(used);
-        ok &= !used | (apart & sign);
+    for l in 0..N {
+        // Distinct, and P negative, positive, negative between them.
+        // (Evaluations counted as those whose results are used: the masked
+        // ones are made too, but only so as not to branch.)
+        let x = &xs[l];
+        for k in 0..3 {
+            let (x0, x1) = (x[k], x[k + 1]);
+            let apart = x1 - x0 > 1e-7 * (1.0 + x0.abs().max(x1.abs()));
+            let v = value(l, 0.5 * (x0 + x1));
+            let sign = (v < 0.0) == (k % 2 == 0) && v != 0.0;
+            let used = k + 1 < n[l];
+            evals[l] += usize::from(used);
+            ok[l] &= !used | (apart & sign);
+        }
     }
-    if !ok {
-        return None;
-    }
-    Some((xs, n, evals))
+    *out = Lanes { xs, n, evals, ok };
 }
 
-/// The largest real root of `m³ + pm² + (p²/4 − r)m − q²/8`, polished by a
-/// Newton step; `None` if it is not finite.
-fn resolvent_root(p: f64, q: f64, r: f64) -> Option<f64> {
-    let (c2, c1, c0) = (p, 0.25 * p * p - r, -0.125 * q * q);
+/// The largest real root of `m³ + pm² + (p²/4 − r)m − q²/8` on each lane,
+/// polished by a Newton step (NaN if it is not finite).
+fn resolvent_roots<const N: usize>(p: &[f64; N], q: &[f64; N], r: &[f64; N]) -> [f64; N] {
     // m = z − p/3: z³ + P z + Q.
-    let big_p = -p * p / 12.0 - r;
-    let big_q = -p * p * p / 108.0 + p * r / 3.0 - 0.125 * q * q;
-    let disc = 0.25 * big_q * big_q + big_p * big_p * big_p / 27.0;
-    let z = if disc > 0.0 {
-        let u = -big_q.signum() * cbrt(0.5 * big_q.abs() + disc.sqrt());
-        if u == 0.0 { 0.0 } else { u - big_p / (3.0 * u) }
-    } else {
-        let rho = (-big_p / 3.0).max(0.0).sqrt();
-        if rho == 0.0 {
+    let big_p: [f64; N] = from_fn(|l| -p[l] * p[l] * (1.0 / 12.0) - r[l]);
+    let big_q: [f64; N] = from_fn(|l| {
+        -p[l] * p[l] * p[l] * (1.0 / 108.0) + p[l] * r[l] * (1.0 / 3.0) - 0.125 * q[l] * q[l]
+    });
+    let disc: [f64; N] =
+        from_fn(|l| 0.25 * big_q[l] * big_q[l] + big_p[l] * big_p[l] * big_p[l] * (1.0 / 27.0));
+    // One real root (the common case) by Cardano, worked on every lane.
+    let u: [f64; N] = from_fn(|l| -big_q[l].signum() * cbrt(0.5 * big_q[l].abs() + disc[l].sqrt()));
+    let mut z: [f64; N] = from_fn(|l| {
+        if u[l] == 0.0 {
             0.0
         } else {
-            let c = (-0.5 * big_q / (rho * rho * rho)).clamp(-1.0, 1.0);
-            2.0 * rho * (c.acos() / 3.0).cos()
+            u[l] - big_p[l] / (3.0 * u[l])
         }
-    };
-    let mut m = z - p / 3.0;
-    let f = ((m + c2) * m + c1) * m + c0;
-    let d = (3.0 * m + 2.0 * c2) * m + c1;
-    if d != 0.0 {
-        let step = f / d;
-        if step.is_finite() {
-            m -= step;
+    });
+    for l in 0..N {
+        if disc[l] <= 0.0 {
+            // Three real roots: the largest, by the trigonometric form.
+            let rho = (-big_p[l] / 3.0).max(0.0).sqrt();
+            z[l] = if rho == 0.0 {
+                0.0
+            } else {
+                let c = (-0.5 * big_q[l] / (rho * rho * rho)).clamp(-1.0, 1.0);
+                2.0 * rho * (c.acos() / 3.0).cos()
+            };
         }
     }
-    m.is_finite().then_some(m)
+    from_fn(|l| {
+        let (c2, c1, c0) = (p[l], 0.25 * p[l] * p[l] - r[l], -0.125 * q[l] * q[l]);
+        let m = z[l] - p[l] / 3.0;
+        let f = ((m + c2) * m + c1) * m + c0;
+        let d = (3.0 * m + 2.0 * c2) * m + c1;
+        let step = f / d;
+        let m = if d != 0.0 && step.is_finite() {
+            m - step
+        } else {
+            m
+        };
+        if m.is_finite() { m } else { f64::NAN }
+    })
 }
 
 /// ∛x for x > 0: a first guess from the exponent (its high word divided

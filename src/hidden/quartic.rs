@@ -31,6 +31,9 @@
 
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4, TAU};
 
+use std::array::from_fn;
+
+use super::ferrari::Lanes;
 use super::transition::Root;
 
 /// cos and sin of `m·π/4`, m = 0 … 7.
@@ -67,96 +70,157 @@ pub fn roots(k: &[f64; 5], out: &mut Vec<Root>) -> Option<usize> {
     roots_with(k, out, true).map(|(evals, _)| evals)
 }
 
+/// Up to N polynomials' closed forms, worked side by side
+/// ([`ferrari::real_roots_lanes`](super::ferrari::real_roots_lanes)): the
+/// solution is a long chain of square roots and divisions, so several
+/// chains interleaved take little longer than one.
+#[derive(Debug, Clone)]
+pub struct Batch<const N: usize> {
+    /// Each lane's quartic (a stand-in, (x² + 1)², where it has none).
+    b: [[f64; 4]; N],
+    bound: [f64; N],
+    /// P at `SAMPLE_X`.
+    values: [[f64; 7]; N],
+    /// φ = m·π/4.
+    m: [usize; N],
+    /// Whether the lane has a quartic.
+    valid: [bool; N],
+    answers: Lanes<N>,
+}
+
+impl<const N: usize> Default for Batch<N> {
+    fn default() -> Self {
+        Self {
+            b: [[0.0; 4]; N],
+            bound: [0.0; N],
+            values: [[0.0; 7]; N],
+            m: [0; N],
+            valid: [false; N],
+            answers: Lanes::default(),
+        }
+    }
+}
+
+impl<const N: usize> Batch<N> {
+    /// Work the closed forms of the polynomials `ks`: each made a monic
+    /// quartic in `x = tan(τ/2)`, `τ = t − φ` (steps 1 and 2 of the module
+    /// notes), then solved. Lane by lane, with no branch.
+    pub fn solve(&mut self, ks: &[[f64; 5]; N]) {
+        let mut g = [[0.0f64; 8]; N];
+        let mut best = [(0usize, 0.0f64); N];
+        for (m, &(c, s)) in CS.iter().enumerate() {
+            for l in 0..N {
+                let k = &ks[l];
+                let v = k[0] + k[1] * c + k[2] * s + k[3] * (c * c - s * s) + k[4] * (2.0 * s * c);
+                g[l][m] = v;
+                // A select, not a branch (which sample is largest is random).
+                let larger = v.abs() > best[l].1.abs();
+                best[l] = (
+                    if larger { m } else { best[l].0 },
+                    if larger { v } else { best[l].1 },
+                );
+            }
+        }
+        for l in 0..N {
+            let k = &ks[l];
+            // φ = t* − π = (m + 4)·π/4.
+            let m = (best[l].0 + 4) % 8;
+            let (c1, s1) = CS[m];
+            let (c2, s2) = CS[(2 * m) % 8];
+            let k0 = k[0];
+            let k1 = k[1] * c1 + k[2] * s1;
+            let k2 = k[2] * c1 - k[1] * s1;
+            let k3 = k[3] * c2 + k[4] * s2;
+            let k4 = k[4] * c2 - k[3] * s2;
+            // (1 + x²)²g = a₄x⁴ + a₃x³ + a₂x² + a₁x + a₀, made monic; a₄ = g(t*).
+            let inv = (k0 - k1 + k3).recip();
+            let b = [
+                (k0 + k1 + k3) * inv,
+                (2.0 * k2 + 4.0 * k4) * inv,
+                (2.0 * k0 - 6.0 * k3) * inv,
+                (2.0 * k2 - 4.0 * k4) * inv,
+            ];
+            // A quartic only if g is not zero at every sample and all is
+            // finite; else a harmless stand-in, (x² + 1)², is worked.
+            let valid =
+                best[l].1.is_finite() && best[l].1 != 0.0 && b.iter().all(|v| v.is_finite());
+            self.valid[l] = valid;
+            self.b[l] = if valid { b } else { [1.0, 0.0, 2.0, 0.0] };
+            self.bound[l] = 1.0 + self.b[l].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            self.m[l] = m;
+            // P at the images x = tan(τ/2) of the seven other samples,
+            // known from the samples already made: P = (1 + x²)²·g/a₄.
+            // Sample i is at τ = (i − 3)·π/4, t = φ + τ.
+            for (i, (v, &x)) in self.values[l].iter_mut().zip(&SAMPLE_X).enumerate() {
+                let w = 1.0 + x * x;
+                *v = w * w * g[l][(m + 5 + i) % 8] * inv;
+            }
+        }
+        super::ferrari::real_roots_lanes(&self.b, &self.bound, &mut self.answers);
+    }
+
+    /// Lane l's roots, pushed onto `out` in increasing order, with the
+    /// evaluations made; `None` (nothing pushed) where the closed form does
+    /// not answer (ill-conditioned, not finite, or not agreeing with the
+    /// samples) and [`roots`] must be asked.
+    pub fn push(&self, l: usize, out: &mut Vec<Root>) -> Option<usize> {
+        let a = &self.answers;
+        let (xs, n) = (&a.xs[l], a.n[l]);
+        if !(self.valid[l] && a.ok[l] && agrees(xs, n, &self.values[l], self.bound[l])) {
+            return None;
+        }
+        let start = out.len();
+        for &x in &xs[..n] {
+            out.push(root_at(self.m[l], x));
+        }
+        let found = &mut out[start..];
+        if let [a, b] = found {
+            // The common case, two roots: ordered by a select, not a branch.
+            let swap = b.t < a.t;
+            let (lo, hi) = (if swap { *b } else { *a }, if swap { *a } else { *b });
+            (*a, *b) = (lo, hi);
+        } else {
+            found.sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
+        }
+        Some(8 + a.evals[l])
+    }
+}
+
 /// [`roots`], trying the closed form first only when `closed_form`; also
 /// whether the closed form gave the answer.
 fn roots_with(k: &[f64; 5], out: &mut Vec<Root>, closed_form: bool) -> Option<(usize, bool)> {
-    let mut evals = 8;
-    let mut g = [0.0f64; 8];
-    let mut best = (0, 0.0f64);
-    for (m, &(c, s)) in CS.iter().enumerate() {
-        g[m] = k[0] + k[1] * c + k[2] * s + k[3] * (c * c - s * s) + k[4] * (2.0 * s * c);
-        // A select, not a branch (which sample is largest is random).
-        let larger = g[m].abs() > best.1.abs();
-        best = (
-            if larger { m } else { best.0 },
-            if larger { g[m] } else { best.1 },
-        );
-    }
-    if !(best.1.is_finite() && best.1 != 0.0) {
+    let mut batch = Batch::<1>::default();
+    batch.solve(&[*k]);
+    if !batch.valid[0] {
         return None;
     }
-    // φ = t* − π = (m + 4)·π/4.
-    let m = (best.0 + 4) % 8;
-    let (c1, s1) = CS[m];
-    let (c2, s2) = CS[(2 * m) % 8];
-    let k0 = k[0];
-    let k1 = k[1] * c1 + k[2] * s1;
-    let k2 = k[2] * c1 - k[1] * s1;
-    let k3 = k[3] * c2 + k[4] * s2;
-    let k4 = k[4] * c2 - k[3] * s2;
-    // (1 + x²)²g = a₄x⁴ + a₃x³ + a₂x² + a₁x + a₀, made monic; a₄ = g(t*).
-    let inv = (k0 - k1 + k3).recip();
-    let b = [
-        (k0 + k1 + k3) * inv,
-        (2.0 * k2 + 4.0 * k4) * inv,
-        (2.0 * k0 - 6.0 * k3) * inv,
-        (2.0 * k2 - 4.0 * k4) * inv,
-    ];
-    if !b.iter().all(|v| v.is_finite()) {
-        return None;
+    if closed_form && let Some(evals) = batch.push(0, out) {
+        return Some((evals, true));
     }
-    let bound = 1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    // P at the images x = tan(τ/2) of the seven other samples, known from
-    // the samples already made: P = (1 + x²)²·g/a₄. Sample i is at
-    // τ = (i − 3)·π/4, t = φ + τ.
-    let samples: [(f64, f64); 7] = std::array::from_fn(|i| {
-        let x = SAMPLE_X[i];
-        let w = 1.0 + x * x;
-        (x, w * w * g[(m + 5 + i) % 8] * inv)
-    });
     let start = out.len();
-    let phi = m as f64 * FRAC_PI_4;
+    let samples = from_fn(|i| (SAMPLE_X[i], batch.values[0][i]));
+    let (b, bound, m) = (&batch.b[0], batch.bound[0], batch.m[0]);
+    let evals = 8 + search(b, bound, &samples, &mut |x| out.push(root_at(m, x)));
+    out[start..].sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
+    Some((evals, false))
+}
+
+/// The root of g at the root x of P, φ = m·π/4: `t = φ + 2·atan x` in
+/// [0, 2π).
+#[inline(always)]
+fn root_at(m: usize, x: f64) -> Root {
+    let t = m as f64 * FRAC_PI_4 + 2.0 * x.atan();
+    // cos and sin of τ = 2·atan x, rational in x, turned by φ.
+    let d = (1.0 + x * x).recip();
+    let (ct, st) = ((1.0 - x * x) * d, 2.0 * x * d);
     let (cp, sp) = CS[m];
-    let mut push = |x: f64| {
-        let t = phi + 2.0 * x.atan();
-        // cos and sin of τ = 2·atan x, rational in x, turned by φ.
-        let d = (1.0 + x * x).recip();
-        let (ct, st) = ((1.0 - x * x) * d, 2.0 * x * d);
-        // Into [0, 2π) without a branch: t ± 2π or t + 0.
-        let turns = f64::from(u8::from(t < 0.0)) - f64::from(u8::from(t >= TAU));
-        out.push(Root {
-            t: t + TAU * turns,
-            c: cp * ct - sp * st,
-            s: sp * ct + cp * st,
-        });
-    };
-    // The closed form, where it is well conditioned and agrees with the
-    // signs at the samples; else the search.
-    let closed = closed_form
-        .then(|| super::ferrari::real_roots(&b, bound))
-        .flatten();
-    let answered = match closed {
-        Some((xs, n, e)) if agrees(&xs, n, &samples, bound) => {
-            evals += e;
-            xs[..n].iter().for_each(|&x| push(x));
-            true
-        }
-        other => {
-            evals += other.map_or(0, |(_, _, e)| e);
-            evals += search(&b, bound, &samples, &mut push);
-            false
-        }
-    };
-    let found = &mut out[start..];
-    if let [a, b] = found {
-        // The common case, two roots: ordered by a select, not a branch.
-        let swap = b.t < a.t;
-        let (lo, hi) = (if swap { *b } else { *a }, if swap { *a } else { *b });
-        (*a, *b) = (lo, hi);
-    } else {
-        found.sort_unstable_by(|a, b| a.t.total_cmp(&b.t));
+    // Into [0, 2π) without a branch: t ± 2π or t + 0.
+    let turns = f64::from(u8::from(t < 0.0)) - f64::from(u8::from(t >= TAU));
+    Root {
+        t: t + TAU * turns,
+        c: cp * ct - sp * st,
+        s: sp * ct + cp * st,
     }
-    Some((evals, answered))
 }
 
 /// The sign changes of the monic quartic b (roots inside (−bound, bound))
@@ -271,10 +335,11 @@ fn search(
 /// exactly when an odd number of roots lie below it; and no root is on a
 /// knot. Written without branches (the outcomes are random, and a
 /// mispredicted branch costs more than the whole test).
-fn agrees(xs: &[f64; 4], n: usize, samples: &[(f64, f64); 7], bound: f64) -> bool {
+#[inline]
+fn agrees(xs: &[f64; 4], n: usize, values: &[f64; 7], bound: f64) -> bool {
     let r: [f64; 4] = std::array::from_fn(|i| if i < n { xs[i] } else { f64::INFINITY });
     let mut ok = true;
-    for &(x, v) in samples {
+    for (&x, &v) in SAMPLE_X.iter().zip(values) {
         let mut below = 0u32;
         let mut on = false;
         for &root in &r {

@@ -29,6 +29,8 @@
 
 use glam::{DMat2, DMat3, DVec3};
 
+use super::quartic::Batch;
+
 /// The narrowest interval subdivision goes to (radians of the outline's
 /// parameter).
 pub const MIN_WIDTH: f64 = 1e-12;
@@ -160,6 +162,42 @@ impl TrigPoly {
             return 0;
         }
         super::quartic::roots(&self.k, out).unwrap_or_else(|| self.roots_subdivided(out))
+    }
+
+    /// [`roots`](Self::roots) of up to four polynomials at once, their
+    /// closed forms worked side by side ([`Batch`]): polynomial i's roots
+    /// are pushed onto `out` after those of the ones before it, and end at
+    /// `ends[i]`. Returns the evaluations made.
+    pub fn roots_of_few(polys: &[TrigPoly], out: &mut Vec<Root>, ends: &mut [usize; 4]) -> usize {
+        match polys.len() {
+            0 => 0,
+            1 => Self::roots_side_by_side::<1>(polys, out, ends),
+            2 => Self::roots_side_by_side::<2>(polys, out, ends),
+            _ => Self::roots_side_by_side::<4>(polys, out, ends),
+        }
+    }
+
+    /// [`roots_of_few`](Self::roots_of_few) on N lanes (lanes past the
+    /// last polynomial are worked on copies of it and dropped).
+    fn roots_side_by_side<const N: usize>(
+        polys: &[TrigPoly],
+        out: &mut Vec<Root>,
+        ends: &mut [usize; 4],
+    ) -> usize {
+        let n = polys.len().min(N);
+        let mut batch = Batch::<N>::default();
+        batch.solve(&std::array::from_fn(|i| polys[i.min(n - 1)].k));
+        let mut evals = 0;
+        for (i, p) in polys[..n].iter().enumerate() {
+            if p.worth_solving() {
+                evals += match batch.push(i, out) {
+                    Some(e) => e,
+                    None => p.roots(out),
+                };
+            }
+            ends[i] = out.len();
+        }
+        evals
     }
 
     /// `Σ|k_i|`, a bound on |g|.
