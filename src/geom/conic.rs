@@ -115,6 +115,7 @@ impl Conic {
     }
 
     /// The semi-axes `(major, minor)` = `(μ−^{−½}, μ+^{−½})`.
+    #[inline]
     pub fn semi_axes(&self) -> (f64, f64) {
         let (hi, lo) = self.eigenvalues();
         (lo.sqrt().recip(), hi.sqrt().recip())

@@ -93,8 +93,14 @@ impl Cover {
     /// t_a < t_b ≤ t_a + 2π, in order, leaving out any no longer than
     /// 1e-12; none for an empty cover.
     pub fn gaps(&self) -> Vec<(Root, Root)> {
+        let mut gaps = Vec::with_capacity(self.spans.len());
+        self.gaps_into(&mut gaps);
+        gaps
+    }
+
+    /// [`gaps`](Self::gaps), pushed onto `gaps`.
+    pub fn gaps_into(&self, gaps: &mut Vec<(Root, Root)>) {
         let n = self.spans.len();
-        let mut gaps = Vec::with_capacity(n);
         for k in 0..n {
             let a = self.spans[k].1;
             let mut b = self.spans[(k + 1) % n].0;
@@ -109,7 +115,6 @@ impl Cover {
                 });
             }
         }
-        gaps
     }
 }
 

@@ -119,7 +119,8 @@ impl Outline {
 
     /// The nearest and farthest z′ of the curve: `c_z ∓ √(u_z² + w_z²)`.
     pub fn depth(&self) -> (f64, f64) {
-        let r = self.u.z.hypot(self.w.z);
+        // (Not hypot: these are lengths of a drawing, far from overflow.)
+        let r = (self.u.z * self.u.z + self.w.z * self.w.z).sqrt();
         (self.centre.z - r, self.centre.z + r)
     }
 
@@ -242,7 +243,7 @@ pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candid
         rank[i as usize] = r as u32;
     }
     // (outline, rank of candidate) entries, then a counting sort by outline.
-    let mut entries: Vec<(u32, u32)> = Vec::with_capacity(4 * n);
+    let mut entries: Vec<(u32, u32)> = Vec::with_capacity(8 * n);
     let mut pairs = 0;
     overlapping_pairs(&boxes, |i, j| {
         pairs += 1;
@@ -326,6 +327,8 @@ pub enum Visibility {
 /// Reusable buffers for [`visibility`].
 #[derive(Debug, Default)]
 pub struct Scratch {
+    /// The buffer of the last [`Visibility::Arcs`], handed back for reuse.
+    pub arcs: Vec<(Root, Root)>,
     /// The occluders whose outline crossings are wanted (and whether each
     /// lies wholly in front), with their outlines' polynomials.
     pending: Vec<(usize, bool)>,
@@ -349,6 +352,7 @@ fn visibility(
     scratch: &mut Scratch,
 ) -> Visibility {
     let Scratch {
+        arcs: spare,
         pending,
         polys,
         breaks,
@@ -494,7 +498,9 @@ fn visibility(
         if cover.is_empty() {
             return Visibility::Whole;
         }
-        let arcs = cover.gaps();
+        let mut arcs = std::mem::take(spare);
+        arcs.clear();
+        cover.gaps_into(&mut arcs);
         stats.transitions += 2 * arcs.len();
         return if arcs.is_empty() {
             Visibility::Hidden
@@ -544,7 +550,8 @@ fn visibility(
         };
     };
     // Walk once round from a change, gathering maximal visible stretches.
-    let mut arcs = Vec::new();
+    let mut arcs = std::mem::take(spare);
+    arcs.clear();
     let mut open: Option<Root> = None;
     for step in 0..=n {
         let k = (first_change + step) % n;
@@ -651,7 +658,7 @@ fn render_ordered(
         outlines: images.len(),
         ..Stats::default()
     };
-    let mut runs = Vec::new();
+    let mut runs = Vec::with_capacity(images.len());
     if parallel {
         use rayon::prelude::*;
         let parts: Vec<Result<(Vec<Run>, Stats), HiddenError>> = (0..images.len())
@@ -797,7 +804,7 @@ impl Job<'_> {
             Visibility::Arcs(arcs) => {
                 let mut drawn = 0;
                 let step = (TAU / p as f64).sin_cos();
-                for (a, b) in arcs {
+                for &(a, b) in &arcs {
                     let pts = arc_points(outline, p, step, a, b, dz);
                     drawn += pts.len() - 2;
                     if !pts.iter().all(|q| q.is_finite()) {
@@ -809,6 +816,7 @@ impl Job<'_> {
                     });
                 }
                 stats.hidden_points += p.saturating_sub(drawn);
+                scratch.arcs = arcs;
             }
         }
         Ok(())
@@ -859,19 +867,24 @@ fn arc_points(
     );
     let end = |r: &Root| (c0 + u * r.c + w * r.s) * dz;
     let gap = 1e-7 * delta;
-    let mut pts = Vec::with_capacity(((tb - ta) / delta) as usize + 3);
-    pts.push(end(&a));
-    let mut k = (ta / delta).floor() as usize;
-    while (k as f64) * delta <= ta + gap {
-        k += 1;
+    // The polygon points strictly inside: k·δ in (t_a + gap, t_b − gap].
+    let mut first = (ta / delta).floor() as i64;
+    while (first as f64) * delta <= ta + gap {
+        first += 1;
     }
-    if (k as f64) * delta <= tb - gap {
-        let (mut s, mut c) = (k as f64 * delta).sin_cos();
+    let mut last = (tb / delta).ceil() as i64;
+    while last >= first && (last as f64) * delta > tb - gap {
+        last -= 1;
+    }
+    let inner = (last - first + 1).max(0) as usize;
+    let mut pts = Vec::with_capacity(inner + 2);
+    pts.push(end(&a));
+    if inner > 0 {
+        let (mut s, mut c) = (first as f64 * delta).sin_cos();
         let (sd, cd) = step;
-        while (k as f64) * delta <= tb - gap {
+        for _ in 0..inner {
             pts.push((c0 + u * c + w * s) * dz);
             (c, s) = (c * cd - s * sd, s * cd + c * sd);
-            k += 1;
         }
     }
     pts.push(end(&b));

@@ -66,6 +66,7 @@ pub const MAX_POINTS: usize = 100_000;
 impl Sampling {
     /// [`Sampling::points_for`] for an outline of `frame`, with the
     /// frame's error when the setting is unusable.
+    #[inline]
     pub fn points_in(&self, frame: &Frame, beta: f64) -> Result<usize, HiddenError> {
         self.points_for(beta)
             .ok_or_else(|| HiddenError::BadSampling {
@@ -79,6 +80,7 @@ impl Sampling {
     /// is `beta` (picture-plane units). `None` for an unusable setting
     /// (fewer than 3 or more than [`MAX_POINTS`] points, or a tolerance that
     /// is not a positive number).
+    #[inline]
     pub fn points_for(&self, beta: f64) -> Option<usize> {
         match *self {
             Sampling::Points(p) => (3..=MAX_POINTS).contains(&p).then_some(p),

@@ -79,12 +79,14 @@ pub fn separated(a: &Footprint, b: &Footprint) -> bool {
 /// region of `b`.
 pub fn inside(a: &Footprint, b: &Footprint) -> bool {
     // λ_max ≥ √(λ₁λ₂) = √(det S_b / det S_a) ≥ 1 when a is no smaller
-    // than b: then a cannot be inside.
-    if b.det >= a.det {
+    // than b, and off ≥ 1 when a's centre is not inside b: then a cannot
+    // be inside. (Both in one branch, taken far less often than either.)
+    let d = a.centre - b.centre;
+    let off2 = d.dot(b.s * d);
+    if !((b.det < a.det) & (off2 < 1.0)) {
         return false;
     }
-    let d = a.centre - b.centre;
-    let off = d.dot(b.s * d).sqrt();
+    let off = off2.sqrt();
     // λ_max of X = S_b·S_a⁻¹ (similar to a symmetric positive definite
     // matrix, so its eigenvalues are real and positive).
     let x = b.s * a.inv;
