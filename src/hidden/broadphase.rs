@@ -1,12 +1,15 @@
-//! Which outlines can overlap: a uniform grid over axis-aligned boxes, so a
-//! frame of n ellipsoids of bounded overlap costs about O(n) rather than the
-//! O(n²) of trying every pair.
+//! Which outlines can overlap: the boxes cut into horizontal strips and
+//! swept along x within each, so a frame of n ellipsoids of bounded overlap
+//! costs about O(n log n) rather than the O(n²) of trying every pair.
 //!
-//! Each box is entered in every grid cell it touches; a pair of boxes is
-//! reported once, from the cell holding the low corner of their
-//! intersection (that corner lies in both boxes, so both are in the cell).
-//! The cell size is the mean box size, enlarged if needed so the grid has at
-//! most about 4n cells.
+//! Each box is entered in every strip it touches, the strips' entries in
+//! order of the boxes' left sides (one sort of all the boxes, then a
+//! counting sort by strip, which keeps that order). In a strip, a box's
+//! partners in x are the boxes after it up to the first that starts right
+//! of it; a pair is reported once, from the strip holding the low edge of
+//! their intersection (that edge lies in both boxes, so both are in the
+//! strip). The strips are as high as the mean box, fewer if that would make
+//! more than n of them.
 
 use glam::DVec2;
 
@@ -50,72 +53,55 @@ pub fn overlapping_pairs(boxes: &[Aabb], mut found: impl FnMut(usize, usize)) {
     if good < 2 {
         return;
     }
-    let extent = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
-    let mut cell = (size / good as f64).max(f64::MIN_POSITIVE);
-    let max_cells = 4.0 * good as f64 + 16.0;
-    if (extent.x / cell).ceil() * (extent.y / cell).ceil() > max_cells {
-        cell = (extent.x * extent.y / max_cells)
-            .sqrt()
-            .max(extent.max_element() / max_cells);
-    }
-    let nx = ((extent.x / cell).ceil() as usize).clamp(1, 1 << 20);
-    let ny = ((extent.y / cell).ceil() as usize).clamp(1, 1 << 20);
-    let inv_cell = cell.recip();
-    let index = |v: f64, lo: f64, n: usize| (((v - lo) * inv_cell) as usize).min(n - 1);
-    let span = |b: &Aabb| {
-        (
-            index(b.0.x, lo.x, nx),
-            index(b.1.x, lo.x, nx),
-            index(b.0.y, lo.y, ny),
-            index(b.1.y, lo.y, ny),
-        )
-    };
-    // Counting sort of (cell, box) entries.
-    let mut start = vec![0usize; nx * ny + 1];
-    for b in boxes.iter().filter(|b| finite(b)) {
-        let (x0, x1, y0, y1) = span(b);
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                start[y * nx + x + 1] += 1;
-            }
+    let height = (hi.y - lo.y).max(f64::MIN_POSITIVE);
+    let strip = (size / good as f64)
+        .max(height / good as f64)
+        .max(f64::MIN_POSITIVE);
+    let ns = ((height / strip).ceil() as usize).clamp(1, good);
+    let inv = strip.recip();
+    let row = |y: f64| (((y - lo.y) * inv) as usize).min(ns - 1);
+    // The finite boxes by their left sides.
+    let mut order: Vec<(f64, u32)> = boxes
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| finite(b))
+        .map(|(i, b)| (b.0.x, i as u32))
+        .collect();
+    order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    // Counting sort of (strip, box) entries, in that order.
+    let mut start = vec![0usize; ns + 1];
+    for &(_, i) in &order {
+        let b = &boxes[i as usize];
+        for r in row(b.0.y)..=row(b.1.y) {
+            start[r + 1] += 1;
         }
     }
     for k in 1..start.len() {
         start[k] += start[k - 1];
     }
-    // Each cell's boxes side by side (with their indices), so a cell's
-    // pairs are tried over contiguous memory.
     let mut fill = start.clone();
-    // An entry: the box's index, its corners and its low cell (x, y).
-    let mut entries = vec![(0u32, [0.0f64; 4], 0u32, 0u32); start[nx * ny]];
-    for (i, b) in boxes.iter().enumerate().filter(|(_, b)| finite(b)) {
-        let (x0, x1, y0, y1) = span(b);
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                let c = y * nx + x;
-                entries[fill[c]] = (i as u32, [b.0.x, b.0.y, b.1.x, b.1.y], x0 as u32, y0 as u32);
-                fill[c] += 1;
-            }
+    // An entry: the box's index, its corners and its low strip.
+    let mut entries = vec![(0u32, [0.0f64; 4], 0u32); start[ns]];
+    for &(_, i) in &order {
+        let b = &boxes[i as usize];
+        let (r0, r1) = (row(b.0.y), row(b.1.y));
+        for r in r0..=r1 {
+            entries[fill[r]] = (i, [b.0.x, b.0.y, b.1.x, b.1.y], r0 as u32);
+            fill[r] += 1;
         }
     }
-    for c in 0..nx * ny {
-        let here = &mut entries[start[c]..start[c + 1]];
-        // Sorted by their left sides, a box's partners in x are the boxes
-        // after it up to the first that starts right of it.
-        here.sort_unstable_by(|a, b| a.1[0].total_cmp(&b.1[0]));
-        let here = &*here;
-        let (cx, cy) = ((c % nx) as u32, (c / nx) as u32);
-        for (k, &(i, bi, xi, yi)) in here.iter().enumerate() {
-            for &(j, bj, xj, yj) in &here[k + 1..] {
+    for r in 0..ns {
+        let here = &entries[start[r]..start[r + 1]];
+        for (k, &(i, bi, ri)) in here.iter().enumerate() {
+            for &(j, bj, rj) in &here[k + 1..] {
                 if bj[0] > bi[2] {
                     break;
                 }
-                // They meet in y, and this is the cell of the intersection's
-                // low corner (the cell index is monotone, so it is the
-                // larger of the two low cells): one branch, not short-circuit.
+                // They meet in y, and this is the strip of the
+                // intersection's low edge (the larger of the two low
+                // strips): one branch, not short-circuit.
                 let meet = (bi[1] <= bj[3]) & (bj[1] <= bi[3]);
-                let mine = (xi.max(xj) == cx) & (yi.max(yj) == cy);
-                if meet & mine {
+                if meet & (ri.max(rj) == r as u32) {
                     let (i, j) = (i as usize, j as usize);
                     found(i.min(j), i.max(j));
                 }
@@ -171,6 +157,36 @@ mod tests {
                 want.sort_unstable();
             }
             assert_eq!(got, want, "n = {n}");
+        }
+    }
+
+    #[test]
+    fn flat_tall_and_equal_boxes_are_paired_exactly() {
+        let mut rng = crate::test_rng::Lcg::new(11);
+        let mut rnd = || rng.unit();
+        let scenes: [Vec<Aabb>; 3] = [
+            // All on one line (no height at all).
+            (0..200)
+                .map(|_| {
+                    let x = rnd() * 100.0;
+                    (DVec2::new(x, 2.0), DVec2::new(x + rnd() * 3.0, 2.0))
+                })
+                .collect(),
+            // Tall and thin, each crossing many strips.
+            (0..200)
+                .map(|_| {
+                    let (x, y) = (rnd() * 100.0, rnd() * 100.0);
+                    (DVec2::new(x, y), DVec2::new(x + 0.5, y + rnd() * 80.0))
+                })
+                .collect(),
+            // The same box many times.
+            vec![(DVec2::new(1.0, 1.0), DVec2::new(2.0, 3.0)); 50],
+        ];
+        for (k, boxes) in scenes.iter().enumerate() {
+            let mut got = Vec::new();
+            overlapping_pairs(boxes, |i, j| got.push((i, j)));
+            got.sort_unstable();
+            assert_eq!(got, brute(boxes), "scene {k}");
         }
     }
 }
