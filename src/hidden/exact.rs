@@ -258,6 +258,10 @@ pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candid
             entries.push((j as u32, rank[i]));
         }
     });
+    // Two counting sorts, by rank and then (stably) by outline, so each
+    // outline's candidates come out nearest front first with no sort of
+    // their own.
+    let by_rank = counting_sort(&entries, n, |e| e.1);
     let mut start = vec![0u32; n + 1];
     for &(i, _) in &entries {
         start[i as usize + 1] += 1;
@@ -267,12 +271,9 @@ pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candid
     }
     let mut fill = start.clone();
     let mut list = vec![0u32; entries.len()];
-    for &(i, r) in &entries {
+    for &(i, r) in &by_rank {
         list[fill[i as usize] as usize] = r;
         fill[i as usize] += 1;
-    }
-    for i in 0..n {
-        list[start[i] as usize..start[i + 1] as usize].sort_unstable();
     }
     (
         Candidates {
@@ -283,6 +284,24 @@ pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candid
         },
         pairs,
     )
+}
+
+/// `items` ordered by `key` (below `n`), stably.
+fn counting_sort<T: Copy>(items: &[T], n: usize, key: impl Fn(&T) -> u32) -> Vec<T> {
+    let mut start = vec![0usize; n + 1];
+    for x in items {
+        start[key(x) as usize + 1] += 1;
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut out = items.to_vec();
+    for &x in items {
+        let k = &mut start[key(&x) as usize];
+        out[*k] = x;
+        *k += 1;
+    }
+    out
 }
 
 /// Where an ellipsoid lies against the plane of an outline curve.
