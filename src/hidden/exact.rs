@@ -61,7 +61,7 @@ impl Occluder {
             m: m.matrix,
             s: m.conic.matrix(),
             back: m.z_back(),
-            inv: m.matrix.inverse(),
+            inv: m.inverse,
         }
     }
 

@@ -76,6 +76,8 @@ pub struct Mapped {
     /// Half-widths of the image's bounding box in x′, y′, z′
     /// (`√((M′⁻¹)_kk)`, the support function along each axis).
     pub half: DVec3,
+    /// M′⁻¹, in closed form (Sherman–Morrison, as the map itself).
+    pub inverse: DMat3,
 }
 
 impl Mapped {
@@ -161,6 +163,7 @@ pub fn map_ellipsoid(e: &Ellipsoid, eye: DVec3, s: f64) -> Result<Mapped, MapFai
         matrix,
         conic,
         half: half.map(f64::sqrt),
+        inverse: inv,
     })
 }
 
