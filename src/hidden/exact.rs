@@ -8,13 +8,14 @@
 //! 2. Each outline is the analytic ellipse `X(t) = c + u·cos t + w·sin t`
 //!    on the image's contour generator; Cohen's polygon gives its drawn
 //!    points, at `t = k·2π/p` exactly.
-//! 3. A grid over the outlines' boxes ([`broadphase`](super::broadphase)),
+//! 3. A sweep over the outlines' boxes ([`broadphase`](super::broadphase)),
 //!    then a depth test, gives each outline's candidate occluders, nearest
 //!    first.
 //! 4. For each candidate the places where visibility can change are the
 //!    roots of two trigonometric quadratics ([`transition`](super::transition)),
-//!    found by certified subdivision and Newton: exact to rounding and
-//!    independent of the number of points, slivers between samples included.
+//!    in closed form where well conditioned (several candidates' side by
+//!    side), else by certified search: exact to rounding and independent
+//!    of the number of points, slivers between samples included.
 //! 5. One point test per arc between consecutive roots (the report's test,
 //!    √-free) decides the arc; visible arcs are drawn from their exact ends
 //!    through the polygon points between.
@@ -226,7 +227,7 @@ impl Candidates {
 }
 
 /// For each outline, the ellipsoids that may hide part of it, nearest
-/// front first: outline boxes overlap (grid broadphase), the outline regions
+/// front first: outline boxes overlap ([`overlapping_pairs`]), the outline regions
 /// are not certainly disjoint ([`separated`]), and the occluder's front is
 /// nearer than the outline curve's farthest point (`far[i]`). Also returns
 /// the number of box-overlapping pairs.
@@ -343,7 +344,7 @@ pub enum Visibility {
     Arcs(Vec<(Root, Root)>),
 }
 
-/// Reusable buffers for [`visibility`].
+/// Reusable buffers for the visibility work of one outline.
 #[derive(Debug, Default)]
 pub struct Scratch {
     /// The buffer of the last [`Visibility::Arcs`], handed back for reuse.

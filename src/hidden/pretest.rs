@@ -6,7 +6,7 @@
 //! do not overlap, so neither can obscure the other.
 //!
 //! The criterion is the report's; only the way pairs are found changed: a
-//! grid over the circles' bounding squares ([`broadphase`](super::broadphase))
+//! sweep over the circles' bounding squares ([`broadphase`](super::broadphase))
 //! proposes the pairs whose squares touch, and the circle test decides
 //! each. Circles that overlap have touching squares, so the tags are
 //! exactly those of trying every pair (checked by a test), in O(n) for
