@@ -474,6 +474,46 @@ mod tests {
     }
 
     #[test]
+    fn a_few_side_by_side_match_each_alone() {
+        // Batches of one to four (and an empty one), with polynomials of no
+        // root, with zero coefficients and with a non-finite one among
+        // them: each polynomial's roots are those it has on its own.
+        let mut rng = crate::test_rng::Lcg::new(77);
+        let mut rnd = || rng.signed();
+        for round in 0..400 {
+            let len = round % 5;
+            let polys: Vec<TrigPoly> = (0..len)
+                .map(|i| match (round + i) % 7 {
+                    0 => TrigPoly {
+                        k: [3.0, rnd(), rnd(), rnd() * 0.5, rnd() * 0.5],
+                    },
+                    1 => TrigPoly { k: [0.0; 5] },
+                    2 if round % 3 == 0 => TrigPoly {
+                        k: [rnd(), f64::NAN, rnd(), rnd(), rnd()],
+                    },
+                    _ => TrigPoly {
+                        k: [rnd(), rnd(), rnd(), rnd(), rnd()],
+                    },
+                })
+                .collect();
+            let (mut out, mut ends) = (Vec::new(), [usize::MAX; 4]);
+            TrigPoly::roots_of_few(&polys, &mut out, &mut ends);
+            let mut from = 0;
+            for (i, p) in polys.iter().enumerate() {
+                let mut alone = Vec::new();
+                p.roots(&mut alone);
+                assert_eq!(
+                    &out[from..ends[i]],
+                    &alone[..],
+                    "round {round}, polynomial {i}"
+                );
+                from = ends[i];
+            }
+            assert_eq!(out.len(), from);
+        }
+    }
+
+    #[test]
     fn random_polynomials_match_dense_sign_changes() {
         let mut rng = crate::test_rng::Lcg::new(12345);
         let mut rnd = || rng.signed();
