@@ -348,7 +348,7 @@ pub enum Visibility {
 #[derive(Debug, Default)]
 pub struct Scratch {
     /// The buffer of the last [`Visibility::Arcs`], handed back for reuse.
-    pub arcs: Vec<(Root, Root)>,
+    arcs: Vec<(Root, Root)>,
     /// The occluders whose outline crossings are wanted (and whether each
     /// lies wholly in front), with their outlines' polynomials.
     pending: Vec<(usize, bool)>,
