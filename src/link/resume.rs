@@ -133,9 +133,11 @@ pub fn hpgl_state(job: &Job, from: usize, to: usize) -> HpglState {
                     }
                     for p in params.chunks_exact(2) {
                         let (x, y) = (p[0].round() as i64, p[1].round() as i64);
+                        // A file's numbers can be anything: saturate
+                        // rather than overflow.
                         if st.relative {
-                            st.x += x;
-                            st.y += y;
+                            st.x = st.x.saturating_add(x);
+                            st.y = st.y.saturating_add(y);
                         } else {
                             st.x = x;
                             st.y = y;
@@ -225,5 +227,30 @@ mod tests {
             ]
         );
         assert_eq!(plan_resume(&job, 2), Plan::full());
+    }
+
+    #[test]
+    fn huge_relative_moves_saturate_instead_of_overflowing() {
+        // From a fuzzed file: relative moves far beyond any device's range.
+        let mut job = Job::new(Protocol::Hpgl, false);
+        job.push(CommandKind::Setup, b"PR;", None);
+        job.push(CommandKind::Travel, b"PU4444444444444444444444,1;", Some(0));
+        job.push(
+            CommandKind::PenDown,
+            b"PD4444444444444444444444,-1;",
+            Some(0),
+        );
+        job.push(
+            CommandKind::Travel,
+            b"PU-4444444444444444444444,0;",
+            Some(1),
+        );
+        job.sheets.push(0..4);
+        let st = hpgl_state(&job, 0, 3);
+        assert_eq!((st.x, st.y), (i64::MAX, 0));
+        let st = hpgl_state(&job, 0, 4);
+        // i64::MAX, then i64::MIN: back to -1, without a panic.
+        assert_eq!((st.x, st.y), (-1, 0));
+        assert_eq!(plan_resume(&job, 3).start, 3);
     }
 }
