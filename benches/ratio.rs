@@ -8,10 +8,15 @@
 //! is a block of exact renders, one brute-force render, and another block
 //! of exact renders, each block as long as half a brute-force render; the
 //! round's ratio is the brute-force time over the mean exact time of the
-//! two blocks around it. The median over the rounds is the figure to quote.
+//! two blocks around it. A load slows the brute force (a long stream of
+//! multiply-adds) more than the exact engine (bound by branches and memory
+//! latency), so the ratio rises with the load: the figure to quote is the
+//! median of the least disturbed rounds, the quarter whose brute force ran
+//! fastest; the median of all rounds is printed too.
 //!
 //! `cargo bench --bench ratio` (or `-- ROUNDS` for another number of rounds
-//! than 15).
+//! than 15; with `RATIO_ROUNDS=1` in the environment every round is
+//! printed).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -62,18 +67,38 @@ fn compare(name: &str, frame: &Frame, rounds: usize) {
     println!("{name}/{n}: {rounds} rounds of {k} exact, 1 brute force, {k} exact");
     let mut ratios = Vec::with_capacity(rounds);
     let (mut es, mut bs) = (Vec::new(), Vec::new());
+    // (brute-force time, ratio) of each round.
+    let mut by_brute = Vec::with_capacity(rounds);
     for _ in 0..rounds {
         let before = mean_of(k, &mut exact);
         let b = time(&mut brute);
         let after = mean_of(k, &mut exact);
         let e = 0.5 * (before + after);
         ratios.push(b / e);
+        by_brute.push((b, b / e));
         es.push(e);
         bs.push(b);
+        if std::env::var_os("RATIO_ROUNDS").is_some() {
+            println!(
+                "    exact {:.3} ms, brute {:.1} ms: {:.1}×",
+                e * 1e3,
+                b * 1e3,
+                b / e
+            );
+        }
     }
     for v in [&mut ratios, &mut es, &mut bs] {
         v.sort_by(f64::total_cmp);
     }
+    // The rounds least disturbed: the quarter with the fastest brute force
+    // (a load slows the brute force more than the exact engine, so the
+    // disturbed rounds overstate the ratio).
+    by_brute.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut calm: Vec<f64> = by_brute[..rounds.div_ceil(4)]
+        .iter()
+        .map(|&(_, r)| r)
+        .collect();
+    calm.sort_by(f64::total_cmp);
     let ms = |s: f64| s * 1e3;
     println!(
         "  exact  {:8.3} ms median ({:.3} – {:.3})",
@@ -94,6 +119,11 @@ fn compare(name: &str, frame: &Frame, rounds: usize) {
         quantile(&ratios, 0.75),
         ratios[0],
         ratios[ratios.len() - 1]
+    );
+    println!(
+        "  least disturbed quarter (fastest brute force): median {:.1}× over {} rounds",
+        quantile(&calm, 0.5),
+        calm.len()
     );
 }
 
