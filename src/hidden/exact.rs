@@ -262,20 +262,9 @@ pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candid
     // Two counting sorts, by rank and then (stably) by outline, so each
     // outline's candidates come out nearest front first with no sort of
     // their own.
-    let by_rank = counting_sort(&entries, n, |e| e.1);
-    let mut start = vec![0u32; n + 1];
-    for &(i, _) in &entries {
-        start[i as usize + 1] += 1;
-    }
-    for k in 0..n {
-        start[k + 1] += start[k];
-    }
-    let mut fill = start.clone();
-    let mut list = vec![0u32; entries.len()];
-    for &(i, r) in &by_rank {
-        list[fill[i as usize] as usize] = r;
-        fill[i as usize] += 1;
-    }
+    let (by_rank, _) = counting_sort(&entries, n, |e| e.1);
+    let (by_outline, start) = counting_sort(&by_rank, n, |e| e.0);
+    let list = by_outline.iter().map(|&(_, r)| r).collect();
     (
         Candidates {
             start,
@@ -287,22 +276,24 @@ pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candid
     )
 }
 
-/// `items` ordered by `key` (below `n`), stably.
-fn counting_sort<T: Copy>(items: &[T], n: usize, key: impl Fn(&T) -> u32) -> Vec<T> {
-    let mut start = vec![0usize; n + 1];
+/// `items` ordered by `key` (below `n`), stably, with where each key's
+/// items start (`start[k]..start[k + 1]`, n + 1 offsets).
+fn counting_sort<T: Copy>(items: &[T], n: usize, key: impl Fn(&T) -> u32) -> (Vec<T>, Vec<u32>) {
+    let mut start = vec![0u32; n + 1];
     for x in items {
         start[key(x) as usize + 1] += 1;
     }
     for k in 0..n {
         start[k + 1] += start[k];
     }
+    let mut fill = start.clone();
     let mut out = items.to_vec();
     for &x in items {
-        let k = &mut start[key(&x) as usize];
-        out[*k] = x;
+        let k = &mut fill[key(&x) as usize];
+        out[*k as usize] = x;
         *k += 1;
     }
-    out
+    (out, start)
 }
 
 /// Where an ellipsoid lies against the plane of an outline curve.
