@@ -27,13 +27,6 @@ use ovoid::script::Frame;
 mod scenes;
 use scenes::{cloud, crowd, options};
 
-/// Seconds of `f`, once.
-fn time(f: &mut impl FnMut()) -> f64 {
-    let start = Instant::now();
-    f();
-    start.elapsed().as_secs_f64()
-}
-
 /// The mean seconds of `f` over `k` calls.
 fn mean_of(k: usize, f: &mut impl FnMut()) -> f64 {
     let start = Instant::now();
@@ -41,6 +34,13 @@ fn mean_of(k: usize, f: &mut impl FnMut()) -> f64 {
         f();
     }
     start.elapsed().as_secs_f64() / k as f64
+}
+
+/// The values, sorted.
+fn sorted(v: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut v: Vec<f64> = v.collect();
+    v.sort_by(f64::total_cmp);
+    v
 }
 
 /// The value at quantile `q` of sorted `v` (nearest rank).
@@ -61,23 +61,18 @@ fn compare(name: &str, frame: &Frame, rounds: usize) {
     };
     // Warm up, and size the exact blocks at half a brute-force render.
     let e0 = mean_of(20, &mut exact);
-    let b0 = time(&mut brute);
+    let b0 = mean_of(1, &mut brute);
     let k = ((0.5 * b0 / e0).ceil() as usize).max(1);
     let n = frame.ellipsoids.len();
     println!("{name}/{n}: {rounds} rounds of {k} exact, 1 brute force, {k} exact");
-    let mut ratios = Vec::with_capacity(rounds);
-    let (mut es, mut bs) = (Vec::new(), Vec::new());
-    // (brute-force time, ratio) of each round.
-    let mut by_brute = Vec::with_capacity(rounds);
+    // (exact, brute-force) seconds of each round.
+    let mut times = Vec::with_capacity(rounds);
     for _ in 0..rounds {
         let before = mean_of(k, &mut exact);
-        let b = time(&mut brute);
+        let b = mean_of(1, &mut brute);
         let after = mean_of(k, &mut exact);
         let e = 0.5 * (before + after);
-        ratios.push(b / e);
-        by_brute.push((b, b / e));
-        es.push(e);
-        bs.push(b);
+        times.push((e, b));
         if std::env::var_os("RATIO_ROUNDS").is_some() {
             println!(
                 "    exact {:.3} ms, brute {:.1} ms: {:.1}×",
@@ -87,18 +82,14 @@ fn compare(name: &str, frame: &Frame, rounds: usize) {
             );
         }
     }
-    for v in [&mut ratios, &mut es, &mut bs] {
-        v.sort_by(f64::total_cmp);
-    }
+    let es = sorted(times.iter().map(|&(e, _)| e));
+    let bs = sorted(times.iter().map(|&(_, b)| b));
+    let ratios = sorted(times.iter().map(|&(e, b)| b / e));
     // The rounds least disturbed: the quarter with the fastest brute force
     // (a load slows the brute force more than the exact engine, so the
     // disturbed rounds overstate the ratio).
-    by_brute.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut calm: Vec<f64> = by_brute[..rounds.div_ceil(4)]
-        .iter()
-        .map(|&(_, r)| r)
-        .collect();
-    calm.sort_by(f64::total_cmp);
+    times.sort_by(|x, y| x.1.total_cmp(&y.1));
+    let calm = sorted(times[..rounds.div_ceil(4)].iter().map(|&(e, b)| b / e));
     let ms = |s: f64| s * 1e3;
     println!(
         "  exact  {:8.3} ms median ({:.3} – {:.3})",
