@@ -117,7 +117,9 @@ pub fn map_ellipsoid(e: &Ellipsoid, eye: DVec3, s: f64) -> Result<Mapped, MapFai
     if !(e.is_finite() && e.axes.min_element() > 0.0 && s > 0.0 && eye.is_finite()) {
         return Err(MapFailure::Degenerate);
     }
-    let m = e.matrix();
+    // M = Rᵀdiag(v⁻²)R and Σ = M⁻¹ = Rᵀdiag(v²)R.
+    let v2 = e.axes * e.axes;
+    let m = congruent(&e.rotation, v2.recip());
     let c = e.centre - eye;
     // Eye (the origin) inside or on: cᵀMc ≤ 1.
     let g = c.dot(m * c) - 1.0;
@@ -127,8 +129,8 @@ pub fn map_ellipsoid(e: &Ellipsoid, eye: DVec3, s: f64) -> Result<Mapped, MapFai
     if g <= 0.0 {
         return Err(MapFailure::EyeInside);
     }
-    // Σ = M⁻¹ = Rᵀ diag(v²) R; depth range c_z ± √σ.
-    let sigma_m = e.rotation.transpose() * DMat3::from_diagonal(e.axes * e.axes) * e.rotation;
+    // Depth range c_z ± √σ.
+    let sigma_m = congruent(&e.rotation, v2);
     let sigma = sigma_m.col(2).z;
     let reach = sigma.sqrt();
     let (z_min, z_max) = (c.z - reach, c.z + reach);
@@ -137,18 +139,21 @@ pub fn map_ellipsoid(e: &Ellipsoid, eye: DVec3, s: f64) -> Result<Mapped, MapFai
     }
     let gap = (c.z - reach) * (c.z + reach); // c_z² − σ > 0
     let cz = c.z;
-    let w = m - DMat3::from_diagonal(DVec3::new(0.0, 0.0, 1.0 / (cz * cz)));
+    let mut w = m;
+    w.z_axis.z -= 1.0 / (cz * cz);
     let se3 = sigma_m.col(2);
     let w_inv = sigma_m + outer(se3, se3) * (1.0 / gap);
     // x′ = (x′, y′, z′): y = J·(x′, y′, z′ − 1) with
-    // J = [[1, 0, c_x/s], [0, 1, c_y/s], [0, 0, c_z/s]].
-    let j = DMat3::from_cols(DVec3::X, DVec3::Y, DVec3::new(c.x / s, c.y / s, cz / s));
-    let j_inv = DMat3::from_cols(DVec3::X, DVec3::Y, DVec3::new(-c.x / cz, -c.y / cz, s / cz));
-    let matrix = j.transpose() * w * j * gap;
-    let inv = j_inv * w_inv * j_inv.transpose() * (1.0 / gap);
+    // J = [[1, 0, c_x/s], [0, 1, c_y/s], [0, 0, c_z/s]]; J and J⁻¹ differ
+    // from I only in their last column, so the congruences are written out.
+    let jc = DVec3::new(c.x / s, c.y / s, cz / s);
+    let ji = DVec3::new(-c.x / cz, -c.y / cz, s / cz);
+    let matrix = sheared(&w, jc) * gap;
+    let inv = sheared_t(&w_inv, ji) * (1.0 / gap);
     // Centre: x′ = J⁻¹y₀ + e₃ with y₀ = −e₃ − Σe₃/(c_z² − σ), and
     // J⁻¹(−e₃) + e₃ = (c_x/c_z, c_y/c_z, 1 − s/c_z) taken in closed form.
-    let off = j_inv * (-se3 / gap);
+    let y = -se3 / gap;
+    let off = DVec3::new(y.x + ji.x * y.z, y.y + ji.y * y.z, ji.z * y.z);
     let centre = DVec3::new(c.x / cz, c.y / cz, (cz - s) / cz) + off;
     if !(matrix.is_finite() && centre.is_finite() && inv.is_finite()) {
         return Err(MapFailure::Degenerate);
@@ -165,6 +170,47 @@ pub fn map_ellipsoid(e: &Ellipsoid, eye: DVec3, s: f64) -> Result<Mapped, MapFai
         half: half.map(f64::sqrt),
         inverse: inv,
     })
+}
+
+/// `Rᵀ·diag(d)·R`, symmetric, entry (i, j) = `r_i·(d ∘ r_j)` over the
+/// columns r of R.
+fn congruent(r: &DMat3, d: DVec3) -> DMat3 {
+    let (r0, r1, r2) = (r.x_axis, r.y_axis, r.z_axis);
+    let (d0, d1, d2) = (r0 * d, r1 * d, r2 * d);
+    let (a00, a01, a02) = (r0.dot(d0), r0.dot(d1), r0.dot(d2));
+    let (a11, a12, a22) = (r1.dot(d1), r1.dot(d2), r2.dot(d2));
+    DMat3::from_cols(
+        DVec3::new(a00, a01, a02),
+        DVec3::new(a01, a11, a12),
+        DVec3::new(a02, a12, a22),
+    )
+}
+
+/// `JᵀXJ` for X symmetric and J the identity with last column `j`.
+fn sheared(x: &DMat3, j: DVec3) -> DMat3 {
+    let xj = *x * j;
+    let (a02, a12, a22) = (xj.x, xj.y, j.dot(xj));
+    DMat3::from_cols(
+        DVec3::new(x.x_axis.x, x.x_axis.y, a02),
+        DVec3::new(x.y_axis.x, x.y_axis.y, a12),
+        DVec3::new(a02, a12, a22),
+    )
+}
+
+/// `AXAᵀ` for X symmetric and A the identity with last column `j`: rows
+/// `e₀ + j₀e₂`, `e₁ + j₁e₂` and `j₂e₂`.
+fn sheared_t(x: &DMat3, j: DVec3) -> DMat3 {
+    let x2 = x.z_axis;
+    let (p0, p1) = (x2.x + j.x * x2.z, x2.y + j.y * x2.z);
+    let a00 = x.x_axis.x + j.x * (x2.x + p0);
+    let a01 = x.y_axis.x + j.y * x2.x + j.x * p1;
+    let a11 = x.y_axis.y + j.y * (x2.y + p1);
+    let (a02, a12, a22) = (j.z * p0, j.z * p1, j.z * j.z * x2.z);
+    DMat3::from_cols(
+        DVec3::new(a00, a01, a02),
+        DVec3::new(a01, a11, a12),
+        DVec3::new(a02, a12, a22),
+    )
 }
 
 fn outer(a: DVec3, b: DVec3) -> DMat3 {
@@ -186,6 +232,33 @@ mod tests {
 
     fn turn(ax: f64, ay: f64, az: f64) -> DMat3 {
         DMat3::from_rotation_x(ax) * DMat3::from_rotation_y(ay) * DMat3::from_rotation_z(az)
+    }
+
+    #[test]
+    fn the_written_out_congruences_equal_the_matrix_products() {
+        let mut rng = crate::test_rng::Lcg::new(29);
+        let mut rnd = || 4.0 * rng.unit() - 2.0;
+        for _ in 0..500 {
+            let r = turn(3.0 * rnd(), 3.0 * rnd(), 3.0 * rnd());
+            let d = DVec3::new(rnd(), rnd(), rnd());
+            let a = DMat3::from_cols(
+                DVec3::new(rnd(), rnd(), rnd()),
+                DVec3::new(rnd(), rnd(), rnd()),
+                DVec3::new(rnd(), rnd(), rnd()),
+            );
+            let x = a + a.transpose();
+            let j = DVec3::new(rnd(), rnd(), rnd());
+            let jm = DMat3::from_cols(DVec3::X, DVec3::Y, j);
+            let close = |p: DMat3, q: DMat3| {
+                (0..3).all(|k| (p.col(k) - q.col(k)).abs().max_element() < 1e-12)
+            };
+            assert!(close(
+                congruent(&r, d),
+                r.transpose() * DMat3::from_diagonal(d) * r
+            ));
+            assert!(close(sheared(&x, j), jm.transpose() * x * jm));
+            assert!(close(sheared_t(&x, j), jm * x * jm.transpose()));
+        }
     }
 
     #[test]
