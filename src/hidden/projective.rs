@@ -117,9 +117,7 @@ pub fn map_ellipsoid(e: &Ellipsoid, eye: DVec3, s: f64) -> Result<Mapped, MapFai
     if !(e.is_finite() && e.axes.min_element() > 0.0 && s > 0.0 && eye.is_finite()) {
         return Err(MapFailure::Degenerate);
     }
-    // M = Rᵀdiag(v⁻²)R and Σ = M⁻¹ = Rᵀdiag(v²)R.
-    let v2 = e.axes * e.axes;
-    let m = congruent(&e.rotation, v2.recip());
+    let m = e.matrix();
     let c = e.centre - eye;
     // Eye (the origin) inside or on: cᵀMc ≤ 1.
     let g = c.dot(m * c) - 1.0;
@@ -129,8 +127,8 @@ pub fn map_ellipsoid(e: &Ellipsoid, eye: DVec3, s: f64) -> Result<Mapped, MapFai
     if g <= 0.0 {
         return Err(MapFailure::EyeInside);
     }
-    // Depth range c_z ± √σ.
-    let sigma_m = congruent(&e.rotation, v2);
+    // Σ = M⁻¹; depth range c_z ± √σ.
+    let sigma_m = e.inverse_matrix();
     let sigma = sigma_m.col(2).z;
     let reach = sigma.sqrt();
     let (z_min, z_max) = (c.z - reach, c.z + reach);
@@ -170,20 +168,6 @@ pub fn map_ellipsoid(e: &Ellipsoid, eye: DVec3, s: f64) -> Result<Mapped, MapFai
         half: half.map(f64::sqrt),
         inverse: inv,
     })
-}
-
-/// `Rᵀ·diag(d)·R`, symmetric, entry (i, j) = `r_i·(d ∘ r_j)` over the
-/// columns r of R.
-fn congruent(r: &DMat3, d: DVec3) -> DMat3 {
-    let (r0, r1, r2) = (r.x_axis, r.y_axis, r.z_axis);
-    let (d0, d1, d2) = (r0 * d, r1 * d, r2 * d);
-    let (a00, a01, a02) = (r0.dot(d0), r0.dot(d1), r0.dot(d2));
-    let (a11, a12, a22) = (r1.dot(d1), r1.dot(d2), r2.dot(d2));
-    DMat3::from_cols(
-        DVec3::new(a00, a01, a02),
-        DVec3::new(a01, a11, a12),
-        DVec3::new(a02, a12, a22),
-    )
 }
 
 /// `JᵀXJ` for X symmetric and J the identity with last column `j`.
@@ -239,8 +223,6 @@ mod tests {
         let mut rng = crate::test_rng::Lcg::new(29);
         let mut rnd = || 4.0 * rng.unit() - 2.0;
         for _ in 0..500 {
-            let r = turn(3.0 * rnd(), 3.0 * rnd(), 3.0 * rnd());
-            let d = DVec3::new(rnd(), rnd(), rnd());
             let a = DMat3::from_cols(
                 DVec3::new(rnd(), rnd(), rnd()),
                 DVec3::new(rnd(), rnd(), rnd()),
@@ -252,10 +234,6 @@ mod tests {
             let close = |p: DMat3, q: DMat3| {
                 (0..3).all(|k| (p.col(k) - q.col(k)).abs().max_element() < 1e-12)
             };
-            assert!(close(
-                congruent(&r, d),
-                r.transpose() * DMat3::from_diagonal(d) * r
-            ));
             assert!(close(sheared(&x, j), jm.transpose() * x * jm));
             assert!(close(sheared_t(&x, j), jm * x * jm.transpose()));
         }
