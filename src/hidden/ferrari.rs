@@ -61,6 +61,7 @@ impl<const N: usize> Default for Lanes<N> {
 /// is one operation on every lane (the solution is a long chain of square
 /// roots and divisions, so chains interleaved take little longer than
 /// one).
+#[inline(always)]
 pub fn real_roots_lanes<const N: usize>(b: &[[f64; 4]; N], bound: &[f64; N], out: &mut Lanes<N>) {
     let value = |l: usize, x: f64| {
         let [b0, b1, b2, b3] = b[l];
@@ -145,6 +146,7 @@ pub fn real_roots_lanes<const N: usize>(b: &[[f64; 4]; N], bound: &[f64; N], out
 
 /// The largest real root of `m³ + pm² + (p²/4 − r)m − q²/8` on each lane,
 /// polished by a Newton step (NaN if it is not finite).
+#[inline(always)]
 fn resolvent_roots<const N: usize>(p: &[f64; N], q: &[f64; N], r: &[f64; N]) -> [f64; N] {
     // m = z − p/3: z³ + P z + Q.
     let big_p: [f64; N] = from_fn(|l| -p[l] * p[l] * (1.0 / 12.0) - r[l]);
@@ -193,7 +195,7 @@ fn resolvent_roots<const N: usize>(p: &[f64; N], q: &[f64; N], r: &[f64; N]) -> 
 /// by three, fdlibm's bias added; within about 1/32), then two Halley
 /// steps, each tripling the digits. (The root is polished by Newton on the
 /// resolvent afterwards.) `f64::cbrt` for anything not normal.
-#[inline]
+#[inline(always)]
 fn cbrt(x: f64) -> f64 {
     if !x.is_normal() || x < 0.0 {
         return x.cbrt();

@@ -63,6 +63,7 @@ impl Occluder {
     /// Whether this ellipsoid obscures the point `x` (world coordinates),
     /// by the report's quadratic in z (see the module notes for the
     /// boundary cases).
+    #[inline(always)]
     pub fn obscures(&self, x: DVec3) -> bool {
         let d = x - self.centre;
         let a = self.m33;
@@ -128,20 +129,7 @@ pub fn render(frame: &Frame, opts: &EngineOptions) -> Result<Rendered, HiddenErr
     for (i, points) in outlines.iter().enumerate() {
         stats.points += points.len();
         visible.clear();
-        for &q in points {
-            let mut hidden = false;
-            for &j in &tags[i] {
-                stats.tests += 1;
-                if occluders[j].obscures(q) {
-                    hidden = true;
-                    break;
-                }
-            }
-            if hidden {
-                stats.hidden_points += 1;
-            }
-            visible.push(!hidden);
-        }
+        test_points(points, &tags[i], &occluders, &mut visible, &mut stats);
         for s in stretches(&visible) {
             let pts: Vec<DVec2> = indices(s, points.len())
                 .map(|k| project(points[k]))
@@ -166,6 +154,36 @@ pub fn render(frame: &Frame, opts: &EngineOptions) -> Result<Rendered, HiddenErr
         warnings,
         stats,
     })
+}
+
+/// Each of `points` tested against the occluders `tags` (stopping at the
+/// first that obscures it), its visibility pushed onto `visible`.
+///
+/// Compiled, like the exact engine's closed form, for baseline x86-64 and
+/// for AVX2, the version chosen at run time, so that the two engines are
+/// compared built alike. (Same operations, same results.)
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn test_points(
+    points: &[DVec3],
+    tags: &[usize],
+    occluders: &[Occluder],
+    visible: &mut Vec<bool>,
+    stats: &mut Stats,
+) {
+    for &q in points {
+        let mut hidden = false;
+        for &j in tags {
+            stats.tests += 1;
+            if occluders[j].obscures(q) {
+                hidden = true;
+                break;
+            }
+        }
+        if hidden {
+            stats.hidden_points += 1;
+        }
+        visible.push(!hidden);
+    }
 }
 
 #[cfg(test)]

@@ -105,6 +105,7 @@ impl<const N: usize> Batch<N> {
     /// Work the closed forms of the polynomials `ks`: each made a monic
     /// quartic in `x = tan(τ/2)`, `τ = t − φ` (steps 1 and 2 of the module
     /// notes), then solved. Lane by lane, with no branch.
+    #[inline(always)]
     pub fn solve(&mut self, ks: &[[f64; 5]; N]) {
         let mut g = [[0.0f64; 8]; N];
         let mut best = [(0usize, 0.0f64); N];
@@ -163,6 +164,7 @@ impl<const N: usize> Batch<N> {
     /// evaluations made; `None` (nothing pushed) where the closed form does
     /// not answer (ill-conditioned, not finite, or not agreeing with the
     /// samples) and [`roots`] must be asked.
+    #[inline(always)]
     pub fn push(&self, l: usize, out: &mut Vec<Root>) -> Option<usize> {
         let a = &self.answers;
         let (xs, n) = (&a.xs[l], a.n[l]);
@@ -335,7 +337,7 @@ fn search(
 /// exactly when an odd number of roots lie below it; and no root is on a
 /// knot. Written without branches (the outcomes are random, and a
 /// mispredicted branch costs more than the whole test).
-#[inline]
+#[inline(always)]
 fn agrees(xs: &[f64; 4], n: usize, values: &[f64; 7], bound: f64) -> bool {
     let r: [f64; 4] = std::array::from_fn(|i| if i < n { xs[i] } else { f64::INFINITY });
     let mut ok = true;

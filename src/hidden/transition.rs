@@ -171,33 +171,10 @@ impl TrigPoly {
     pub fn roots_of_few(polys: &[TrigPoly], out: &mut Vec<Root>, ends: &mut [usize; 4]) -> usize {
         match polys.len() {
             0 => 0,
-            1 => Self::roots_side_by_side::<1>(polys, out, ends),
-            2 => Self::roots_side_by_side::<2>(polys, out, ends),
-            _ => Self::roots_side_by_side::<4>(polys, out, ends),
+            1 => side_by_side::<1>(polys, out, ends),
+            2 => side_by_side::<2>(polys, out, ends),
+            _ => side_by_side::<4>(polys, out, ends),
         }
-    }
-
-    /// [`roots_of_few`](Self::roots_of_few) on N lanes (lanes past the
-    /// last polynomial are worked on copies of it and dropped).
-    fn roots_side_by_side<const N: usize>(
-        polys: &[TrigPoly],
-        out: &mut Vec<Root>,
-        ends: &mut [usize; 4],
-    ) -> usize {
-        let n = polys.len().min(N);
-        let mut batch = Batch::<N>::default();
-        batch.solve(&std::array::from_fn(|i| polys[i.min(n - 1)].k));
-        let mut evals = 0;
-        for (i, p) in polys[..n].iter().enumerate() {
-            if p.worth_solving() {
-                evals += match batch.push(i, out) {
-                    Some(e) => e,
-                    None => p.roots(out),
-                };
-            }
-            ends[i] = out.len();
-        }
-        evals
     }
 
     /// `Σ|k_i|`, a bound on |g|.
@@ -401,6 +378,36 @@ fn sin_cos_small(x: f64) -> (f64, f64) {
         c = 1.0 - x2 * COS_STEP[k] * c;
     }
     (x * s, c)
+}
+
+/// [`TrigPoly::roots_of_few`] on N lanes (lanes past the last polynomial
+/// are worked on copies of it and dropped).
+///
+/// Compiled twice, for baseline x86-64 and for AVX2 (with FMA, which every
+/// AVX2 processor has), the version chosen on the first call: the lanes'
+/// arithmetic, written side by side, then runs four wide. It is the same
+/// operations in the same order (no product is fused), so the same roots to
+/// the bit.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn side_by_side<const N: usize>(
+    polys: &[TrigPoly],
+    out: &mut Vec<Root>,
+    ends: &mut [usize; 4],
+) -> usize {
+    let n = polys.len().min(N);
+    let mut batch = Batch::<N>::default();
+    batch.solve(&std::array::from_fn(|i| polys[i.min(n - 1)].k));
+    let mut evals = 0;
+    for (i, p) in polys[..n].iter().enumerate() {
+        if p.worth_solving() {
+            evals += match batch.push(i, out) {
+                Some(e) => e,
+                None => p.roots(out),
+            };
+        }
+        ends[i] = out.len();
+    }
+    evals
 }
 
 #[cfg(test)]
