@@ -161,7 +161,8 @@ pub fn render(frame: &Frame, opts: &EngineOptions) -> Result<Rendered, HiddenErr
 ///
 /// Compiled, like the exact engine's closed form, for baseline x86-64 and
 /// for AVX2, the version chosen at run time, so that the two engines are
-/// compared built alike. (Same operations, same results.)
+/// compared built alike. (Same operations, same results; `obscures` is
+/// `#[inline(always)]` so that it is compiled into each version.)
 #[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 fn test_points(
     points: &[DVec3],

@@ -387,7 +387,9 @@ fn sin_cos_small(x: f64) -> (f64, f64) {
 /// AVX2 processor has), the version chosen on the first call: the lanes'
 /// arithmetic, written side by side, then runs four wide. It is the same
 /// operations in the same order (no product is fused), so the same roots to
-/// the bit.
+/// the bit. Only what is inlined into it is compiled for AVX2, which is why
+/// `Batch::solve`/`push`, `ferrari::real_roots_lanes` and their helpers are
+/// `#[inline(always)]`.
 #[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 fn side_by_side<const N: usize>(
     polys: &[TrigPoly],
