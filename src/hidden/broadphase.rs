@@ -90,22 +90,33 @@ pub fn overlapping_pairs(boxes: &[Aabb], mut found: impl FnMut(usize, usize)) {
             fill[r] += 1;
         }
     }
+    // A strip's pairs are gathered first and reported after: whether a
+    // pair meets is random, so it is stored whatever the answer and kept
+    // by advancing the count (a mispredicted branch per pair costs more
+    // than the store).
+    let mut found_here: Vec<(u32, u32)> = Vec::new();
     for r in 0..ns {
         let here = &entries[start[r]..start[r + 1]];
+        let mut kept = 0;
         for (k, &(i, bi, ri)) in here.iter().enumerate() {
+            let room = kept + here.len() - k;
+            if found_here.len() < room {
+                found_here.resize(room, (0, 0));
+            }
             for &(j, bj, rj) in &here[k + 1..] {
                 if bj[0] > bi[2] {
                     break;
                 }
                 // They meet in y, and this is the strip of the
                 // intersection's low edge (the larger of the two low
-                // strips): one branch, not short-circuit.
-                let meet = (bi[1] <= bj[3]) & (bj[1] <= bi[3]);
-                if meet & (ri.max(rj) == r as u32) {
-                    let (i, j) = (i as usize, j as usize);
-                    found(i.min(j), i.max(j));
-                }
+                // strips).
+                let meet = (bi[1] <= bj[3]) & (bj[1] <= bi[3]) & (ri.max(rj) == r as u32);
+                found_here[kept] = (i.min(j), i.max(j));
+                kept += usize::from(meet);
             }
+        }
+        for &(i, j) in &found_here[..kept] {
+            found(i as usize, j as usize);
         }
     }
 }
