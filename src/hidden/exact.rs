@@ -244,21 +244,26 @@ pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candid
         rank[i as usize] = r as u32;
     }
     // (outline, rank of candidate) entries, then a counting sort by outline.
-    let mut entries: Vec<(u32, u32)> = Vec::with_capacity(8 * n);
+    // Which of a pair's two entries are kept is random, so both are
+    // written whatever the answer and kept by advancing the count (a
+    // mispredicted branch costs more than the stores and the `separated`
+    // test made for every pair).
+    let mut entries: Vec<(u32, u32)> = vec![(0, 0); 8 * n];
+    let mut kept = 0;
     let mut pairs = 0;
     overlapping_pairs(&boxes, |i, j| {
         pairs += 1;
+        if entries.len() < kept + 2 {
+            entries.resize(2 * entries.len() + 2, (0, 0));
+        }
+        let apart = separated(&feet[i], &feet[j]);
         let (ij, ji) = (fronts[j] < far[i], fronts[i] < far[j]);
-        if !(ij || ji) || separated(&feet[i], &feet[j]) {
-            return;
-        }
-        if ij {
-            entries.push((i as u32, rank[j]));
-        }
-        if ji {
-            entries.push((j as u32, rank[i]));
-        }
+        entries[kept] = (i as u32, rank[j]);
+        kept += usize::from(ij & !apart);
+        entries[kept] = (j as u32, rank[i]);
+        kept += usize::from(ji & !apart);
     });
+    entries.truncate(kept);
     // Two counting sorts, by rank and then (stably) by outline, so each
     // outline's candidates come out nearest front first with no sort of
     // their own.
