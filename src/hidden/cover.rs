@@ -8,6 +8,20 @@ use std::f64::consts::TAU;
 
 use super::transition::Root;
 
+/// `x` when `take_x`, else `y` (both finite), as arithmetic: exact, since
+/// one weight is 1 and the other 0, and with no branch (which end a merge
+/// keeps is random, and a select of a whole root compiles to a branch).
+#[inline]
+fn pick(take_x: bool, x: Root, y: Root) -> Root {
+    let k = f64::from(u8::from(take_x));
+    let j = 1.0 - k;
+    Root {
+        t: x.t * k + y.t * j,
+        c: x.c * k + y.c * j,
+        s: x.s * k + y.s * j,
+    }
+}
+
 /// A union of closed arcs of [0, 2π), kept as sorted disjoint intervals.
 #[derive(Debug, Default, Clone)]
 pub struct Cover {
@@ -64,10 +78,7 @@ impl Cover {
             self.spans.insert(lo, (a, b));
         } else {
             let (first, last) = (self.spans[lo].0, self.spans[hi - 1].1);
-            let merged = (
-                if first.t < a.t { first } else { a },
-                if last.t > b.t { last } else { b },
-            );
+            let merged = (pick(first.t < a.t, first, a), pick(last.t > b.t, last, b));
             self.spans.drain(lo + 1..hi);
             self.spans[lo] = merged;
         }
