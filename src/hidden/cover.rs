@@ -6,21 +6,9 @@
 
 use std::f64::consts::TAU;
 
-use super::transition::Root;
+use std::hint::select_unpredictable;
 
-/// `x` when `take_x`, else `y` (both finite), as arithmetic: exact, since
-/// one weight is 1 and the other 0, and with no branch (which end a merge
-/// keeps is random, and a select of a whole root compiles to a branch).
-#[inline]
-fn pick(take_x: bool, x: Root, y: Root) -> Root {
-    let k = f64::from(u8::from(take_x));
-    let j = 1.0 - k;
-    Root {
-        t: x.t * k + y.t * j,
-        c: x.c * k + y.c * j,
-        s: x.s * k + y.s * j,
-    }
-}
+use super::transition::Root;
 
 /// A union of closed arcs of [0, 2π), kept as sorted disjoint intervals.
 #[derive(Debug, Default, Clone)]
@@ -78,7 +66,10 @@ impl Cover {
             self.spans.insert(lo, (a, b));
         } else {
             let (first, last) = (self.spans[lo].0, self.spans[hi - 1].1);
-            let merged = (pick(first.t < a.t, first, a), pick(last.t > b.t, last, b));
+            let merged = (
+                select_unpredictable(first.t < a.t, first, a),
+                select_unpredictable(last.t > b.t, last, b),
+            );
             self.spans.drain(lo + 1..hi);
             self.spans[lo] = merged;
         }
