@@ -6,6 +6,7 @@
 //! engine ([`exact`], the default: true perspective outlines and exact
 //! visibility ends) or the report's own ([`method_1974`]).
 
+pub mod atan;
 pub mod bound;
 pub mod broadphase;
 pub mod cover;

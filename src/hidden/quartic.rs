@@ -27,12 +27,16 @@
 //! 4. `t = φ + 2·atan x`.
 //!
 //! Evaluations of P and P′ are a few multiply-adds each, with no
-//! trigonometry; one `atan` per root.
+//! trigonometry; one `atan` per root: for the closed form's, the
+//! branch-free [`atan`](super::atan) of all four candidate roots of every
+//! lane, worked side by side (cheaper than one library call per real root,
+//! each a long dependent chain); for the search's, `f64::atan`.
 
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4, TAU};
 
 use std::array::from_fn;
 
+use super::atan::atan;
 use super::ferrari::Lanes;
 use super::transition::Root;
 
@@ -86,6 +90,9 @@ pub struct Batch<const N: usize> {
     /// Whether the lane has a quartic.
     valid: [bool; N],
     answers: Lanes<N>,
+    /// atan of each root in `answers` (of all four, real or not, worked
+    /// side by side).
+    atans: [[f64; 4]; N],
 }
 
 impl<const N: usize> Default for Batch<N> {
@@ -97,6 +104,7 @@ impl<const N: usize> Default for Batch<N> {
             m: [0; N],
             valid: [false; N],
             answers: Lanes::default(),
+            atans: [[0.0; 4]; N],
         }
     }
 }
@@ -158,6 +166,11 @@ impl<const N: usize> Batch<N> {
             }
         }
         super::ferrari::real_roots_lanes(&self.b, &self.bound, &mut self.answers);
+        for (at, xs) in self.atans.iter_mut().zip(&self.answers.xs) {
+            for (a, &x) in at.iter_mut().zip(xs) {
+                *a = atan(x);
+            }
+        }
     }
 
     /// Lane l's roots, pushed onto `out` in increasing order, with the
@@ -172,8 +185,8 @@ impl<const N: usize> Batch<N> {
             return None;
         }
         let start = out.len();
-        for &x in &xs[..n] {
-            out.push(root_at(self.m[l], x));
+        for (&x, &at) in xs[..n].iter().zip(&self.atans[l]) {
+            out.push(root_from(self.m[l], x, at));
         }
         let found = &mut out[start..];
         if let [a, b] = found {
@@ -211,7 +224,13 @@ fn roots_with(k: &[f64; 5], out: &mut Vec<Root>, closed_form: bool) -> Option<(u
 /// [0, 2π).
 #[inline(always)]
 fn root_at(m: usize, x: f64) -> Root {
-    let t = m as f64 * FRAC_PI_4 + 2.0 * x.atan();
+    root_from(m, x, x.atan())
+}
+
+/// [`root_at`], given `atan_x` = atan x.
+#[inline(always)]
+fn root_from(m: usize, x: f64, atan_x: f64) -> Root {
+    let t = m as f64 * FRAC_PI_4 + 2.0 * atan_x;
     // cos and sin of τ = 2·atan x, rational in x, turned by φ.
     let d = (1.0 + x * x).recip();
     let (ct, st) = ((1.0 - x * x) * d, 2.0 * x * d);
