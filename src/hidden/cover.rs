@@ -60,8 +60,10 @@ impl Cover {
 
     fn insert(&mut self, a: Root, b: Root) {
         // The first span ending at or after a, and the first starting after b.
-        let lo = self.spans.partition_point(|s| s.1.t < a.t);
-        let hi = self.spans.partition_point(|s| s.0.t <= b.t);
+        // (Counted, not searched: there are few spans, and a search's
+        // steps are branches on random outcomes.)
+        let lo = self.spans.iter().filter(|s| s.1.t < a.t).count();
+        let hi = self.spans.iter().filter(|s| s.0.t <= b.t).count();
         if lo == hi {
             self.spans.insert(lo, (a, b));
         } else {
