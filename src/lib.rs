@@ -35,6 +35,7 @@ pub mod render;
 pub mod script;
 pub mod sim;
 pub mod simdev;
+mod suggest;
 
 #[cfg(test)]
 mod test_rng;

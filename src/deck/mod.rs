@@ -22,7 +22,6 @@ mod lexer;
 mod loader;
 mod parser;
 mod resolve;
-mod suggest;
 mod words;
 
 use std::path::Path;

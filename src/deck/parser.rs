@@ -13,9 +13,9 @@ use super::loader::{NotUtf8, SourceLoader};
 use super::resolve::{
     Pending, PendingAction, PendingCard, PendingEllipsoid, PendingJoint, resolve,
 };
-use super::suggest::{is_close, nearest};
 use super::words::{CardReader, clip, is_name};
 use super::{Deck, Span};
+use crate::suggest::{is_close, nearest};
 
 /// `repeat` blocks may nest this deep.
 pub const MAX_REPEAT_DEPTH: usize = 64;

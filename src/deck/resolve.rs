@@ -6,9 +6,9 @@ use std::collections::HashMap;
 use glam::DVec3;
 
 use super::error::{Diagnostics, ErrorKind};
-use super::suggest::nearest;
 use super::words::{Ref, RefWord, clip};
 use super::{Action, ActionCard, Axis, Deck, EllipsoidCard, JointCard, RotateCentre, Span};
+use crate::suggest::nearest;
 
 /// An `ellipsoid` card as read; `None` parts could not be read (already reported).
 #[derive(Debug, Clone)]

@@ -109,11 +109,8 @@ impl ClipRect {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::dvec2 as v;
     use proptest::prelude::*;
-
-    fn v(x: f64, y: f64) -> DVec2 {
-        DVec2::new(x, y)
-    }
 
     const R: ClipRect = ClipRect {
         min: DVec2::new(0.0, 0.0),

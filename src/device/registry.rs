@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use super::{DeviceError, DeviceProfile};
+use crate::suggest::edit_distance;
 
 /// The profiles shipped with ovoid, as (file name, text).
 pub const BUILTIN: &[(&str, &str)] = &[
@@ -116,44 +117,9 @@ impl DeviceRegistry {
     }
 }
 
-/// Edit distance over chars, counting an adjacent swap as one edit
-/// (optimal string alignment).
-fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[0] = i;
-    }
-    for (j, cell) in d[0].iter_mut().enumerate() {
-        *cell = j;
-    }
-    for i in 1..=a.len() {
-        for j in 1..=b.len() {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut v = (d[i - 1][j] + 1)
-                .min(d[i][j - 1] + 1)
-                .min(d[i - 1][j - 1] + cost);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                v = v.min(d[i - 2][j - 2] + 1);
-            }
-            d[i][j] = v;
-        }
-    }
-    d[a.len()][b.len()]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn edit_distance_hand_cases() {
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("", "abc"), 3);
-        assert_eq!(edit_distance("hp7475", "hp7475a"), 1);
-        assert_eq!(edit_distance("hp7457a", "hp7475a"), 1);
-    }
 
     #[test]
     fn unknown_name_suggests_nearest() {

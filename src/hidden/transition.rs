@@ -65,31 +65,21 @@ pub struct TrigPoly {
 impl TrigPoly {
     /// `dᵀNd − 1` along `d(t) = d₀ + u cos t + w sin t`, N symmetric 3×3.
     pub fn quadric(n: &DMat3, d0: DVec3, u: DVec3, w: DVec3) -> Self {
-        let ip = |x: DVec3, y: DVec3| x.dot(*n * y);
-        Self::from_products(
-            ip(d0, d0),
-            ip(d0, u),
-            ip(d0, w),
-            ip(u, u),
-            ip(w, w),
-            ip(u, w),
-        )
+        Self::of_form(|x, y| x.dot(*n * y), d0, u, w)
     }
 
     /// `d_xyᵀSd_xy − 1` (only the x, y parts), S symmetric 2×2.
     pub fn conic(s: &DMat2, d0: DVec3, u: DVec3, w: DVec3) -> Self {
-        let ip = |x: DVec3, y: DVec3| x.truncate().dot(*s * y.truncate());
-        Self::from_products(
-            ip(d0, d0),
-            ip(d0, u),
-            ip(d0, w),
-            ip(u, u),
-            ip(w, w),
-            ip(u, w),
-        )
+        Self::of_form(|x, y| x.truncate().dot(*s * y.truncate()), d0, u, w)
     }
 
-    fn from_products(dd: f64, du: f64, dw: f64, uu: f64, ww: f64, uw: f64) -> Self {
+    /// `ip(d, d) − 1` along `d(t) = d₀ + u cos t + w sin t`, for a symmetric
+    /// bilinear form `ip`: with cos²t = (1 + cos 2t)/2, sin²t = (1 − cos 2t)/2
+    /// and 2 sin t cos t = sin 2t.
+    #[inline(always)]
+    fn of_form(ip: impl Fn(DVec3, DVec3) -> f64, d0: DVec3, u: DVec3, w: DVec3) -> Self {
+        let (dd, du, dw) = (ip(d0, d0), ip(d0, u), ip(d0, w));
+        let (uu, ww, uw) = (ip(u, u), ip(w, w), ip(u, w));
         Self {
             k: [
                 dd - 1.0 + 0.5 * (uu + ww),

@@ -136,10 +136,7 @@ fn enqueue(queue: &mut Vec<u32>, queued: &mut [bool], ys: impl IntoIterator<Item
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn v(x: f64, y: f64) -> DVec2 {
-        DVec2::new(x, y)
-    }
+    use glam::dvec2 as v;
 
     /// Travel of an order, computed directly from the input nodes.
     fn travel(nodes: &[(DVec2, DVec2)], home: DVec2, order: &[(u32, bool)]) -> f64 {

@@ -133,10 +133,7 @@ fn close_if_meeting(mut pts: Vec<DVec2>, tol2: f64) -> Polyline {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn v(x: f64, y: f64) -> DVec2 {
-        DVec2::new(x, y)
-    }
+    use glam::dvec2 as v;
 
     #[test]
     fn reversed_run_is_flipped_and_junction_kept_once() {

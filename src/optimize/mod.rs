@@ -251,10 +251,7 @@ pub fn optimize_sheet(sheet: &Sheet, opts: &OptimizeOptions) -> (Sheet, Vec<Laye
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn v(x: f64, y: f64) -> DVec2 {
-        DVec2::new(x, y)
-    }
+    use glam::dvec2 as v;
 
     #[test]
     fn non_finite_points_are_dropped_not_panicked_on() {

@@ -130,10 +130,7 @@ pub fn reloop(lines: &mut [Polyline], home: DVec2) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn v(x: f64, y: f64) -> DVec2 {
-        DVec2::new(x, y)
-    }
+    use glam::dvec2 as v;
 
     #[test]
     fn hand_made_order_with_reversal() {

@@ -114,10 +114,7 @@ impl TravelOverlay {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn v(x: f64, y: f64) -> DVec2 {
-        DVec2::new(x, y)
-    }
+    use glam::dvec2 as v;
 
     #[test]
     fn moves_go_from_home_then_end_to_start() {

@@ -1,4 +1,5 @@
-//! Nearest-word suggestions for unknown keywords and names.
+//! Nearest-word suggestions for unknown keywords and names (deck cards,
+//! ellipsoids and joints, device profiles).
 
 /// Words longer than this (in characters) are only compared for a
 /// case-insensitive exact match, never by edit distance, so that a very long
@@ -86,6 +87,9 @@ mod tests {
         assert_eq!(edit_distance("kitten", "sitting"), 3);
         // non-ASCII counts characters, not bytes
         assert_eq!(edit_distance("épaule", "epaule"), 1);
+        // device names
+        assert_eq!(edit_distance("hp7475", "hp7475a"), 1);
+        assert_eq!(edit_distance("hp7457a", "hp7475a"), 1);
     }
 
     #[test]
