@@ -19,6 +19,7 @@ pub mod file;
 pub mod grbl;
 pub mod hpgl;
 pub mod journal;
+pub mod journal_writer;
 pub mod marlin;
 pub mod resume;
 pub mod stream;
