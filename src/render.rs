@@ -2,7 +2,9 @@
 //! drawings → sheets of paper in millimetres.
 //!
 //! The binary's `render` command is a thin shell over [`render_frames`] and
-//! [`compose`]; library users get the same behaviour.
+//! [`compose`], and its device commands (`render --device`, `sim`, `plot`)
+//! over [`device_job`] (or its steps, [`DeviceRender`]); library users get
+//! the same behaviour.
 
 use std::fmt;
 use std::str::FromStr;
@@ -10,7 +12,7 @@ use std::str::FromStr;
 use rayon::prelude::*;
 
 use crate::deck::Deck;
-use crate::device::{self, DeviceError, DeviceProfile};
+use crate::device::{self, DeviceError, DeviceProfile, Job, JobOptions};
 use crate::geom::Rect;
 use glam::DVec2;
 
@@ -176,6 +178,10 @@ pub enum RenderError {
     /// The paper or layout is unusable.
     #[error(transparent)]
     Page(#[from] PageError),
+    /// The drawing cannot be made ready for the device (its paper, its
+    /// hard-clip area, its pens).
+    #[error(transparent)]
+    Device(#[from] DeviceError),
     /// The deck draws nothing (in the range asked for).
     #[error("{what}")]
     NoFrames {
@@ -397,6 +403,99 @@ pub fn fit_to_device(
         optimize,
         ..opts.clone()
     })
+}
+
+/// A deck made ready for a device: what [`device_job`] gives.
+#[derive(Debug, Clone)]
+pub struct DeviceJob {
+    /// The rendered frames.
+    pub frames: Vec<RenderedFrame>,
+    /// The sheets, optimized, in page mm.
+    pub sheets: Vec<Sheet>,
+    /// The optimizer's figures per layer (before = after when
+    /// `RenderOptions::optimize` is `None`).
+    pub stats: Vec<LayerStats>,
+    /// The device's commands.
+    pub job: Job,
+}
+
+/// The steps of [`device_job`], for a caller that wants to act between
+/// them (the binary reports the engine's warnings once the frames are
+/// drawn, before the job is written).
+#[derive(Debug, Clone)]
+pub struct DeviceRender<'a> {
+    /// The render options fitted to the device ([`fit_to_device`]).
+    pub options: RenderOptions,
+    /// The device.
+    pub profile: &'a DeviceProfile,
+    /// How the job is written.
+    pub job_options: &'a JobOptions,
+}
+
+impl<'a> DeviceRender<'a> {
+    /// Fit `opts` to `profile` ([`fit_to_device`]).
+    pub fn new(
+        opts: &RenderOptions,
+        profile: &'a DeviceProfile,
+        job_options: &'a JobOptions,
+    ) -> Result<Self, RenderError> {
+        Ok(DeviceRender {
+            options: fit_to_device(opts, profile)?,
+            profile,
+            job_options,
+        })
+    }
+
+    /// Draw the deck's frames with the fitted options ([`render_frames`]).
+    pub fn frames(&self, deck: &Deck) -> Result<Vec<RenderedFrame>, RenderError> {
+        render_frames(deck, &self.options)
+    }
+
+    /// Lay the frames out, optimize the sheets and write them in the
+    /// device's language ([`layout`], [`optimize_sheets`],
+    /// [`device::write_job`]).
+    pub fn job(&self, frames: Vec<RenderedFrame>) -> Result<DeviceJob, RenderError> {
+        let (sheets, stats) = optimize_sheets(layout(&frames, &self.options)?, &self.options);
+        let job = device::write_job(&sheets, self.profile, self.job_options)?;
+        Ok(DeviceJob {
+            frames,
+            sheets,
+            stats,
+            job,
+        })
+    }
+}
+
+/// A device job for a deck: the frames fitted inside the device's
+/// hard-clip area ([`fit_to_device`]), drawn, laid out on sheets, optimized
+/// and written in the device's language.
+///
+/// ```
+/// use ovoid::device::{DeviceRegistry, JobOptions};
+/// use ovoid::render::{self, RenderOptions};
+///
+/// let deck = ovoid::deck::parse_str(
+///     "ellipsoid ball 20 20 20\nview 0 0 300\nshift 0 0 300\ndraw\n",
+///     "ball.deck",
+///     &ovoid::deck::MemoryLoader::new(),
+/// )?;
+/// let registry = DeviceRegistry::builtin()?;
+/// let plotter = registry.get("hp7475a")?;
+/// let out = render::device_job(&deck, &RenderOptions::default(), plotter, &JobOptions::default())?;
+/// assert_eq!(out.frames.len(), 1);
+/// assert_eq!(out.job.sheets.len(), 1);
+/// assert!(out.job.strokes >= 1);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn device_job(
+    deck: &Deck,
+    opts: &RenderOptions,
+    profile: &DeviceProfile,
+    job_options: &JobOptions,
+) -> Result<DeviceJob, RenderError> {
+    let steps = DeviceRender::new(opts, profile, job_options)?;
+    let frames = steps.frames(deck)?;
+    steps.job(frames)
 }
 
 #[cfg(test)]

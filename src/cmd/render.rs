@@ -6,17 +6,18 @@ use anyhow::Result;
 use clap::{Args, ValueEnum};
 
 use ovoid::deck;
-use ovoid::device::{self, DeviceProfile, Job, JobOptions, Protocol};
+use ovoid::device::{DeviceProfile, JobOptions, Protocol};
 use ovoid::hidden::Method;
 use ovoid::output::files::{self, OutputFile};
 use ovoid::output::{json, svg};
-use ovoid::page::{Paper, Placement, Sheet, Tile};
-use ovoid::render::{self, Detail, FrameRange, Layout, RenderOptions, RenderedFrame};
+use ovoid::page::{Paper, Placement, Tile};
+use ovoid::render::{
+    self, Detail, DeviceJob, DeviceRender, FrameRange, Layout, RenderOptions, RenderedFrame,
+};
 
 use super::UsageError;
 use super::devices::registry;
 use super::optimize::{OptimizeFlags, print_stats};
-use ovoid::optimize::LayerStats;
 
 /// Output formats of `render`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -155,36 +156,20 @@ impl DeviceArgs {
     }
 }
 
-/// A deck made ready for a device.
-pub struct DeckJob {
-    /// The rendered frames.
-    pub frames: Vec<RenderedFrame>,
-    /// The sheets, optimized, in page mm.
-    pub sheets: Vec<Sheet>,
-    /// The optimizer's figures per layer (empty with --no-optimize).
-    pub stats: Vec<LayerStats>,
-    /// The device's commands.
-    pub job: Job,
-}
-
-/// A device job for a deck: the frames fitted inside the device's hard-clip
-/// area, laid out on sheets, optimized and written in the device's language.
+/// A device job for the deck at `deck`, drawn as `draw` says: the
+/// library's [`render::device_job`], with the deck read from its file and
+/// the engine's warnings printed once the frames are drawn.
 pub fn deck_job(
     deck: &Path,
     draw: &DrawArgs,
     profile: &DeviceProfile,
     job_options: &JobOptions,
-) -> Result<DeckJob> {
-    let opts = render::fit_to_device(&draw.options()?, profile)?;
-    let frames = render_deck(deck, &opts)?;
-    let (sheets, stats) = render::optimize_sheets(render::layout(&frames, &opts)?, &opts);
-    let job = device::write_job(&sheets, profile, job_options)?;
-    Ok(DeckJob {
-        frames,
-        sheets,
-        stats,
-        job,
-    })
+) -> Result<DeviceJob> {
+    let steps = DeviceRender::new(&draw.options()?, profile, job_options)?;
+    let deck = load_deck(deck)?;
+    let frames = steps.frames(&deck)?;
+    report_warnings(&frames);
+    Ok(steps.job(frames)?)
 }
 
 /// `ovoid render DECK [-o OUT] …`
@@ -406,7 +391,7 @@ fn device_files(args: &RenderArgs, out: &Path) -> Result<Option<Vec<OutputFile>>
         ))
         .into());
     }
-    let DeckJob {
+    let DeviceJob {
         frames, stats, job, ..
     } = deck_job(&args.deck, &args.draw, profile, &args.target.job_options())?;
     if args.stats {

@@ -9,9 +9,10 @@ use anyhow::{Context, bail};
 
 use super::UsageError;
 use super::devices::{protocol_name, registry};
-use super::render::{DeckJob, DeviceArgs, DrawArgs, deck_job};
+use super::render::{DeviceArgs, DrawArgs, deck_job};
 use ovoid::device::Placement;
 use ovoid::output::files::{self, OutputFile};
+use ovoid::render::DeviceJob;
 use ovoid::sim::{SimReport, simulate_on, svg::render_svg};
 
 /// Arguments of `ovoid sim`.
@@ -53,7 +54,7 @@ pub fn run_to(args: &SimArgs, out: &mut dyn Write) -> anyhow::Result<()> {
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("deck"));
     let (bytes, paper) = if is_deck {
-        let DeckJob {
+        let DeviceJob {
             frames,
             sheets,
             job,
