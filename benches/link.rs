@@ -8,8 +8,8 @@ use std::time::Duration;
 
 use ovoid::device::{DeviceRegistry, FlowControl, JobOptions, write_job};
 use ovoid::link::{
-    CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Silent, StreamOptions, open,
-    stream_job,
+    CancelToken, HpglHandshake, Io, JobRun, Journal, OpenOptions, Operator, Plan, Silent,
+    StreamOptions, open, stream_job,
 };
 use ovoid::render::{self, FrameRange, Layout, RenderOptions};
 use ovoid::simdev::{SimDevice, SimOptions};
@@ -83,13 +83,17 @@ fn main() {
             };
             let r = stream_job(
                 &mut io,
-                &job,
-                &p,
-                &Plan::full(),
-                Journal::new(&job, &p.name),
+                JobRun {
+                    job: &job,
+                    profile: &p,
+                    plan: &Plan::full(),
+                    journal: Journal::new(&job, &p.name),
+                },
                 &so,
-                &mut Silent,
-                &CancelToken::new(),
+                Operator {
+                    progress: &mut Silent,
+                    cancel: &CancelToken::new(),
+                },
             );
             drop(io);
             let d = sim.finish().expect("device");

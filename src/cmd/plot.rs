@@ -11,12 +11,8 @@ use clap::{Args, ValueEnum};
 
 use super::devices::registry;
 use super::render::{DrawArgs, deck_job};
-use ovoid::device::{DeviceProfile, FlowControl, Job, JobOptions, Protocol};
-use ovoid::link::{
-    CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Progress, ProgressInfo,
-    StreamOptions, open, plan_resume, stream_job,
-};
-use ovoid::simdev::exec::Executor;
+use ovoid::device::{DeviceProfile, Job, JobOptions};
+use ovoid::link::{CancelToken, HpglHandshake, Progress, ProgressInfo, Session, SessionOptions};
 
 /// Exit with this status after the message was printed.
 #[derive(Debug, thiserror::Error)]
@@ -130,19 +126,6 @@ pub fn default_journal(input: &Path, device: &str) -> PathBuf {
     PathBuf::from(format!("{stem}.{device}.journal"))
 }
 
-/// Estimated plot seconds before each command, and the total at the end.
-pub fn time_before(job: &Job, profile: &DeviceProfile) -> Vec<f64> {
-    let mut ex = Executor::new(profile);
-    let mut t = 0.0;
-    let mut v = Vec::with_capacity(job.commands.len() + 1);
-    for c in &job.commands {
-        v.push(t);
-        t += ex.exec(job.command_bytes(c));
-    }
-    v.push(t + ex.finish());
-    v
-}
-
 struct Bar {
     bar: Option<indicatif::ProgressBar>,
     yes: bool,
@@ -218,51 +201,36 @@ pub fn run_link(
         .clone()
         .or_else(|| la.journal.clone())
         .unwrap_or_else(|| default_journal(input, &profile.name));
-    let (journal, plan) = match &la.resume {
-        Some(p) => {
-            let j = Journal::load(p)?;
-            j.check_matches(job, &profile.name, p)?;
-            let plan = plan_resume(job, j.next_command);
-            (j, plan)
-        }
-        None => (Journal::new(job, &profile.name), Plan::full()),
+    let session = match &la.resume {
+        Some(p) => Session::resume(job, profile, p.clone())?,
+        None => Session::new(job, profile, Some(journal_path.clone())),
     };
-    let hs = match la.handshake {
+    let hpgl_handshake = match la.handshake {
         HandshakeArg::Query => HpglHandshake::Query,
         HandshakeArg::XonXoff => HpglHandshake::XonXoff,
         HandshakeArg::EnqAck => HpglHandshake::EnqAck,
         HandshakeArg::Hardwire => HpglHandshake::Hardwire,
     };
-    let mut serial = profile.serial.clone();
-    if profile.protocol == Protocol::Hpgl {
-        serial.flow_control = match hs {
-            HpglHandshake::XonXoff => FlowControl::Software,
-            HpglHandshake::Hardwire => FlowControl::Hardware,
-            _ => FlowControl::None,
-        };
-    }
     if !(la.timeout.is_finite() && la.timeout > 0.0) {
         bail!("--timeout must be a positive number of seconds");
     }
-    let mut oo = OpenOptions::from_serial(&serial, la.baud);
-    oo.reset = la.reset;
-    let port = open(&la.port, &serial, &oo)?;
-    let mut io = Io::new(port, Duration::from_secs_f64(la.timeout));
+    let connected = session.connect(
+        &la.port,
+        SessionOptions {
+            baud: la.baud,
+            reset: la.reset,
+            timeout: Duration::from_secs_f64(la.timeout),
+            unlock: la.unlock,
+            hpgl_handshake,
+            lookahead: la.lookahead,
+        },
+    )?;
     let cancel = CancelToken::new();
     {
         let c = cancel.clone();
         // A second Ctrl-C stops at once (the library sees two requests).
         ctrlc::set_handler(move || c.request()).context("cannot install the Ctrl-C handler")?;
     }
-    let times = time_before(job, profile);
-    let so = StreamOptions {
-        timeout: Duration::from_secs_f64(la.timeout),
-        unlock: la.unlock,
-        hpgl_handshake: hs,
-        journal: Some(journal_path.clone()),
-        lookahead: la.lookahead,
-        time_before: Some(times),
-    };
     let show = !quiet && !la.no_progress && std::io::stderr().is_terminal();
     let bar = show.then(|| {
         let b = indicatif::ProgressBar::new(u64::from(job.strokes));
@@ -275,16 +243,7 @@ pub fn run_link(
         b
     });
     let mut progress = Bar { bar, yes: la.yes };
-    let r = stream_job(
-        &mut io,
-        job,
-        profile,
-        &plan,
-        journal,
-        &so,
-        &mut progress,
-        &cancel,
-    );
+    let r = connected.stream(&mut progress, &cancel);
     if let Some(b) = &progress.bar {
         b.finish_and_clear();
     }

@@ -6,6 +6,8 @@
 //! * [`stream`] — the sender loop, progress, cancel token.
 //! * [`journal`] — job identity and progress, written atomically.
 //! * [`resume`] — re-planning from a checkpoint.
+//! * [`session`] — one job on one port: journal, resume plan, handshake,
+//!   port and stream together, as `ovoid plot` and `ovoid send` run it.
 //!
 //! "Accepted" is not "drawn": the link places a sync point before every
 //! stroke (HP-GL `OA;OE;`, Grbl `G4 P0`, Marlin `M400`) and only what the
@@ -21,6 +23,7 @@ pub mod hpgl;
 pub mod journal;
 pub mod marlin;
 pub mod resume;
+pub mod session;
 pub mod stream;
 pub mod transport;
 
@@ -28,7 +31,9 @@ pub use error::LinkError;
 pub use hpgl::HpglHandshake;
 pub use journal::Journal;
 pub use resume::{Plan, plan_resume};
+pub use session::{Connected, Session, SessionOptions};
 pub use stream::{
-    CancelToken, Progress, ProgressInfo, Silent, Stopped, StreamOptions, StreamReport, stream_job,
+    CancelToken, JobRun, Operator, Progress, ProgressInfo, Silent, Stopped, StreamOptions,
+    StreamReport, stream_job,
 };
 pub use transport::{Io, OpenOptions, open};

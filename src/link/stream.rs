@@ -173,57 +173,66 @@ pub fn strokes_before(job: &Job) -> Vec<u32> {
     v
 }
 
-/// Stream `job` for `device` (profile name) from `plan` over `io`.
-/// `journal` is the progress so far (fresh or loaded for a resume).
-#[allow(clippy::too_many_arguments)] // each is a separate concern of the caller
+/// What one run streams: the job, the device it is for, where the run
+/// starts, and the progress known so far.
+#[derive(Debug, Clone)]
+pub struct JobRun<'a> {
+    /// The job.
+    pub job: &'a Job,
+    /// The device it was written for.
+    pub profile: &'a DeviceProfile,
+    /// Where the run starts and what it sends first.
+    pub plan: &'a Plan,
+    /// The progress so far (fresh, or loaded for a resume).
+    pub journal: Journal,
+}
+
+/// The operator's side of a run: who sees progress and decides pauses,
+/// and the interrupt requests.
+pub struct Operator<'a> {
+    /// Receives progress and decides pauses.
+    pub progress: &'a mut dyn Progress,
+    /// Interrupt requests.
+    pub cancel: &'a CancelToken,
+}
+
+/// Stream `run` over `io`, as `opts` say, reporting to `operator`.
 pub fn stream_job(
     io: &mut Io,
-    job: &Job,
-    profile: &DeviceProfile,
-    plan: &Plan,
-    mut journal: Journal,
+    run: JobRun<'_>,
     opts: &StreamOptions,
-    progress: &mut dyn Progress,
-    cancel: &CancelToken,
+    operator: Operator<'_>,
 ) -> Result<StreamReport, Box<Stopped>> {
+    let JobRun {
+        job,
+        profile,
+        plan,
+        journal,
+    } = run;
+    let Operator { progress, cancel } = operator;
     let t0 = Instant::now();
-    let mut driver = driver_for(profile, opts, cancel);
     let before = strokes_before(job);
     let total_bytes: u64 = job.commands[plan.start..]
         .iter()
         .map(|c| c.len as u64)
         .sum();
     let first_stroke = before[plan.start];
-    let mut sent_bytes = 0u64;
-    let save = |j: &Journal| -> Result<bool, LinkError> {
-        match &opts.journal {
-            Some(p) => j.save(p).map(|_| true),
-            None => Ok(false),
-        }
-    };
-    let remaining = |i: usize| -> f64 {
-        opts.time_before
-            .as_ref()
-            .and_then(|t| Some(t.last()? - t.get(i)?))
-            .unwrap_or(f64::NAN)
-    };
-    let stop = |error: LinkError, mut j: Journal| -> Box<Stopped> {
-        j.stopped = error.to_string();
-        let saved = match &opts.journal {
-            Some(p) => j.save(p).is_ok(),
-            None => false,
-        };
-        Box::new(Stopped {
-            error,
-            journal: j,
-            saved,
-        })
+    let mut s = Sender {
+        io,
+        driver: driver_for(profile, opts, cancel),
+        job,
+        before,
+        journal,
+        done: Vec::new(),
+        opts,
+        sent_bytes: 0,
+        total_bytes,
     };
     // The journal must be writable before anything moves.
-    if let Err(e) = save(&journal) {
+    if let Err(e) = s.save() {
         return Err(Box::new(Stopped {
             error: e,
-            journal,
+            journal: s.journal,
             saved: false,
         }));
     }
@@ -235,151 +244,38 @@ pub fn stream_job(
         .take(3)
         .flat_map(|c| job.command_bytes(c).to_vec())
         .collect();
-    let mut done = Vec::new();
-    let mut run = || -> Result<(), LinkError> {
-        driver.start(io)?;
-        for p in &plan.preamble {
-            driver.send(io, p)?;
-        }
-        let mut i = plan.start;
-        let mut reported = journal.next_command;
-        while i < job.commands.len() {
-            let c = job.commands[i];
-            let boundary = c.kind == CommandKind::Travel && i > plan.start;
-            if boundary {
-                driver.sync(io, i)?;
-                if cancel.requested() {
-                    return Err(LinkError::Cancelled { immediate: false });
-                }
-            }
-            let first_down = c.kind == CommandKind::PenDown
-                && (i == 0 || job.commands[i - 1].kind != CommandKind::PenDown);
-            if first_down && let Some(s) = c.stroke {
-                // Lower the pen for stroke s only once all but `lookahead`
-                // of the strokes before it are confirmed drawn.
-                while s > journal.strokes_done + opts.lookahead {
-                    driver.poll(io, &mut done, true)?;
-                    confirm(&mut done, &mut journal, &before, &save)?;
-                }
-            }
-            match c.kind {
-                CommandKind::Sync => driver.sync(io, i + 1)?,
-                CommandKind::Pause => {
-                    driver.sync(io, i + 1)?;
-                    loop {
-                        driver.poll(io, &mut done, true)?;
-                        confirm(&mut done, &mut journal, &before, &save)?;
-                        if driver.pending() == 0 && done.is_empty() {
-                            break;
-                        }
-                    }
-                    if !progress.pause("change the paper (or pen), then continue") {
-                        return Err(LinkError::Cancelled { immediate: false });
-                    }
-                }
-                _ => {
-                    driver.send(io, job.command_bytes(&c))?;
-                    sent_bytes += c.len as u64;
-                }
-            }
-            driver.poll(io, &mut done, false)?;
-            confirm(&mut done, &mut journal, &before, &save)?;
-            if journal.next_command != reported {
-                reported = journal.next_command;
-                progress.update(&ProgressInfo {
-                    strokes_done: journal.strokes_done,
-                    strokes: job.strokes,
-                    bytes_sent: sent_bytes,
-                    bytes: total_bytes,
-                    remaining_s: remaining(journal.next_command),
-                });
-            }
-            i += 1;
-        }
-        driver.sync(io, job.commands.len())?;
-        loop {
-            driver.poll(io, &mut done, true)?;
-            confirm(&mut done, &mut journal, &before, &save)?;
-            if driver.pending() == 0 && done.is_empty() {
-                break;
-            }
-        }
-        driver.finish(io)?;
-        Ok(())
-    };
-    let result = run();
-    match result {
+    match s.run(plan, progress, cancel) {
         Ok(()) => {
-            journal.next_command = job.commands.len();
-            journal.strokes_done = job.strokes;
-            journal.complete = true;
-            if let Err(e) = save(&journal) {
-                return Err(stop(e, journal));
+            s.journal.next_command = job.commands.len();
+            s.journal.strokes_done = job.strokes;
+            s.journal.complete = true;
+            if let Err(e) = s.save() {
+                return Err(s.stop(e));
             }
             progress.update(&ProgressInfo {
                 strokes_done: job.strokes,
                 strokes: job.strokes,
-                bytes_sent: sent_bytes,
+                bytes_sent: s.sent_bytes,
                 bytes: total_bytes,
                 remaining_s: 0.0,
             });
             Ok(StreamReport {
-                bytes_sent: io.sent,
-                job_bytes: sent_bytes,
+                bytes_sent: s.io.sent,
+                job_bytes: s.sent_bytes,
                 elapsed_s: t0.elapsed().as_secs_f64(),
                 strokes: job.strokes - first_stroke,
             })
         }
         Err(LinkError::Cancelled { immediate: false }) => {
-            // Clean stop: everything sent is a whole number of strokes; let
-            // it finish, lift the pen and park (the sheet's end commands),
-            // then save.
-            let r = (|| -> Result<(), LinkError> {
-                let end = job
-                    .sheets
-                    .iter()
-                    .find(|r| r.contains(&journal.next_command))
-                    .map(|r| r.end)
-                    .unwrap_or(job.commands.len());
-                let tail: Vec<usize> = (0..end)
-                    .rev()
-                    .take_while(|&k| job.commands[k].kind == CommandKind::End)
-                    .collect();
-                let mut tag = None;
-                // The pending syncs first, so the journal is as late as can be.
-                loop {
-                    driver.poll(io, &mut done, true)?;
-                    confirm(&mut done, &mut journal, &before, &save)?;
-                    if driver.pending() == 0 && done.is_empty() {
-                        break;
-                    }
-                }
-                if job.protocol == Protocol::Hpgl {
-                    // Lift, and absolute coordinates for the park move.
-                    driver.send(io, b"PU;PA;")?;
-                }
-                for &k in tail.iter().rev() {
-                    driver.send(io, job.command_bytes(&job.commands[k]))?;
-                    tag = Some(k);
-                }
-                if tag.is_some() {
-                    driver.sync(io, usize::MAX)?;
-                    while driver.pending() > 0 {
-                        driver.poll(io, &mut done, true)?;
-                        done.retain(|&t| t != usize::MAX);
-                    }
-                }
-                Ok(())
-            })();
-            let error = match r {
+            let error = match s.clean_stop() {
                 Err(e @ LinkError::Cancelled { immediate: true }) => {
-                    driver.abort(io, &pen_up);
+                    s.driver.abort(s.io, &pen_up);
                     e
                 }
                 Err(e) => e,
                 Ok(()) => LinkError::Cancelled { immediate: false },
             };
-            Err(stop(error, journal))
+            Err(s.stop(error))
         }
         Err(e) => {
             // Stop the device now unless it is gone or reset itself: what it
@@ -392,21 +288,185 @@ pub fn stream_job(
                     | LinkError::Timeout { .. }
                     | LinkError::Journal { .. }
             ) {
-                driver.abort(io, &pen_up);
+                s.driver.abort(s.io, &pen_up);
             }
-            Err(stop(e, journal))
+            Err(s.stop(e))
         }
     }
 }
 
-/// Apply confirmed sync tags to the journal and save it; returns whether
-/// anything changed.
-fn confirm(
-    done: &mut Vec<usize>,
-    journal: &mut Journal,
-    before: &[u32],
-    save: &dyn Fn(&Journal) -> Result<bool, LinkError>,
-) -> Result<bool, LinkError> {
+/// The sender's state during one run.
+struct Sender<'a> {
+    io: &'a mut Io,
+    driver: Box<dyn Driver>,
+    job: &'a Job,
+    /// Strokes fully drawn before each command index.
+    before: Vec<u32>,
+    journal: Journal,
+    /// Sync tags confirmed and not yet applied to the journal.
+    done: Vec<usize>,
+    opts: &'a StreamOptions,
+    sent_bytes: u64,
+    total_bytes: u64,
+}
+
+impl Sender<'_> {
+    /// Write the journal where the options say; whether there is one.
+    fn save(&self) -> Result<bool, LinkError> {
+        match &self.opts.journal {
+            Some(p) => self.journal.save(p).map(|_| true),
+            None => Ok(false),
+        }
+    }
+
+    /// The run stopped with `error`: record why, save what is known drawn.
+    fn stop(mut self, error: LinkError) -> Box<Stopped> {
+        self.journal.stopped = error.to_string();
+        let saved = match &self.opts.journal {
+            Some(p) => self.journal.save(p).is_ok(),
+            None => false,
+        };
+        Box::new(Stopped {
+            error,
+            journal: self.journal,
+            saved,
+        })
+    }
+
+    /// Estimated seconds left from command `i`.
+    fn remaining(&self, i: usize) -> f64 {
+        self.opts
+            .time_before
+            .as_ref()
+            .and_then(|t| Some(t.last()? - t.get(i)?))
+            .unwrap_or(f64::NAN)
+    }
+
+    /// Read replies (waiting a little for one with `wait`) and apply the
+    /// confirmed sync points to the journal.
+    fn poll(&mut self, wait: bool) -> Result<(), LinkError> {
+        self.driver.poll(self.io, &mut self.done, wait)?;
+        if confirm(&mut self.done, &mut self.journal, &self.before) {
+            self.save()?;
+        }
+        Ok(())
+    }
+
+    /// Wait until every sync point sent is confirmed.
+    fn drain(&mut self) -> Result<(), LinkError> {
+        loop {
+            self.poll(true)?;
+            if self.driver.pending() == 0 && self.done.is_empty() {
+                return Ok(());
+            }
+        }
+    }
+
+    /// The whole run from `plan`: preamble, every command with a sync point
+    /// before each stroke, pauses, and the final sync.
+    fn run(
+        &mut self,
+        plan: &Plan,
+        progress: &mut dyn Progress,
+        cancel: &CancelToken,
+    ) -> Result<(), LinkError> {
+        let job = self.job;
+        self.driver.start(self.io)?;
+        for p in &plan.preamble {
+            self.driver.send(self.io, p)?;
+        }
+        let mut i = plan.start;
+        let mut reported = self.journal.next_command;
+        while i < job.commands.len() {
+            let c = job.commands[i];
+            let boundary = c.kind == CommandKind::Travel && i > plan.start;
+            if boundary {
+                self.driver.sync(self.io, i)?;
+                if cancel.requested() {
+                    return Err(LinkError::Cancelled { immediate: false });
+                }
+            }
+            let first_down = c.kind == CommandKind::PenDown
+                && (i == 0 || job.commands[i - 1].kind != CommandKind::PenDown);
+            if first_down && let Some(s) = c.stroke {
+                // Lower the pen for stroke s only once all but `lookahead`
+                // of the strokes before it are confirmed drawn.
+                while s > self.journal.strokes_done + self.opts.lookahead {
+                    self.poll(true)?;
+                }
+            }
+            match c.kind {
+                CommandKind::Sync => self.driver.sync(self.io, i + 1)?,
+                CommandKind::Pause => {
+                    self.driver.sync(self.io, i + 1)?;
+                    self.drain()?;
+                    if !progress.pause("change the paper (or pen), then continue") {
+                        return Err(LinkError::Cancelled { immediate: false });
+                    }
+                }
+                _ => {
+                    self.driver.send(self.io, job.command_bytes(&c))?;
+                    self.sent_bytes += c.len as u64;
+                }
+            }
+            self.poll(false)?;
+            if self.journal.next_command != reported {
+                reported = self.journal.next_command;
+                progress.update(&ProgressInfo {
+                    strokes_done: self.journal.strokes_done,
+                    strokes: job.strokes,
+                    bytes_sent: self.sent_bytes,
+                    bytes: self.total_bytes,
+                    remaining_s: self.remaining(self.journal.next_command),
+                });
+            }
+            i += 1;
+        }
+        self.driver.sync(self.io, job.commands.len())?;
+        self.drain()?;
+        self.driver.finish(self.io)
+    }
+
+    /// Clean stop: everything sent is a whole number of strokes; let it
+    /// finish, lift the pen and park (the sheet's end commands).
+    fn clean_stop(&mut self) -> Result<(), LinkError> {
+        let job = self.job;
+        let end = job
+            .sheets
+            .iter()
+            .find(|r| r.contains(&self.journal.next_command))
+            .map(|r| r.end)
+            .unwrap_or(job.commands.len());
+        let tail: Vec<usize> = (0..end)
+            .rev()
+            .take_while(|&k| job.commands[k].kind == CommandKind::End)
+            .collect();
+        let mut tag = None;
+        // The pending syncs first, so the journal is as late as can be.
+        self.drain()?;
+        if job.protocol == Protocol::Hpgl {
+            // Lift, and absolute coordinates for the park move.
+            self.driver.send(self.io, b"PU;PA;")?;
+        }
+        for &k in tail.iter().rev() {
+            self.driver
+                .send(self.io, job.command_bytes(&job.commands[k]))?;
+            tag = Some(k);
+        }
+        if tag.is_some() {
+            self.driver.sync(self.io, usize::MAX)?;
+            while self.driver.pending() > 0 {
+                self.driver.poll(self.io, &mut self.done, true)?;
+                self.done.retain(|&t| t != usize::MAX);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Apply confirmed sync tags to the journal; returns whether anything
+/// changed (then the journal is to be saved).
+fn confirm(done: &mut Vec<usize>, journal: &mut Journal, before: &[u32]) -> bool {
     let mut changed = false;
     for t in done.drain(..) {
         if t == usize::MAX || t < journal.next_command {
@@ -416,8 +476,5 @@ fn confirm(
         journal.strokes_done = before[t.min(before.len() - 1)];
         changed = true;
     }
-    if changed {
-        save(journal)?;
-    }
-    Ok(changed)
+    changed
 }

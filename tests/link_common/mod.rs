@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use glam::DVec2;
-use ovoid::device::{DeviceProfile, DeviceRegistry, Job, JobOptions, write_job};
+use ovoid::device::{DeviceProfile, DeviceRegistry, Job, JobOptions};
 use ovoid::link::{
-    CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Progress, Silent, Stopped,
-    StreamOptions, StreamReport, open, stream_job,
+    CancelToken, HpglHandshake, Io, JobRun, Journal, OpenOptions, Operator, Plan, Progress, Silent,
+    Stopped, StreamOptions, StreamReport, open, stream_job,
 };
 use ovoid::render::{self, Layout, RenderOptions};
 use ovoid::simdev::{Faults, SimDevice, SimOptions, SimResult};
@@ -36,7 +36,8 @@ pub fn decks() -> Vec<PathBuf> {
 }
 
 /// The job for `deck` on `profile`: every frame as a layer of one sheet
-/// (`frames` limits how many), clipped to the device.
+/// (`frames` limits how many), fitted and clipped to the device, as
+/// `ovoid plot --layers --margin 15 --clip` makes it.
 pub fn deck_job(deck: &Path, profile: &DeviceProfile, frames: Option<u32>) -> Job {
     let d = ovoid::deck::parse_file(deck).expect("deck parses");
     let opts = RenderOptions {
@@ -48,17 +49,13 @@ pub fn deck_job(deck: &Path, profile: &DeviceProfile, frames: Option<u32>) -> Jo
         }),
         ..RenderOptions::default()
     };
-    let frames = render::render_frames(&d, &opts).expect("render");
-    let sheets = render::compose(&frames, &opts).expect("compose");
-    write_job(
-        &sheets,
-        profile,
-        &JobOptions {
-            clip: true,
-            ..JobOptions::default()
-        },
-    )
-    .expect("job")
+    let job_options = JobOptions {
+        clip: true,
+        ..JobOptions::default()
+    };
+    render::device_job(&d, &opts, profile, &job_options)
+        .expect("job")
+        .job
 }
 
 /// A drawing as comparable strokes: (sheet, pen, points rounded to 1e-6).
@@ -170,7 +167,15 @@ pub fn run_with(
     .expect("open");
     let mut io = Io::new(port, stream.timeout);
     let r = stream_job(
-        &mut io, job, profile, plan, journal, stream, progress, cancel,
+        &mut io,
+        JobRun {
+            job,
+            profile,
+            plan,
+            journal,
+        },
+        stream,
+        Operator { progress, cancel },
     );
     drop(io);
     let res = dev.finish().expect("device thread");
