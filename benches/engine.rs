@@ -21,7 +21,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use ovoid::hidden::{EngineOptions, Method, Sampling, exact, render};
+use ovoid::hidden::{EngineOptions, Method, Parallelism, Sampling, exact, render};
 use ovoid::script::Frame;
 
 mod scenes;
@@ -60,7 +60,12 @@ fn bench_scene(c: &mut Criterion, name: &str, f: &Frame, samples: usize, with_br
     }
     group.bench_with_input(BenchmarkId::new("exact_par", n), f, |b, f| {
         b.iter(|| {
-            exact::render_with(black_box(f), &options(Method::Exact, true), true).expect("draws")
+            exact::render_with(
+                black_box(f),
+                &options(Method::Exact, true),
+                Parallelism::Rayon,
+            )
+            .expect("draws")
         })
     });
     group.bench_with_input(BenchmarkId::new("outlines", n), f, |b, f| {
@@ -96,7 +101,7 @@ fn engine(c: &mut Criterion) {
         b.iter(|| render(black_box(&ln), &opts).expect("draws"))
     });
     group.bench_function("exact_par_0.01mm/1000", |b| {
-        b.iter(|| exact::render_with(black_box(&ln), &opts, true).expect("draws"))
+        b.iter(|| exact::render_with(black_box(&ln), &opts, Parallelism::Rayon).expect("draws"))
     });
     group.finish();
 }

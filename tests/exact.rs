@@ -446,7 +446,11 @@ fn a_crowded_scene_matches_the_oracle_through_the_broadphase() {
     assert!(r.stats.transitions > 100, "{:?}", r.stats);
     assert!(r.stats.pairs < 150 * 149 / 4, "{:?}", r.stats);
     // Shared over threads: the same drawing and counts.
-    let par = ovoid::hidden::exact::render_with(&f, &exact(Sampling::Tolerance(0.1 * tol)), true);
+    let par = ovoid::hidden::exact::render_with(
+        &f,
+        &exact(Sampling::Tolerance(0.1 * tol)),
+        ovoid::hidden::Parallelism::Rayon,
+    );
     assert_eq!(par.unwrap(), r);
     oracle::compare(&r.drawing, &truth, tol).unwrap();
 }

@@ -2,6 +2,11 @@
 
 use std::process::ExitCode;
 
+use ovoid::deck::DeckError;
+use ovoid::figure::FigureError;
+use ovoid::render::RenderError;
+use ovoid::script::ScriptError;
+
 pub mod check;
 pub mod completions;
 pub mod devices;
@@ -20,6 +25,18 @@ pub mod simdev;
 #[error("{0}")]
 pub struct UsageError(pub String);
 
+/// Whether the error (or one of its causes) is a deck, figure or script
+/// error: their messages already start with `FILE:LINE:COL: error:`.
+fn located(err: &anyhow::Error) -> bool {
+    err.chain().any(|e| {
+        e.is::<DeckError>()
+            || e.is::<FigureError>()
+            || e.is::<ScriptError>()
+            // Transparent: the chain shows its source's causes, not the script error.
+            || matches!(e.downcast_ref::<RenderError>(), Some(RenderError::Script(_)))
+    })
+}
+
 /// Print an error with its causes and choose the exit code.
 pub fn report(err: &anyhow::Error) -> ExitCode {
     if let Some(e) = err.downcast_ref::<plot::Exit>() {
@@ -37,7 +54,7 @@ pub fn report(err: &anyhow::Error) -> ExitCode {
     let usage = err.downcast_ref::<UsageError>().is_some();
     // Deck diagnostics already carry `file:line:col: error:`; others get a prefix.
     let text = format!("{err:#}");
-    if text.contains(": error: ") {
+    if located(err) {
         eprintln!("{text}");
     } else {
         eprintln!("error: {text}");

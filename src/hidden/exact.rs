@@ -32,7 +32,7 @@ use crate::script::Frame;
 use super::broadphase::{Aabb, overlapping_pairs};
 use super::cover::Cover;
 use super::error::HiddenError;
-use super::options::EngineOptions;
+use super::options::{EngineOptions, Parallelism};
 use super::projective::{MapFailure, Mapped, map_ellipsoid};
 use super::reject::{Footprint, inside, separated};
 use super::transition::{Root, TrigPoly};
@@ -622,18 +622,18 @@ fn mid_cs(a: &Root, b: &Root, len: f64, mid: f64) -> (f64, f64) {
 
 /// Draw one frame by the exact method (one thread).
 pub fn render(frame: &Frame, opts: &EngineOptions) -> Result<Rendered, HiddenError> {
-    render_with(frame, opts, false)
+    render_with(frame, opts, Parallelism::Serial)
 }
 
-/// Draw one frame by the exact method, the outlines shared out over
-/// rayon's threads when `parallel` (same drawing, same counts, in the same
-/// order).
+/// Draw one frame by the exact method, the outlines on this thread or
+/// shared out over rayon's threads as `parallelism` says (same drawing,
+/// same counts, in the same order).
 pub fn render_with(
     frame: &Frame,
     opts: &EngineOptions,
-    parallel: bool,
+    parallelism: Parallelism,
 ) -> Result<Rendered, HiddenError> {
-    render_ordered(frame, opts, parallel, ORDER_FROM)
+    render_ordered(frame, opts, parallelism, ORDER_FROM)
 }
 
 /// [`render_with`], the outlines taken in picture order when the frame has
@@ -641,7 +641,7 @@ pub fn render_with(
 fn render_ordered(
     frame: &Frame,
     opts: &EngineOptions,
-    parallel: bool,
+    parallelism: Parallelism,
     order_from: usize,
 ) -> Result<Rendered, HiddenError> {
     let mut images = map_frame(frame)?;
@@ -675,7 +675,7 @@ fn render_ordered(
         ..Stats::default()
     };
     let mut runs = Vec::with_capacity(images.len());
-    if parallel {
+    if parallelism == Parallelism::Rayon {
         use rayon::prelude::*;
         let parts: Vec<Result<(Vec<Run>, Stats), HiddenError>> = (0..images.len())
             .into_par_iter()
@@ -941,8 +941,8 @@ mod tests {
             ellipsoids,
         };
         let opts = EngineOptions::default();
-        let plain = render_ordered(&frame, &opts, false, usize::MAX).unwrap();
-        let ordered = render_ordered(&frame, &opts, false, 0).unwrap();
+        let plain = render_ordered(&frame, &opts, Parallelism::Serial, usize::MAX).unwrap();
+        let ordered = render_ordered(&frame, &opts, Parallelism::Serial, 0).unwrap();
         let (a, b) = (&plain.drawing.runs, &ordered.drawing.runs);
         assert!(a.len() > 100, "{} runs", a.len());
         assert_eq!(a.len(), b.len());

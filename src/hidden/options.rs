@@ -7,6 +7,18 @@ use crate::script::Frame;
 
 use super::HiddenError;
 
+/// Whether one frame's outlines are drawn on the calling thread or shared
+/// out over rayon's threads (the same drawing, counts and order either way).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Parallelism {
+    /// Every outline on the calling thread (frames are then drawn in
+    /// parallel instead, as [`crate::render::render_frames`] does).
+    #[default]
+    Serial,
+    /// The outlines shared out over rayon's threads: for one large frame.
+    Rayon,
+}
+
 /// Which hidden-line method to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
