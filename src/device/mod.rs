@@ -9,11 +9,11 @@
 //! drawing that does not fit is refused before any output exists) and then
 //! runs the writer the profile's protocol asks for.
 
-pub mod clip;
+pub(crate) mod clip;
 pub mod gcode;
 pub mod hpgl;
-pub mod job;
-pub mod mapping;
+pub(crate) mod job;
+pub(crate) mod mapping;
 pub mod profile;
 pub mod registry;
 

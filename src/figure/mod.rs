@@ -1,6 +1,6 @@
 //! The figure: ellipsoids, joints, the joint tree, and the report's actions.
 
-pub mod actions;
+pub(crate) mod actions;
 mod ellipsoid;
 mod error;
 mod model;

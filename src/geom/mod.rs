@@ -1,7 +1,7 @@
 //! Small geometry shared by the pipeline stages.
 
 pub mod conic;
-pub mod polyline;
+pub(crate) mod polyline;
 
 pub use conic::Conic;
 pub use polyline::{Polyline, Rect};

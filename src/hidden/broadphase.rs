@@ -18,6 +18,7 @@ pub type Aabb = (DVec2, DVec2);
 
 /// Whether two boxes overlap or touch.
 #[inline]
+#[cfg(test)] // a reference for the tests
 pub fn overlap(a: &Aabb, b: &Aabb) -> bool {
     a.0.x <= b.1.x && b.0.x <= a.1.x && a.0.y <= b.1.y && b.0.y <= a.1.y
 }

@@ -96,6 +96,7 @@ impl Cover {
     /// The arcs not covered, `[t_a, t_b]` with 0 ≤ t_a < 2π and
     /// t_a < t_b ≤ t_a + 2π, in order, leaving out any no longer than
     /// 1e-12; none for an empty cover.
+    #[cfg(test)] // a reference for the tests
     pub fn gaps(&self) -> Vec<(Root, Root)> {
         let mut gaps = Vec::with_capacity(self.spans.len());
         self.gaps_into(&mut gaps);

@@ -26,6 +26,7 @@ use std::array::from_fn;
 /// `(−bound, bound)`, each polished by one Newton step; with the number of
 /// evaluations of P made. `None` when the case is ill-conditioned (see the
 /// module notes).
+#[cfg(test)] // a reference for the tests
 pub fn real_roots(b: &[f64; 4], bound: f64) -> Option<([f64; 4], usize, usize)> {
     let mut r = Lanes::default();
     real_roots_lanes(&[*b], &[bound], &mut r);

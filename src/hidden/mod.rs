@@ -6,22 +6,22 @@
 //! engine ([`exact`], the default: true perspective outlines and exact
 //! visibility ends) or the report's own ([`method_1974`]).
 
-pub mod atan;
-pub mod bound;
-pub mod broadphase;
-pub mod cover;
-pub mod error;
+pub(crate) mod atan;
+pub(crate) mod bound;
+pub(crate) mod broadphase;
+pub(crate) mod cover;
+pub(crate) mod error;
 pub mod exact;
-pub mod ferrari;
+pub(crate) mod ferrari;
 pub mod method_1974;
-pub mod options;
-pub mod pretest;
-pub mod profile;
-pub mod projective;
-pub mod quartic;
-pub mod reject;
-pub mod runs;
-pub mod transition;
+pub(crate) mod options;
+pub(crate) mod pretest;
+pub(crate) mod profile;
+pub(crate) mod projective;
+pub(crate) mod quartic;
+pub(crate) mod reject;
+pub(crate) mod runs;
+pub(crate) mod transition;
 
 use crate::geom::Polyline;
 use crate::script::Frame;

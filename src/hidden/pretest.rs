@@ -60,6 +60,7 @@ pub fn tags(ellipsoids: &[Ellipsoid], pretest: bool) -> Vec<Vec<usize>> {
 }
 
 /// The report's all-pairs loop, kept as the reference for [`tags`].
+#[cfg(test)] // a reference for the tests
 pub fn tags_all_pairs(ellipsoids: &[Ellipsoid]) -> Vec<Vec<usize>> {
     let n = ellipsoids.len();
     let mut tags = vec![Vec::new(); n];

@@ -101,11 +101,13 @@ impl Mapped {
 
 /// The map of a single point in eye coordinates (eye at the origin):
 /// `(x/z, y/z, 1 − s/z)`.
+#[cfg(test)] // a reference for the tests
 pub fn map_point(p: DVec3, s: f64) -> DVec3 {
     DVec3::new(p.x / p.z, p.y / p.z, (p.z - s) / p.z)
 }
 
 /// The inverse map: the eye-coordinate point of a map point.
+#[cfg(test)] // a reference for the tests
 pub fn unmap_point(q: DVec3, s: f64) -> DVec3 {
     let z = s / (1.0 - q.z);
     DVec3::new(q.x * z, q.y * z, z)

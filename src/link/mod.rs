@@ -15,13 +15,13 @@
 //! the confirmed one is queued, so a fault redraws at most the stroke in
 //! flight.
 
-pub mod driver;
+pub(crate) mod driver;
 pub mod error;
 pub mod file;
-pub mod grbl;
-pub mod hpgl;
+pub(crate) mod grbl;
+pub(crate) mod hpgl;
 pub mod journal;
-pub mod marlin;
+pub(crate) mod marlin;
 pub mod resume;
 pub mod session;
 pub mod stream;

@@ -86,6 +86,7 @@ impl KdTree {
     }
 
     /// How many keys are still live.
+    #[cfg(test)] // a reference for the tests
     pub fn live(&self) -> usize {
         self.live
     }

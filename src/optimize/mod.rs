@@ -23,13 +23,13 @@
 //! their lines, and each is drawn from home and back.
 
 pub mod improve;
-pub mod index;
+pub(crate) mod index;
 pub mod join;
 mod matching;
 mod moves;
 pub mod order;
 pub mod simplify;
-pub mod stats;
+pub(crate) mod stats;
 mod tour;
 
 use std::time::Duration;
