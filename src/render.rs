@@ -219,6 +219,34 @@ fn union_bounds<'a>(drawings: impl IntoIterator<Item = &'a Drawing>) -> Option<R
 /// removed. With a tolerance in mm and a fitted placement the scale depends
 /// on the drawing, so a first pass at 64 points finds the extent and the
 /// second pass uses the tolerance that extent gives.
+///
+/// ```
+/// use ovoid::deck::{self, MemoryLoader};
+/// use ovoid::render::{self, RenderOptions};
+///
+/// // Two balls, the front one hiding part of the other; two frames.
+/// let deck = deck::parse_str(
+///     "ellipsoid back 20 20 20\n\
+///      ellipsoid front 12 12 12\n\
+///      joint j back 0 0 -20 front 0 0 0\n\
+///      view 0 0 300\n\
+///      shift 0 0 300\n\
+///      draw\n\
+///      shift 5 0 0\n\
+///      draw\n",
+///     "balls.deck",
+///     &MemoryLoader::new(),
+/// )?;
+/// let opts = RenderOptions::default();
+/// let frames = render::render_frames(&deck, &opts)?;
+/// assert_eq!(frames.len(), 2);
+/// assert_eq!(frames[0].frame.index, 1);
+/// assert!(!frames[0].drawing.runs.is_empty());
+/// // On paper: one A4 sheet per frame, optimized for the pen.
+/// let sheets = render::compose(&frames, &opts)?;
+/// assert_eq!(sheets.len(), 2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn render_frames(deck: &Deck, opts: &RenderOptions) -> Result<Vec<RenderedFrame>, RenderError> {
     let total = script::frame_count(deck);
     let mut frames = Vec::new();

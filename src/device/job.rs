@@ -178,6 +178,31 @@ impl Job {
 /// Map every sheet onto the device (refusing before any output when a
 /// drawing does not fit and `opts.clip` is off) and write the job in the
 /// profile's protocol.
+///
+/// ```
+/// use glam::DVec2;
+/// use ovoid::device::{DeviceRegistry, JobOptions, Protocol, write_job};
+/// use ovoid::geom::Polyline;
+/// use ovoid::page::{Layer, Paper, Sheet};
+///
+/// let square = Polyline::closed(vec![
+///     DVec2::new(50.0, 50.0),
+///     DVec2::new(150.0, 50.0),
+///     DVec2::new(150.0, 150.0),
+///     DVec2::new(50.0, 150.0),
+/// ]);
+/// let sheet = Sheet {
+///     paper: Paper::new("a4", 210.0, 297.0),
+///     layers: vec![Layer { name: "square".into(), lines: vec![square] }],
+/// };
+/// let registry = DeviceRegistry::builtin()?;
+/// let plotter = registry.get("hp7475a")?;
+/// let job = write_job(&[sheet], plotter, &JobOptions::default())?;
+/// assert_eq!(job.protocol, Protocol::Hpgl);
+/// assert_eq!((job.sheets.len(), job.strokes), (1, 1));
+/// assert!(String::from_utf8_lossy(job.stream_bytes()).contains("PD"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn write_job(
     sheets: &[Sheet],
     profile: &DeviceProfile,

@@ -58,7 +58,7 @@ impl Ellipsoid {
 
     /// Turns the ellipsoid with the world rotation `w` (points move to
     /// `p + W (x − p)`) about `point`: `u' = p + W (u − p)` and `R' = R Wᵀ`
-    /// (see [`actions`](super::actions) for the derivation).
+    /// (see the `figure::actions` module for the derivation).
     pub fn turn(&mut self, w: DMat3, point: DVec3) {
         self.centre = point + w * (self.centre - point);
         self.rotation *= w.transpose();

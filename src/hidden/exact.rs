@@ -2,17 +2,17 @@
 //! perspective and at every visibility change.
 //!
 //! 1. Every ellipsoid goes through the projective map about the eye
-//!    ([`projective`](super::projective)); its orthographic profile there is
+//!    (`hidden::projective`); its orthographic profile there is
 //!    the true perspective outline, and the report's z-parallel test is the
 //!    test along the eye ray.
 //! 2. Each outline is the analytic ellipse `X(t) = c + u·cos t + w·sin t`
 //!    on the image's contour generator; Cohen's polygon gives its drawn
 //!    points, at `t = k·2π/p` exactly.
-//! 3. A sweep over the outlines' boxes ([`broadphase`](super::broadphase)),
+//! 3. A sweep over the outlines' boxes (`hidden::broadphase`),
 //!    then a depth test, gives each outline's candidate occluders, nearest
 //!    first.
 //! 4. For each candidate the places where visibility can change are the
-//!    roots of two trigonometric quadratics ([`transition`](super::transition)),
+//!    roots of two trigonometric quadratics (`hidden::transition`),
 //!    in closed form where well conditioned (several candidates' side by
 //!    side), else by certified search: exact to rounding and independent
 //!    of the number of points, slivers between samples included.
@@ -89,7 +89,7 @@ impl Occluder {
 
 /// One outline: `X(t) = centre + u·cos t + w·sin t` in map space.
 #[derive(Debug, Clone, Copy)]
-pub struct Outline {
+pub(crate) struct Outline {
     /// The image ellipsoid's centre c′.
     pub centre: DVec3,
     /// X(0) − c′: Cohen's start point, lifted to the contour generator.
@@ -142,14 +142,14 @@ impl Outline {
 /// The map's depth scale for a frame: the mean depth of the centres (any
 /// positive constant gives the same drawing; this keeps M′ well
 /// conditioned).
-pub fn depth_scale(frame: &Frame) -> f64 {
+pub(crate) fn depth_scale(frame: &Frame) -> f64 {
     let n = frame.ellipsoids.len().max(1) as f64;
     let s = frame.ellipsoids.iter().map(|e| e.centre.z).sum::<f64>() / n;
     if s.is_finite() && s > 0.0 { s } else { 1.0 }
 }
 
 /// Map every ellipsoid of the frame, or the first one that cannot be.
-pub fn map_frame(frame: &Frame) -> Result<Vec<Mapped>, HiddenError> {
+pub(crate) fn map_frame(frame: &Frame) -> Result<Vec<Mapped>, HiddenError> {
     let view = frame.view;
     if !view.is_finite() || view.z == 0.0 {
         return Err(HiddenError::BadView {
@@ -194,7 +194,7 @@ fn map_error(frame: &Frame, e: &Ellipsoid, eye: DVec3, f: MapFailure) -> HiddenE
 /// For each outline, the ellipsoids that may hide part of it, nearest
 /// front first (see [`candidates`]).
 #[derive(Debug, Clone, Default)]
-pub struct Candidates {
+pub(crate) struct Candidates {
     /// Outline i's candidates are `list[start[i]..start[i + 1]]`.
     start: Vec<u32>,
     /// Candidates, as indices into `order`, ascending (so nearest front
@@ -214,24 +214,18 @@ impl Candidates {
             .iter()
             .map(|&r| (self.order[r as usize] as usize, self.front[r as usize]))
     }
-
-    /// The number of (outline, candidate) entries.
-    pub fn len(&self) -> usize {
-        self.list.len()
-    }
-
-    /// Whether there are none.
-    pub fn is_empty(&self) -> bool {
-        self.list.is_empty()
-    }
 }
 
 /// For each outline, the ellipsoids that may hide part of it, nearest
-/// front first: outline boxes overlap ([`overlapping_pairs`]), the outline regions
-/// are not certainly disjoint ([`separated`]), and the occluder's front is
+/// front first: outline boxes overlap (`overlapping_pairs`), the outline regions
+/// are not certainly disjoint (`separated`), and the occluder's front is
 /// nearer than the outline curve's farthest point (`far[i]`). Also returns
 /// the number of box-overlapping pairs.
-pub fn candidates(images: &[Mapped], feet: &[Footprint], far: &[f64]) -> (Candidates, usize) {
+pub(crate) fn candidates(
+    images: &[Mapped],
+    feet: &[Footprint],
+    far: &[f64],
+) -> (Candidates, usize) {
     let n = images.len();
     let boxes: Vec<Aabb> = images.iter().map(Mapped::outline_box).collect();
     let fronts: Vec<f64> = images.iter().map(Mapped::z_front).collect();
@@ -330,7 +324,7 @@ fn plane_side(outline: &Outline, o: &Occluder) -> Side {
 
 /// How much of an outline is visible.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Visibility {
+pub(crate) enum Visibility {
     /// All of it.
     Whole,
     /// None of it.
@@ -342,7 +336,7 @@ pub enum Visibility {
 
 /// Reusable buffers for the visibility work of one outline.
 #[derive(Debug, Default)]
-pub struct Scratch {
+pub(crate) struct Scratch {
     /// The buffer of the last [`Visibility::Arcs`], handed back for reuse.
     arcs: Vec<(Root, Root)>,
     /// The occluders whose outline crossings are wanted (and whether each

@@ -35,7 +35,7 @@ use super::{Drawing, Rendered, Run, Stats, bound, pretest};
 
 /// One ellipsoid's quadric, ready for the per-point test.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Occluder {
+pub(crate) struct Occluder {
     centre: DVec3,
     m11: f64,
     m12: f64,

@@ -27,7 +27,9 @@ use crate::geom::Polyline;
 use crate::script::Frame;
 
 pub use error::{HiddenError, Warning};
-pub use options::{EngineOptions, Method, Parallelism, Sampling, UnknownMethod};
+pub use options::{
+    EngineOptions, MAX_POINTS, MIN_POINTS, Method, Parallelism, Sampling, UnknownMethod,
+};
 pub use profile::profile_polygon;
 
 /// A maximal visible stretch of one ellipsoid's outline, on the picture

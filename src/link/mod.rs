@@ -2,7 +2,8 @@
 //! resume journal, faults survived with nothing lost.
 //!
 //! * [`transport`] — opening the port (DTR left alone), buffered replies.
-//! * [`hpgl`], [`grbl`], [`marlin`] — the protocol drivers ([`driver::Driver`]).
+//! * `hpgl`, `grbl`, `marlin` — the protocol drivers (crate-internal), chosen
+//!   by the profile.
 //! * [`stream`] — the sender loop, progress, cancel token.
 //! * [`journal`] — job identity and progress, written atomically.
 //! * [`resume`] — re-planning from a checkpoint.

@@ -221,6 +221,26 @@ pub struct LayerStats {
 /// Optimizes every layer of `sheet` on its own (all of a layer's lines
 /// together, so a tiled sheet is optimized as a whole); layers keep their
 /// order and names.
+///
+/// ```
+/// use glam::DVec2;
+/// use ovoid::geom::Polyline;
+/// use ovoid::optimize::{OptimizeOptions, optimize_sheet};
+/// use ovoid::page::{Layer, Paper, Sheet};
+///
+/// // Two halves of one line, the second drawn backwards and far from the first.
+/// let a = Polyline::open(vec![DVec2::new(10.0, 10.0), DVec2::new(50.0, 10.0)]);
+/// let b = Polyline::open(vec![DVec2::new(90.0, 10.0), DVec2::new(50.0, 10.0)]);
+/// let sheet = Sheet {
+///     paper: Paper::new("a4", 210.0, 297.0),
+///     layers: vec![Layer { name: "frame 0001".into(), lines: vec![a, b] }],
+/// };
+/// let (optimized, stats) = optimize_sheet(&sheet, &OptimizeOptions::default());
+/// // Joined where the ends meet: one polyline, one lift fewer.
+/// assert_eq!(optimized.layers[0].lines.len(), 1);
+/// assert_eq!((stats[0].before.polylines, stats[0].after.polylines), (2, 1));
+/// assert!(stats[0].after.pen_up <= stats[0].before.pen_up);
+/// ```
 pub fn optimize_sheet(sheet: &Sheet, opts: &OptimizeOptions) -> (Sheet, Vec<LayerStats>) {
     let mut stats = Vec::with_capacity(sheet.layers.len());
     let layers = sheet
