@@ -155,7 +155,7 @@ impl<'a> Session<'a> {
             hpgl_handshake: opts.hpgl_handshake,
             journal: self.journal_path.clone(),
             lookahead: opts.lookahead,
-            time_before: Some(time_before(self.job, self.profile)),
+            time_before: None,
         };
         Ok(Connected {
             session: self,
@@ -181,6 +181,7 @@ impl Connected<'_> {
         cancel: &CancelToken,
     ) -> Result<StreamReport, Box<Stopped>> {
         let s = self.session;
+        self.stream.time_before = Some(time_before(s.job, s.profile));
         stream_job(
             &mut self.io,
             JobRun {
