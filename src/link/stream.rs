@@ -136,7 +136,7 @@ pub struct Stopped {
 }
 
 /// The driver for `profile`.
-pub fn driver_for(
+pub(crate) fn driver_for(
     profile: &DeviceProfile,
     opts: &StreamOptions,
     cancel: &CancelToken,
