@@ -2,10 +2,14 @@
 //! resume journal, faults survived with nothing lost.
 //!
 //! * [`transport`] — opening the port (DTR left alone), buffered replies.
-//! * [`hpgl`], [`grbl`], [`marlin`] — the protocol drivers ([`driver::Driver`]).
+//! * `hpgl`, `grbl`, `marlin` — the protocol drivers (crate-internal), chosen
+//!   by the profile.
 //! * [`stream`] — the sender loop, progress, cancel token.
-//! * [`journal`] — job identity and progress, written atomically.
+//! * [`journal`] — job identity and progress, written atomically;
+//!   [`journal_writer`] — the thread that writes it off the streaming path.
 //! * [`resume`] — re-planning from a checkpoint.
+//! * [`session`] — one job on one port: journal, resume plan, handshake,
+//!   port and stream together, as `ovoid plot` and `ovoid send` run it.
 //!
 //! "Accepted" is not "drawn": the link places a sync point before every
 //! stroke (HP-GL `OA;OE;`, Grbl `G4 P0`, Marlin `M400`) and only what the
@@ -13,15 +17,16 @@
 //! the confirmed one is queued, so a fault redraws at most the stroke in
 //! flight.
 
-pub mod driver;
+pub(crate) mod driver;
 pub mod error;
 pub mod file;
-pub mod grbl;
-pub mod hpgl;
+pub(crate) mod grbl;
+pub(crate) mod hpgl;
 pub mod journal;
 pub mod journal_writer;
-pub mod marlin;
+pub(crate) mod marlin;
 pub mod resume;
+pub mod session;
 pub mod stream;
 pub mod transport;
 
@@ -29,7 +34,9 @@ pub use error::LinkError;
 pub use hpgl::HpglHandshake;
 pub use journal::Journal;
 pub use resume::{Plan, plan_resume};
+pub use session::{Connected, Session, SessionOptions};
 pub use stream::{
-    CancelToken, Progress, ProgressInfo, Silent, Stopped, StreamOptions, StreamReport, stream_job,
+    CancelToken, JobRun, Operator, Progress, ProgressInfo, Silent, Stopped, StreamOptions,
+    StreamReport, stream_job,
 };
 pub use transport::{Io, OpenOptions, open};
