@@ -70,13 +70,13 @@ proptest! {
             .map(|pts| Polyline::open(pts.into_iter().map(|(x, y)| DVec2::new(x, y)).collect()))
             .collect();
         let s = sheet(polys);
-        for profile in reg.iter().filter(|p| p.protocol == Protocol::Gcode) {
+        for profile in reg.iter().filter(|p| p.protocol() == Protocol::Gcode) {
             let opts = JobOptions { pen_change_pause: pause, ..JobOptions::default() };
             let job = write_job(&[s.clone(), s.clone()], profile, &opts).unwrap();
             let max = profile.serial.max_line_bytes.unwrap();
             check_all_lines(std::str::from_utf8(job.stream_bytes()).unwrap(), max, &profile.name);
             // Grbl's own limit: 80 bytes including the newline.
-            if profile.dialect == Some(ovoid::device::Dialect::Grbl) {
+            if profile.dialect() == Some(ovoid::device::Dialect::Grbl) {
                 prop_assert_eq!(max, 80);
             }
         }

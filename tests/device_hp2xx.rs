@@ -28,7 +28,7 @@ fn hp2xx_reads_every_hpgl_profile_output() {
     }
     let reg = DeviceRegistry::builtin().unwrap();
     let dir = tempfile::tempdir().unwrap();
-    for profile in reg.iter().filter(|p| p.protocol == Protocol::Hpgl) {
+    for profile in reg.iter().filter(|p| p.protocol() == Protocol::Hpgl) {
         let paper = &profile.papers[0];
         let o = DVec2::new(paper.origin_mm[0], paper.origin_mm[1]);
         let u = profile.unit_mm;

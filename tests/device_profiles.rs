@@ -2,7 +2,9 @@
 //! with the test's own arithmetic (not the loader's validation); bad
 //! profiles are refused with file:line:col.
 
-use ovoid::device::{DeviceError, DeviceProfile, DeviceRegistry, PenLift, Protocol};
+use ovoid::device::{
+    DeviceError, DeviceProfile, DeviceRegistry, PenLift, Protocol, ServoPen, SpindlePen, ZPen,
+};
 
 #[test]
 fn builtin_profiles_are_consistent() {
@@ -32,24 +34,24 @@ fn builtin_profiles_are_consistent() {
         ] {
             assert!(v > 0.0, "{ctx}: speeds and accelerations must be positive");
         }
-        match &p.pen {
-            PenLift::Hpgl { .. } => assert_eq!(p.protocol, Protocol::Hpgl, "{ctx}"),
-            PenLift::Spindle { down_s, up_s, .. } => {
+        match &p.pen() {
+            PenLift::Hpgl(_) => assert_eq!(p.protocol(), Protocol::Hpgl, "{ctx}"),
+            PenLift::Spindle(SpindlePen { down_s, up_s, .. }) => {
                 assert_ne!(Some(*down_s), *up_s, "{ctx}: pen up = down")
             }
-            PenLift::Z { down_z, up_z, .. } => {
+            PenLift::Z(ZPen { down_z, up_z, .. }) => {
                 assert!(up_z > down_z, "{ctx}: pen up must be above down")
             }
-            PenLift::M280 {
+            PenLift::M280(ServoPen {
                 down_angle,
                 up_angle,
                 ..
-            } => assert_ne!(down_angle, up_angle, "{ctx}: pen up = down"),
+            }) => assert_ne!(down_angle, up_angle, "{ctx}: pen up = down"),
         }
         let s = &p.serial;
-        match p.protocol {
+        match p.protocol() {
             Protocol::Hpgl => {
-                assert!(p.dialect.is_none(), "{ctx}");
+                assert!(p.dialect().is_none(), "{ctx}");
                 // Smallest known HP buffer is the 7440A's 60 bytes; 1 KB the largest used here.
                 assert!(
                     (60..=1024).contains(&s.buffer_bytes),
@@ -67,7 +69,7 @@ fn builtin_profiles_are_consistent() {
                     max <= s.buffer_bytes,
                     "{ctx}: a line must fit the RX buffer"
                 );
-                match p.dialect {
+                match p.dialect() {
                     Some(ovoid::device::Dialect::Grbl) => {
                         assert_eq!((max, s.buffer_bytes), (80, 128), "{ctx}")
                     }
@@ -78,7 +80,7 @@ fn builtin_profiles_are_consistent() {
         }
         for paper in &p.papers {
             let pc = format!("{ctx} {}", paper.name);
-            assert_eq!(paper.rotation, 0, "{pc}");
+            assert_eq!(paper.rotation.degrees(), 0, "{pc}");
             // The hard-clip rectangle, in page mm, lies on the sheet.
             let x0 = paper.origin_mm[0] + paper.x_range[0] * p.unit_mm;
             let x1 = paper.origin_mm[0] + paper.x_range[1] * p.unit_mm;
@@ -97,7 +99,7 @@ fn builtin_profiles_are_consistent() {
                 (x1 - x0) > 0.85 * paper.width_mm && (y1 - y0) > 0.85 * paper.height_mm,
                 "{pc}: clip area too small"
             );
-            if p.protocol == Protocol::Hpgl {
+            if p.protocol() == Protocol::Hpgl {
                 assert!(
                     paper.x_range[1] <= 32767.0 && paper.y_range[1] <= 32767.0,
                     "{pc}"

@@ -14,11 +14,15 @@ use proptest::prelude::*;
 /// The oracle: page mm → device units for an unrotated paper, rounded to
 /// the device grid (1 plotter unit, or 10^-decimals mm).
 fn oracle(profile: &DeviceProfile, paper: &PaperSpec, p: DVec2) -> (DVec2, DVec2) {
-    assert_eq!(paper.rotation, 0, "the oracle covers unrotated papers");
+    assert_eq!(
+        paper.rotation.degrees(),
+        0,
+        "the oracle covers unrotated papers"
+    );
     let exact = (p - DVec2::new(paper.origin_mm[0], paper.origin_mm[1])) / profile.unit_mm;
-    let q = match profile.protocol {
+    let q = match profile.protocol() {
         Protocol::Hpgl => 1.0,
-        Protocol::Gcode => 10f64.powi(-(profile.decimals as i32)),
+        Protocol::Gcode => 10f64.powi(-(profile.gcode().unwrap().decimals as i32)),
     };
     (exact, (exact / q).round() * q)
 }
@@ -65,9 +69,9 @@ fn check(
         "{ctx}: device reported {:?}",
         report.messages
     );
-    let q = match profile.protocol {
+    let q = match profile.protocol() {
         Protocol::Hpgl => 1.0,
-        Protocol::Gcode => 10f64.powi(-(profile.decimals as i32)),
+        Protocol::Gcode => 10f64.powi(-(profile.gcode().unwrap().decimals as i32)),
     };
     let mut expected: Vec<(u32, Vec<DVec2>, Vec<DVec2>)> = Vec::new();
     for (li, layer) in sheet.layers.iter().enumerate() {
@@ -111,7 +115,7 @@ fn check(
                 "{ctx}: stroke {k}: {got} more than half a unit from {ex}"
             );
         }
-        if profile.protocol == Protocol::Hpgl {
+        if profile.protocol() == Protocol::Hpgl {
             assert_eq!(s.pen, *pen, "{ctx}: stroke {k} pen");
         }
     }
@@ -177,7 +181,7 @@ fn run_one(profile: &DeviceProfile, paper: &PaperSpec, layers: Vec<Vec<Polyline>
     let job = write_job(std::slice::from_ref(&sheet), profile, &per_layer())
         .unwrap_or_else(|e| panic!("{}: {e}", profile.name));
     // No instruction (HP-GL) or line (G-code) longer than the device takes.
-    let limit = match profile.protocol {
+    let limit = match profile.protocol() {
         Protocol::Hpgl => profile.serial.buffer_bytes,
         Protocol::Gcode => profile.serial.max_line_bytes.unwrap(),
     };

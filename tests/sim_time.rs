@@ -2,7 +2,7 @@
 //! simulated plotter reading bytes.
 
 use glam::DVec3;
-use ovoid::device::{DeviceProfile, DeviceRegistry, PenLift};
+use ovoid::device::{DeviceProfile, DeviceRegistry, Machine, SolenoidPen};
 use ovoid::sim::simulate;
 use ovoid::sim::time::{Planner, junction_speed, trapezoid_time};
 
@@ -63,11 +63,14 @@ fn hp_profile(down: f64, up: f64, change: f64) -> DeviceProfile {
     p.motion.draw_accel_mm_s2 = A;
     p.motion.travel_accel_mm_s2 = A;
     p.motion.junction_deviation_mm = 0.05;
-    p.pen = PenLift::Hpgl {
+    let Machine::Hpgl(m) = &mut p.machine else {
+        panic!("the hp7550a speaks HP-GL");
+    };
+    m.pen = SolenoidPen {
         down_delay_s: down,
         up_delay_s: up,
-        pen_change_s: change,
     };
+    m.pen_change_s = change;
     p
 }
 

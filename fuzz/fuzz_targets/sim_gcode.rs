@@ -14,7 +14,7 @@ static REGISTRY: OnceLock<DeviceRegistry> = OnceLock::new();
 
 fuzz_target!(|data: &[u8]| {
     let reg = REGISTRY.get_or_init(|| DeviceRegistry::builtin().expect("built-in profiles load"));
-    for profile in reg.iter().filter(|p| p.protocol == Protocol::Gcode) {
+    for profile in reg.iter().filter(|p| p.protocol() == Protocol::Gcode) {
         let r = simulate(data, profile);
         assert!(
             r.time_s.is_finite() && r.time_s >= 0.0,

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use ovoid::device::{DeviceProfile, DeviceRegistry, Protocol};
+use ovoid::device::DeviceRegistry;
 
 /// Arguments of `ovoid devices`.
 #[derive(Debug, Clone, clap::Args)]
@@ -61,7 +61,7 @@ pub fn run_to(args: &DevicesArgs, out: &mut dyn Write) -> anyhow::Result<()> {
                     "{:<16} {:<26} {:<13} {:>4}  {}",
                     p.name,
                     p.model,
-                    protocol_name(p),
+                    p.language_name(),
                     p.pens,
                     p.paper_names().join(", ")
                 )?;
@@ -74,13 +74,4 @@ pub fn run_to(args: &DevicesArgs, out: &mut dyn Write) -> anyhow::Result<()> {
         }
     }
     Ok(())
-}
-
-/// `hpgl`, `gcode/grbl` or `gcode/marlin`.
-pub fn protocol_name(p: &DeviceProfile) -> String {
-    match (p.protocol, p.dialect) {
-        (Protocol::Hpgl, _) => "hpgl".into(),
-        (Protocol::Gcode, Some(d)) => format!("gcode/{}", format!("{d:?}").to_lowercase()),
-        (Protocol::Gcode, None) => "gcode".into(),
-    }
 }

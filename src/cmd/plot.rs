@@ -234,7 +234,7 @@ pub fn run_link(
         HandshakeArg::Hardwire => HpglHandshake::Hardwire,
     };
     let mut serial = profile.serial.clone();
-    if profile.protocol == Protocol::Hpgl {
+    if profile.protocol() == Protocol::Hpgl {
         serial.flow_control = match hs {
             HpglHandshake::XonXoff => FlowControl::Software,
             HpglHandshake::Hardwire => FlowControl::Hardware,

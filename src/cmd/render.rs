@@ -395,11 +395,8 @@ fn device_files(args: &RenderArgs, out: &Path) -> Result<Option<Vec<OutputFile>>
     };
     let registry = registry(args.target.devices.as_deref())?;
     let profile = registry.get(name)?;
-    if profile.protocol != protocol {
-        let speaks = match profile.protocol {
-            Protocol::Hpgl => "hpgl",
-            Protocol::Gcode => "gcode",
-        };
+    if profile.protocol() != protocol {
+        let speaks = profile.protocol().name();
         return Err(UsageError(format!(
             "device '{}' speaks {speaks}, not {ext}: use --format {speaks}",
             profile.name

@@ -27,6 +27,6 @@ pub fn run(args: &SendArgs, quiet: bool) -> Result<()> {
     let profile = reg.get(&args.link.device)?.clone();
     let bytes = std::fs::read(&args.file)
         .with_context(|| format!("cannot read {}", args.file.display()))?;
-    let job = file_job(&bytes, profile.protocol);
+    let job = file_job(&bytes, profile.protocol());
     run_link(&job, &profile, &args.link, &args.file, quiet)
 }

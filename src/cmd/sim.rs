@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 
 use super::UsageError;
-use super::devices::{protocol_name, registry};
+use super::devices::registry;
 use super::render::{DeckJob, DeviceArgs, DrawArgs, deck_job};
 use ovoid::device::Placement;
 use ovoid::output::files::{self, OutputFile};
@@ -85,7 +85,7 @@ pub fn run_to(args: &SimArgs, out: &mut dyn Write) -> anyhow::Result<()> {
         out,
         "device:       {} ({}) on {}",
         profile.model,
-        protocol_name(profile),
+        profile.language_name(),
         paper
     )?;
     print_report(&report, out)?;

@@ -13,20 +13,32 @@ use glam::DVec2;
 use super::fmt::{push_fixed, push_short, quantize};
 use super::job::{CommandKind, Job, JobOptions};
 use super::mapping::DeviceSheet;
-use super::profile::{DeviceProfile, Dialect, PenLift, Protocol};
+use super::profile::{
+    DeviceProfile, Dialect, GcodePen, GcodeSpec, Protocol, ServoPen, SpindlePen, ZPen,
+};
 
-/// Write the G-code job for sheets already mapped to `profile`.
-pub fn write_gcode(sheets: &[DeviceSheet], profile: &DeviceProfile, opts: &JobOptions) -> Job {
-    let dialect = profile.dialect.unwrap_or(Dialect::Grbl);
+/// Write the G-code job for sheets already mapped to `profile`, whose
+/// G-code machine is `gcode` ([`DeviceProfile::gcode`]).
+pub fn write_gcode(
+    sheets: &[DeviceSheet],
+    profile: &DeviceProfile,
+    gcode: GcodeSpec,
+    opts: &JobOptions,
+) -> Job {
+    let GcodeSpec {
+        dialect,
+        decimals,
+        pen,
+    } = gcode;
     let sync: &[u8] = match dialect {
         Dialect::Grbl => b"G4 P0.01\n",
         Dialect::Marlin => b"M400\n",
     };
     let mut w = Writer {
         job: Job::new(Protocol::Gcode, profile.sheet_feeder),
-        profile,
         dialect,
-        decimals: profile.decimals,
+        decimals,
+        pen,
         feed: None,
         line: Vec::with_capacity(64),
         pts: Vec::new(),
@@ -78,18 +90,18 @@ pub fn write_gcode(sheets: &[DeviceSheet], profile: &DeviceProfile, opts: &JobOp
     w.job
 }
 
-struct Writer<'a> {
+struct Writer {
     job: Job,
-    profile: &'a DeviceProfile,
     dialect: Dialect,
     decimals: u32,
+    pen: GcodePen,
     /// The modal feed (mm/min) the firmware holds, when known.
     feed: Option<f64>,
     line: Vec<u8>,
     pts: Vec<(i64, i64)>,
 }
 
-impl Writer<'_> {
+impl Writer {
     fn push_line(&mut self, kind: CommandKind, text: &[u8], stroke: Option<u32>) {
         self.line.clear();
         self.line.extend_from_slice(text);
@@ -124,8 +136,9 @@ impl Writer<'_> {
             CommandKind::PenUp
         };
         self.line.clear();
-        match &self.profile.pen {
-            PenLift::Spindle { down_s, up_s, .. } => {
+        let pen = self.pen;
+        match &pen {
+            GcodePen::Spindle(SpindlePen { down_s, up_s, .. }) => {
                 match (down, up_s) {
                     (true, _) => {
                         self.line.extend_from_slice(b"M3 S");
@@ -139,12 +152,12 @@ impl Writer<'_> {
                 }
                 self.emit(kind, stroke);
             }
-            PenLift::Z {
+            GcodePen::Z(ZPen {
                 down_z,
                 up_z,
                 z_feed_mm_min,
                 ..
-            } => {
+            }) => {
                 if down {
                     self.line.extend_from_slice(b"G1 Z");
                     push_fixed(
@@ -165,12 +178,12 @@ impl Writer<'_> {
                 }
                 self.emit(kind, stroke);
             }
-            PenLift::M280 {
+            GcodePen::M280(ServoPen {
                 servo,
                 down_angle,
                 up_angle,
                 ..
-            } => {
+            }) => {
                 self.line.extend_from_slice(b"M400");
                 self.emit(kind, stroke);
                 self.line.extend_from_slice(b"M280 P");
@@ -179,12 +192,11 @@ impl Writer<'_> {
                 push_short(&mut self.line, if down { *down_angle } else { *up_angle });
                 self.emit(kind, stroke);
             }
-            PenLift::Hpgl { .. } => {}
         }
         let d = if down {
-            self.profile.pen.down_delay_s()
+            self.pen.down_delay_s()
         } else {
-            self.profile.pen.up_delay_s()
+            self.pen.up_delay_s()
         };
         self.dwell(kind, d, stroke);
     }

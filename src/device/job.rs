@@ -196,8 +196,8 @@ pub fn write_job(
             layer.pen = 1;
         }
     }
-    Ok(match profile.protocol {
-        Protocol::Hpgl => super::hpgl::write_hpgl(&mapped, profile),
-        Protocol::Gcode => super::gcode::write_gcode(&mapped, profile, opts),
+    Ok(match profile.gcode() {
+        None => super::hpgl::write_hpgl(&mapped, profile),
+        Some(gcode) => super::gcode::write_gcode(&mapped, profile, gcode, opts),
     })
 }

@@ -5,7 +5,7 @@ use glam::DVec2;
 
 use super::DeviceError;
 use super::clip::ClipRect;
-use super::profile::{DeviceProfile, PaperSpec};
+use super::profile::{DeviceProfile, PaperSpec, Rotation};
 use crate::geom::Rect;
 use crate::page::{Paper, Sheet};
 
@@ -131,10 +131,10 @@ impl Placement {
         };
         let r = q - DVec2::from(self.paper.origin_mm);
         let d = match self.paper.rotation {
-            90 => DVec2::new(r.y, -r.x),
-            180 => -r,
-            270 => DVec2::new(-r.y, r.x),
-            _ => r,
+            Rotation::Deg90 => DVec2::new(r.y, -r.x),
+            Rotation::Deg180 => -r,
+            Rotation::Deg270 => DVec2::new(-r.y, r.x),
+            Rotation::Deg0 => r,
         };
         d / self.unit_mm
     }
@@ -300,7 +300,7 @@ mod tests {
         for prof in reg.iter() {
             for paper in &prof.papers {
                 for (turn, w) in [(false, paper.width_mm), (true, paper.height_mm)] {
-                    for rot in [0, 90, 180, 270] {
+                    for rot in Rotation::ALL {
                         let mut p = paper.clone();
                         p.rotation = rot;
                         let pl = Placement::on_paper(prof, &p, w, turn);
@@ -308,7 +308,7 @@ mod tests {
                         let back = pl.to_page(pl.to_device(x));
                         assert!(
                             back.distance(x) < 1e-9,
-                            "{} {} {rot} {turn}",
+                            "{} {} {rot:?} {turn}",
                             prof.name,
                             p.name
                         );

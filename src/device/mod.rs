@@ -22,8 +22,9 @@ mod fmt;
 pub use job::{Command, CommandKind, Job, JobOptions, write_job};
 pub use mapping::{DeviceLayer, DeviceSheet, Placement, drawable_area, map_sheet, required_margin};
 pub use profile::{
-    DeviceProfile, Dialect, FlowControl, Handshake, Motion, PaperSpec, Parity, PenLift, Protocol,
-    Serial,
+    DeviceProfile, Dialect, FlowControl, GcodePen, GcodeSpec, GrblMachine, GrblPen, Handshake,
+    HpglMachine, Machine, MarlinMachine, Motion, PaperSpec, Parity, PenLift, Protocol, Rotation,
+    Serial, ServoPen, SolenoidPen, SpindlePen, ZPen,
 };
 pub use registry::DeviceRegistry;
 

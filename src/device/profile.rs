@@ -55,10 +55,21 @@
 //! rotation = 0                  # device +x on the sheet, degrees CCW
 //! park = [10870, 7600]          # optional final pen-up position
 //! ```
+//!
+//! The TOML is read into a private raw form (the file's shape,
+//! `profile/raw.rs`) and converted once, with every check, into
+//! [`DeviceProfile`], whose [`Machine`] says what the device speaks and
+//! carries the pen that machine can have: HP-GL its solenoid, Grbl a
+//! spindle servo or a Z axis, Marlin those or an `M280` servo. Ask the
+//! profile ([`DeviceProfile::protocol`], [`DeviceProfile::dialect`],
+//! [`DeviceProfile::language_name`], [`DeviceProfile::pen`],
+//! [`DeviceProfile::gcode`]) rather than deciding again from its parts.
 
 use serde::{Deserialize, Serialize};
 
 use super::DeviceError;
+
+mod raw;
 
 /// What the device reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
@@ -68,6 +79,16 @@ pub enum Protocol {
     Hpgl,
     /// G-code; see [`Dialect`].
     Gcode,
+}
+
+impl Protocol {
+    /// `hpgl` or `gcode`, as the profile and `--format` spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Protocol::Hpgl => "hpgl",
+            Protocol::Gcode => "gcode",
+        }
+    }
 }
 
 /// The G-code firmware.
@@ -80,79 +101,262 @@ pub enum Dialect {
     Marlin,
 }
 
-/// How the pen is raised and lowered.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(tag = "mode", rename_all = "kebab-case", deny_unknown_fields)]
+/// The machine a profile drives: its language and the mechanism and
+/// settings only that machine has.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Machine {
+    /// An HP-GL/1 pen plotter.
+    Hpgl(HpglMachine),
+    /// A Grbl 1.1 G-code machine.
+    Grbl(GrblMachine),
+    /// A Marlin 2 G-code machine.
+    Marlin(MarlinMachine),
+}
+
+/// An HP-GL plotter: a solenoid pen in a carousel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HpglMachine {
+    /// The solenoid's `PU`/`PD` settle times.
+    pub pen: SolenoidPen,
+    /// Seconds a pen change (`SP`) takes.
+    pub pen_change_s: f64,
+    /// The profile's `decimals` as written. HP-GL coordinates are integer
+    /// plotter units, so nothing uses it; it is kept so that the profile
+    /// prints back as it was read (`ovoid devices show`).
+    pub decimals_as_written: u32,
+}
+
+/// A Grbl machine.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GrblMachine {
+    /// How the pen is raised and lowered (Grbl has no `M280`).
+    pub pen: GrblPen,
+    /// Decimal places of the G-code numbers (1..=6).
+    pub decimals: u32,
+}
+
+/// A Marlin machine.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MarlinMachine {
+    /// How the pen is raised and lowered (any G-code pen).
+    pub pen: GcodePen,
+    /// Decimal places of the G-code numbers (1..=6).
+    pub decimals: u32,
+}
+
+/// HP-GL `PU`/`PD`; the delays model the solenoid for the time estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolenoidPen {
+    /// Seconds for the pen to settle after `PD`.
+    pub down_delay_s: f64,
+    /// Seconds for the pen to clear the paper after `PU`.
+    pub up_delay_s: f64,
+}
+
+/// A servo on the spindle PWM: down `M3 S<down_s>`, up `M5` (when `up_s`
+/// is absent) or `M3 S<up_s>`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpindlePen {
+    /// Spindle value that lowers the pen.
+    pub down_s: f64,
+    /// Spindle value that raises it; `M5` when absent.
+    pub up_s: Option<f64>,
+    /// Dwell after lowering, seconds.
+    pub down_delay_s: f64,
+    /// Dwell after raising, seconds.
+    pub up_delay_s: f64,
+}
+
+/// A Z axis: pen down at `down_z`, up at `up_z` (mm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZPen {
+    /// Z of the pen on the paper.
+    pub down_z: f64,
+    /// Z of the raised pen.
+    pub up_z: f64,
+    /// Feed for the Z moves, mm/min.
+    pub z_feed_mm_min: f64,
+    /// Dwell after lowering, seconds (0 for none).
+    pub down_delay_s: f64,
+    /// Dwell after raising, seconds (0 for none).
+    pub up_delay_s: f64,
+}
+
+/// Marlin `M280 P<servo> S<angle>`, preceded by `M400` (M280 does not wait
+/// for the planner) and followed by a dwell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoPen {
+    /// Servo index.
+    pub servo: u32,
+    /// Angle that lowers the pen.
+    pub down_angle: f64,
+    /// Angle that raises it.
+    pub up_angle: f64,
+    /// Dwell after lowering, seconds.
+    pub down_delay_s: f64,
+    /// Dwell after raising, seconds.
+    pub up_delay_s: f64,
+}
+
+/// The pens a Grbl machine can have.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GrblPen {
+    /// A servo on the spindle PWM.
+    Spindle(SpindlePen),
+    /// A Z axis.
+    Z(ZPen),
+}
+
+/// The pens of G-code machines (all of them Marlin's).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GcodePen {
+    /// A servo on the spindle PWM.
+    Spindle(SpindlePen),
+    /// A Z axis.
+    Z(ZPen),
+    /// A Marlin `M280` servo.
+    M280(ServoPen),
+}
+
+impl From<GrblPen> for GcodePen {
+    fn from(pen: GrblPen) -> Self {
+        match pen {
+            GrblPen::Spindle(s) => GcodePen::Spindle(s),
+            GrblPen::Z(z) => GcodePen::Z(z),
+        }
+    }
+}
+
+/// Any machine's pen mechanism, as [`DeviceProfile::pen`] gives it (the
+/// variants are the profile's `pen.mode`).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PenLift {
-    /// HP-GL `PU`/`PD`; the delays model the solenoid for the time estimate.
-    Hpgl {
-        /// Seconds for the pen to settle after `PD`.
-        down_delay_s: f64,
-        /// Seconds for the pen to clear the paper after `PU`.
-        up_delay_s: f64,
-        /// Seconds a pen change (`SP`) takes.
-        pen_change_s: f64,
-    },
-    /// A servo on the spindle PWM: down `M3 S<down_s>`, up `M5` (when
-    /// `up_s` is absent) or `M3 S<up_s>`.
-    Spindle {
-        /// Spindle value that lowers the pen.
-        down_s: f64,
-        /// Spindle value that raises it; `M5` when absent.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        up_s: Option<f64>,
-        /// Dwell after lowering, seconds.
-        down_delay_s: f64,
-        /// Dwell after raising, seconds.
-        up_delay_s: f64,
-    },
-    /// A Z axis: pen down at `down_z`, up at `up_z` (mm).
-    Z {
-        /// Z of the pen on the paper.
-        down_z: f64,
-        /// Z of the raised pen.
-        up_z: f64,
-        /// Feed for the Z moves, mm/min.
-        z_feed_mm_min: f64,
-        /// Dwell after lowering, seconds (0 for none).
-        down_delay_s: f64,
-        /// Dwell after raising, seconds (0 for none).
-        up_delay_s: f64,
-    },
-    /// Marlin `M280 P<servo> S<angle>`, preceded by `M400` (M280 does not
-    /// wait for the planner) and followed by a dwell.
-    M280 {
-        /// Servo index.
-        servo: u32,
-        /// Angle that lowers the pen.
-        down_angle: f64,
-        /// Angle that raises it.
-        up_angle: f64,
-        /// Dwell after lowering, seconds.
-        down_delay_s: f64,
-        /// Dwell after raising, seconds.
-        up_delay_s: f64,
-    },
+    /// `mode = "hpgl"`: an HP-GL solenoid.
+    Hpgl(SolenoidPen),
+    /// `mode = "spindle"`: a servo on the spindle PWM.
+    Spindle(SpindlePen),
+    /// `mode = "z"`: a Z axis.
+    Z(ZPen),
+    /// `mode = "m280"`: a Marlin servo.
+    M280(ServoPen),
+}
+
+impl GcodePen {
+    /// Settle time after lowering, seconds.
+    pub fn down_delay_s(&self) -> f64 {
+        PenLift::from(*self).down_delay_s()
+    }
+
+    /// Settle time after raising, seconds.
+    pub fn up_delay_s(&self) -> f64 {
+        PenLift::from(*self).up_delay_s()
+    }
+}
+
+impl From<GcodePen> for PenLift {
+    fn from(pen: GcodePen) -> Self {
+        match pen {
+            GcodePen::Spindle(s) => PenLift::Spindle(s),
+            GcodePen::Z(z) => PenLift::Z(z),
+            GcodePen::M280(m) => PenLift::M280(m),
+        }
+    }
 }
 
 impl PenLift {
     /// Settle time after lowering, seconds.
     pub fn down_delay_s(&self) -> f64 {
         match self {
-            PenLift::Hpgl { down_delay_s, .. }
-            | PenLift::Spindle { down_delay_s, .. }
-            | PenLift::Z { down_delay_s, .. }
-            | PenLift::M280 { down_delay_s, .. } => *down_delay_s,
+            PenLift::Hpgl(p) => p.down_delay_s,
+            PenLift::Spindle(p) => p.down_delay_s,
+            PenLift::Z(p) => p.down_delay_s,
+            PenLift::M280(p) => p.down_delay_s,
         }
     }
 
     /// Settle time after raising, seconds.
     pub fn up_delay_s(&self) -> f64 {
         match self {
-            PenLift::Hpgl { up_delay_s, .. }
-            | PenLift::Spindle { up_delay_s, .. }
-            | PenLift::Z { up_delay_s, .. }
-            | PenLift::M280 { up_delay_s, .. } => *up_delay_s,
+            PenLift::Hpgl(p) => p.up_delay_s,
+            PenLift::Spindle(p) => p.up_delay_s,
+            PenLift::Z(p) => p.up_delay_s,
+            PenLift::M280(p) => p.up_delay_s,
+        }
+    }
+}
+
+/// What the G-code writer and simulator need of a Grbl or Marlin machine
+/// ([`Machine::gcode`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GcodeSpec {
+    /// The firmware.
+    pub dialect: Dialect,
+    /// Decimal places of the numbers.
+    pub decimals: u32,
+    /// The pen mechanism.
+    pub pen: GcodePen,
+}
+
+impl Machine {
+    /// The language the machine reads.
+    pub fn protocol(&self) -> Protocol {
+        match self {
+            Machine::Hpgl(_) => Protocol::Hpgl,
+            Machine::Grbl(_) | Machine::Marlin(_) => Protocol::Gcode,
+        }
+    }
+
+    /// The G-code firmware; `None` for HP-GL.
+    pub fn dialect(&self) -> Option<Dialect> {
+        match self {
+            Machine::Hpgl(_) => None,
+            Machine::Grbl(_) => Some(Dialect::Grbl),
+            Machine::Marlin(_) => Some(Dialect::Marlin),
+        }
+    }
+
+    /// `hpgl`, `gcode/grbl` or `gcode/marlin` (as `ovoid devices` lists it).
+    pub fn language_name(&self) -> &'static str {
+        match self {
+            Machine::Hpgl(_) => "hpgl",
+            Machine::Grbl(_) => "gcode/grbl",
+            Machine::Marlin(_) => "gcode/marlin",
+        }
+    }
+
+    /// The pen mechanism.
+    pub fn pen(&self) -> PenLift {
+        match self {
+            Machine::Hpgl(m) => PenLift::Hpgl(m.pen),
+            Machine::Grbl(m) => GcodePen::from(m.pen).into(),
+            Machine::Marlin(m) => m.pen.into(),
+        }
+    }
+
+    /// Dialect, decimals and pen of a G-code machine; `None` for HP-GL.
+    pub fn gcode(&self) -> Option<GcodeSpec> {
+        match self {
+            Machine::Hpgl(_) => None,
+            Machine::Grbl(m) => Some(GcodeSpec {
+                dialect: Dialect::Grbl,
+                decimals: m.decimals,
+                pen: m.pen.into(),
+            }),
+            Machine::Marlin(m) => Some(GcodeSpec {
+                dialect: Dialect::Marlin,
+                decimals: m.decimals,
+                pen: m.pen,
+            }),
+        }
+    }
+
+    /// Device units per device quantum: the step the writer rounds to
+    /// (1 for HP-GL, `10^-decimals` for G-code).
+    pub fn quantum(&self) -> f64 {
+        match self {
+            Machine::Hpgl(_) => 1.0,
+            Machine::Grbl(GrblMachine { decimals, .. })
+            | Machine::Marlin(MarlinMachine { decimals, .. }) => 10f64.powi(-(*decimals as i32)),
         }
     }
 }
@@ -248,14 +452,52 @@ pub struct Serial {
     pub max_line_bytes: Option<usize>,
 }
 
+/// Direction of device +x on the sheet, counter-clockwise from page +x
+/// (`paper.rotation` in the profile, in degrees).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Rotation {
+    /// 0°: device +x along page +x.
+    #[default]
+    Deg0,
+    /// 90°: device +x up the page.
+    Deg90,
+    /// 180°: device +x along page −x.
+    Deg180,
+    /// 270°: device +x down the page.
+    Deg270,
+}
+
+impl Rotation {
+    /// The four rotations, in increasing angle.
+    pub const ALL: [Rotation; 4] = [
+        Rotation::Deg0,
+        Rotation::Deg90,
+        Rotation::Deg180,
+        Rotation::Deg270,
+    ];
+
+    /// The angle in degrees: 0, 90, 180 or 270.
+    pub fn degrees(self) -> u16 {
+        match self {
+            Rotation::Deg0 => 0,
+            Rotation::Deg90 => 90,
+            Rotation::Deg180 => 180,
+            Rotation::Deg270 => 270,
+        }
+    }
+
+    /// The rotation of `degrees` (0, 90, 180 or 270; `None` otherwise).
+    pub fn from_degrees(degrees: u16) -> Option<Self> {
+        Self::ALL.into_iter().find(|r| r.degrees() == degrees)
+    }
+}
+
 /// One paper size the device takes, with its hard-clip limits.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PaperSpec {
     /// Name used on the command line (`a4`).
     pub name: String,
     /// Other names (`letter`, `ansi_a`).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub aliases: Vec<String>,
     /// Width of the sheet as loaded, mm (along page x).
     pub width_mm: f64,
@@ -267,17 +509,13 @@ pub struct PaperSpec {
     pub y_range: [f64; 2],
     /// Device (0,0) on the sheet, page mm from the lower-left corner.
     pub origin_mm: [f64; 2],
-    /// Direction of device +x on the sheet, degrees CCW: 0, 90, 180, 270.
-    #[serde(default)]
-    pub rotation: u16,
+    /// Direction of device +x on the sheet.
+    pub rotation: Rotation,
     /// Instructions sent after the start sequence for this paper (`PS4;`).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub start: Vec<String>,
     /// Where to leave the pen at the end, device units.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub park: Option<[f64; 2]>,
     /// Setup notes for the operator.
-    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub notes: String,
 }
 
@@ -289,51 +527,35 @@ impl PaperSpec {
     }
 }
 
-/// A plotter: protocol, units, papers, pens, motion and serial settings.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+/// A plotter: machine (language and pen), units, papers, pens, motion and
+/// serial settings. Made only by [`DeviceProfile::from_toml`] (or by
+/// changing a loaded one); it serializes back to the profile TOML.
+#[derive(Debug, Clone, PartialEq)]
 pub struct DeviceProfile {
     /// Registry key (`hp7475a`).
     pub name: String,
     /// Model for messages (`HP 7475A`).
     pub model: String,
     /// Notes and sources.
-    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub notes: String,
-    /// HP-GL or G-code.
-    pub protocol: Protocol,
-    /// G-code firmware; required for G-code, absent for HP-GL.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub dialect: Option<Dialect>,
+    /// What the device speaks, with its pen mechanism.
+    pub machine: Machine,
     /// Millimetres per device unit.
     pub unit_mm: f64,
-    /// Decimal places of G-code numbers (ignored for HP-GL).
-    #[serde(default = "default_decimals")]
-    pub decimals: u32,
     /// Pens the device holds (carousel size); layer i uses pen 1 + i % pens.
     pub pens: u32,
     /// Whether a sheet feeder advances paper (`PG;`).
-    #[serde(default)]
     pub sheet_feeder: bool,
-    /// Pen mechanism.
-    pub pen: PenLift,
     /// Speeds and accelerations.
     pub motion: Motion,
     /// Serial defaults.
     pub serial: Serial,
     /// Instructions (HP-GL) or lines (G-code) sent first.
-    #[serde(default)]
     pub start: Vec<String>,
     /// Instructions or lines sent last.
-    #[serde(default)]
     pub end: Vec<String>,
     /// Paper sizes, the first is the default.
-    #[serde(rename = "paper")]
     pub papers: Vec<PaperSpec>,
-}
-
-fn default_decimals() -> u32 {
-    3
 }
 
 /// Largest magnitude of an HP-GL plotter-unit coordinate.
@@ -341,9 +563,10 @@ pub const HPGL_MAX: f64 = 32767.0;
 
 impl DeviceProfile {
     /// Parse a profile from TOML text; `file` names it in messages. The
-    /// profile is validated ([`DeviceProfile::validate`]).
+    /// values are checked against each other on the way (a G-code profile
+    /// needs a dialect, Grbl has no `M280`, the clip must lie on the sheet…).
     pub fn from_toml(text: &str, file: &str) -> Result<Self, DeviceError> {
-        let profile: DeviceProfile = toml::from_str(text).map_err(|e| {
+        let raw: raw::RawProfile = toml::from_str(text).map_err(|e| {
             let (line, col) = match e.span() {
                 Some(span) => line_col(text, span.start),
                 None => (1, 1),
@@ -355,8 +578,7 @@ impl DeviceProfile {
                 message: e.message().trim().to_string(),
             }
         })?;
-        profile.validate(file)?;
-        Ok(profile)
+        raw.into_profile(file)
     }
 
     /// The paper named `name` (or an alias).
@@ -376,254 +598,43 @@ impl DeviceProfile {
         self.papers.iter().map(|p| p.name.clone()).collect()
     }
 
+    /// The language the device reads ([`Machine::protocol`]).
+    pub fn protocol(&self) -> Protocol {
+        self.machine.protocol()
+    }
+
+    /// The G-code firmware, `None` for HP-GL ([`Machine::dialect`]).
+    pub fn dialect(&self) -> Option<Dialect> {
+        self.machine.dialect()
+    }
+
+    /// `hpgl`, `gcode/grbl` or `gcode/marlin` ([`Machine::language_name`]).
+    pub fn language_name(&self) -> &'static str {
+        self.machine.language_name()
+    }
+
+    /// The pen mechanism ([`Machine::pen`]).
+    pub fn pen(&self) -> PenLift {
+        self.machine.pen()
+    }
+
+    /// Dialect, decimals and pen of a G-code device, `None` for HP-GL
+    /// ([`Machine::gcode`]).
+    pub fn gcode(&self) -> Option<GcodeSpec> {
+        self.machine.gcode()
+    }
+
     /// Device units per device quantum: the step the writer rounds to
     /// (1 for HP-GL, `10^-decimals` for G-code).
     pub fn quantum(&self) -> f64 {
-        match self.protocol {
-            Protocol::Hpgl => 1.0,
-            Protocol::Gcode => 10f64.powi(-(self.decimals as i32)),
-        }
+        self.machine.quantum()
     }
+}
 
-    /// Check that the values agree with each other; `file` names the source.
-    pub fn validate(&self, file: &str) -> Result<(), DeviceError> {
-        let bad = |message: String| DeviceError::Invalid {
-            file: file.to_string(),
-            device: self.name.clone(),
-            message,
-        };
-        if self.name.is_empty()
-            || !self
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-        {
-            return Err(bad(
-                "name must be non-empty ASCII letters, digits, '-' or '_'".into(),
-            ));
-        }
-        if !(self.unit_mm.is_finite() && self.unit_mm > 0.0) {
-            return Err(bad(format!("unit_mm must be > 0, got {}", self.unit_mm)));
-        }
-        if self.pens == 0 {
-            return Err(bad("pens must be at least 1".into()));
-        }
-        match (self.protocol, self.dialect, &self.pen) {
-            (Protocol::Hpgl, None, PenLift::Hpgl { .. }) => {}
-            (Protocol::Hpgl, Some(_), _) => {
-                return Err(bad("HP-GL profiles take no dialect".into()));
-            }
-            (Protocol::Hpgl, None, _) => {
-                return Err(bad("HP-GL profiles need pen mode 'hpgl'".into()));
-            }
-            (Protocol::Gcode, None, _) => {
-                return Err(bad("G-code profiles need dialect 'grbl' or 'marlin'".into()));
-            }
-            (Protocol::Gcode, Some(_), PenLift::Hpgl { .. }) => {
-                return Err(bad(
-                    "G-code profiles need pen mode 'spindle', 'z' or 'm280'".into(),
-                ));
-            }
-            (Protocol::Gcode, Some(Dialect::Grbl), PenLift::M280 { .. }) => {
-                return Err(bad("Grbl has no M280; use pen mode 'spindle' or 'z'".into()));
-            }
-            (Protocol::Gcode, Some(_), _) => {}
-        }
-        if self.protocol == Protocol::Gcode && (self.decimals == 0 || self.decimals > 6) {
-            return Err(bad(format!(
-                "decimals must be 1..=6, got {}",
-                self.decimals
-            )));
-        }
-        let pos = |v: f64| v.is_finite() && v > 0.0;
-        let nonneg = |v: f64| v.is_finite() && v >= 0.0;
-        if !(nonneg(self.pen.down_delay_s()) && nonneg(self.pen.up_delay_s())) {
-            return Err(bad("pen delays must be finite and >= 0".into()));
-        }
-        match &self.pen {
-            PenLift::Hpgl { pen_change_s, .. } if !nonneg(*pen_change_s) => {
-                return Err(bad("pen_change_s must be >= 0".into()));
-            }
-            PenLift::Spindle { down_s, up_s, .. }
-                if !(pos(*down_s) && up_s.is_none_or(|u| nonneg(u) && u != *down_s)) =>
-            {
-                return Err(bad(
-                    "spindle pen: down_s must be > 0 and differ from up_s".into()
-                ));
-            }
-            PenLift::Z {
-                down_z,
-                up_z,
-                z_feed_mm_min,
-                ..
-            } if !(down_z.is_finite()
-                && up_z.is_finite()
-                && up_z > down_z
-                && pos(*z_feed_mm_min)) =>
-            {
-                return Err(bad(
-                    "z pen: up_z must be above down_z and z_feed_mm_min > 0".into(),
-                ));
-            }
-            PenLift::M280 {
-                down_angle,
-                up_angle,
-                ..
-            } if !((0.0..=180.0).contains(down_angle)
-                && (0.0..=180.0).contains(up_angle)
-                && down_angle != up_angle) =>
-            {
-                return Err(bad("m280 pen: angles must be 0..=180 and differ".into()));
-            }
-            _ => {}
-        }
-        let m = &self.motion;
-        for (what, v) in [
-            ("draw_speed_mm_s", m.draw_speed_mm_s),
-            ("travel_speed_mm_s", m.travel_speed_mm_s),
-            ("draw_accel_mm_s2", m.draw_accel_mm_s2),
-            ("travel_accel_mm_s2", m.travel_accel_mm_s2),
-        ] {
-            if !pos(v) {
-                return Err(bad(format!("{what} must be > 0, got {v}")));
-            }
-        }
-        if m.planner_blocks == Some(0) {
-            return Err(bad("planner_blocks must be at least 1".into()));
-        }
-        if !nonneg(m.junction_deviation_mm) {
-            return Err(bad("junction_deviation_mm must be >= 0".into()));
-        }
-        let s = &self.serial;
-        const BAUDS: [u32; 13] = [
-            300, 600, 1200, 2400, 4800, 9600, 19200, 38400, 57600, 115200, 230400, 250000, 500000,
-        ];
-        if !BAUDS.contains(&s.baud) {
-            return Err(bad(format!("baud {} is not a standard rate", s.baud)));
-        }
-        if !(s.data_bits == 7 || s.data_bits == 8) || !(s.stop_bits == 1 || s.stop_bits == 2) {
-            return Err(bad("data_bits must be 7 or 8 and stop_bits 1 or 2".into()));
-        }
-        if !(32..=1 << 20).contains(&s.buffer_bytes) {
-            return Err(bad(format!(
-                "buffer_bytes must be 32..=1048576, got {}",
-                s.buffer_bytes
-            )));
-        }
-        match (self.protocol, s.max_line_bytes) {
-            (Protocol::Gcode, None) => {
-                return Err(bad("G-code profiles need serial.max_line_bytes".into()));
-            }
-            (Protocol::Gcode, Some(n)) if !(40..=s.buffer_bytes.max(40)).contains(&n) => {
-                return Err(bad(format!(
-                    "max_line_bytes must be 40..=buffer_bytes, got {n}"
-                )));
-            }
-            _ => {}
-        }
-        if self.papers.is_empty() {
-            return Err(bad("at least one [[paper]] is needed".into()));
-        }
-        for (i, p) in self.papers.iter().enumerate() {
-            if self.papers[..i]
-                .iter()
-                .any(|q| q.is_named(&p.name) || p.aliases.iter().any(|a| q.is_named(a)))
-            {
-                return Err(bad(format!("paper '{}' is named twice", p.name)));
-            }
-            self.validate_paper(p)
-                .map_err(|m| bad(format!("paper '{}': {m}", p.name)))?;
-        }
-        match self.protocol {
-            Protocol::Hpgl => {
-                for line in self
-                    .start
-                    .iter()
-                    .chain(&self.end)
-                    .chain(self.papers.iter().flat_map(|p| &p.start))
-                {
-                    if line.len() > s.buffer_bytes || !line.ends_with(';') {
-                        return Err(bad(format!(
-                            "HP-GL instruction '{line}' must end with ';' and fit the buffer"
-                        )));
-                    }
-                }
-            }
-            Protocol::Gcode => {
-                let max = s.max_line_bytes.unwrap_or(80);
-                for line in self
-                    .start
-                    .iter()
-                    .chain(&self.end)
-                    .chain(self.papers.iter().flat_map(|p| &p.start))
-                {
-                    if line.len() + 1 > max || line.contains('\n') {
-                        return Err(bad(format!(
-                            "G-code line '{line}' is longer than {max} bytes or holds a newline"
-                        )));
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
-
-    fn validate_paper(&self, p: &PaperSpec) -> Result<(), String> {
-        if !(p.width_mm.is_finite()
-            && p.width_mm > 0.0
-            && p.height_mm.is_finite()
-            && p.height_mm > 0.0)
-        {
-            return Err("width_mm and height_mm must be > 0".into());
-        }
-        let [x0, x1] = p.x_range;
-        let [y0, y1] = p.y_range;
-        if !(x0.is_finite()
-            && x1.is_finite()
-            && y0.is_finite()
-            && y1.is_finite()
-            && x0 < x1
-            && y0 < y1)
-        {
-            return Err("x_range and y_range must be finite [min, max] with min < max".into());
-        }
-        if ![0, 90, 180, 270].contains(&p.rotation) {
-            return Err(format!(
-                "rotation must be 0, 90, 180 or 270, got {}",
-                p.rotation
-            ));
-        }
-        if self.protocol == Protocol::Hpgl {
-            let int = |v: f64| v.fract() == 0.0 && v.abs() <= HPGL_MAX;
-            if !(int(x0) && int(x1) && int(y0) && int(y1)) {
-                return Err("HP-GL clip ranges must be integers within -32767..=32767".into());
-            }
-        }
-        if let (Some(tx), Some(ty)) = (self.motion.travel_x, self.motion.travel_y) {
-            if x0 < tx[0] || x1 > tx[1] || y0 < ty[0] || y1 > ty[1] {
-                return Err("clip range exceeds the machine travel".into());
-            }
-        } else if self.protocol == Protocol::Gcode {
-            return Err("G-code profiles need motion.travel_x and motion.travel_y".into());
-        }
-        // The clip rectangle, carried onto the sheet, must lie on the sheet.
-        let corners = [[x0, y0], [x1, y0], [x0, y1], [x1, y1]];
-        let tol = 0.01;
-        for c in corners {
-            let q = device_to_sheet(p, self.unit_mm, c);
-            if q[0] < -tol || q[1] < -tol || q[0] > p.width_mm + tol || q[1] > p.height_mm + tol {
-                return Err(format!(
-                    "hard-clip corner ({}, {}) lies at ({:.2}, {:.2}) mm, off the {}x{} mm sheet",
-                    c[0], c[1], q[0], q[1], p.width_mm, p.height_mm
-                ));
-            }
-        }
-        if let Some(k) = p.park
-            && (k[0] < x0 || k[0] > x1 || k[1] < y0 || k[1] > y1)
-        {
-            return Err("park position lies outside the clip range".into());
-        }
-        Ok(())
+impl Serialize for DeviceProfile {
+    /// As the profile TOML reads (the raw form's shape).
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        raw::RawProfile::from_profile(self).serialize(serializer)
     }
 }
 
@@ -631,10 +642,10 @@ impl DeviceProfile {
 pub(crate) fn device_to_sheet(p: &PaperSpec, unit_mm: f64, d: [f64; 2]) -> [f64; 2] {
     let (x, y) = (d[0] * unit_mm, d[1] * unit_mm);
     let (rx, ry) = match p.rotation {
-        90 => (-y, x),
-        180 => (-x, -y),
-        270 => (y, -x),
-        _ => (x, y),
+        Rotation::Deg90 => (-y, x),
+        Rotation::Deg180 => (-x, -y),
+        Rotation::Deg270 => (y, -x),
+        Rotation::Deg0 => (x, y),
     };
     [p.origin_mm[0] + rx, p.origin_mm[1] + ry]
 }
@@ -672,7 +683,7 @@ mod tests {
             x_range: [0.0, 10.0],
             y_range: [0.0, 10.0],
             origin_mm: [50.0, 25.0],
-            rotation: 90,
+            rotation: Rotation::Deg90,
             start: vec![],
             park: None,
             notes: String::new(),
@@ -680,5 +691,14 @@ mod tests {
         // Device +x points up the page when rotated by 90 degrees.
         assert_eq!(device_to_sheet(&p, 1.0, [10.0, 0.0]), [50.0, 35.0]);
         assert_eq!(device_to_sheet(&p, 1.0, [0.0, 10.0]), [40.0, 25.0]);
+    }
+
+    #[test]
+    fn rotation_degrees_round_trip() {
+        for r in Rotation::ALL {
+            assert_eq!(Rotation::from_degrees(r.degrees()), Some(r));
+        }
+        assert_eq!(Rotation::from_degrees(45), None);
+        assert_eq!(Rotation::default(), Rotation::Deg0);
     }
 }

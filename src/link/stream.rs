@@ -16,7 +16,7 @@ use super::journal::Journal;
 use super::marlin::Marlin;
 use super::resume::Plan;
 use super::transport::Io;
-use crate::device::{CommandKind, DeviceProfile, Dialect, Job, Protocol};
+use crate::device::{CommandKind, DeviceProfile, Job, Machine, Protocol};
 
 /// Interrupt requests: the first asks for a clean stop at the next stroke
 /// boundary, the second for an immediate stop. The library never installs
@@ -141,18 +141,18 @@ pub fn driver_for(
     opts: &StreamOptions,
     cancel: &CancelToken,
 ) -> Box<dyn Driver> {
-    match (profile.protocol, profile.dialect) {
-        (Protocol::Hpgl, _) => Box::new(Hpgl::new(
+    match profile.machine {
+        Machine::Hpgl(_) => Box::new(Hpgl::new(
             opts.hpgl_handshake,
             profile.serial.buffer_bytes,
             cancel.clone(),
         )),
-        (Protocol::Gcode, Some(Dialect::Marlin)) => Box::new(Marlin::new(
+        Machine::Marlin(_) => Box::new(Marlin::new(
             profile.serial.buffer_bytes,
             profile.serial.baud,
             cancel.clone(),
         )),
-        (Protocol::Gcode, _) => Box::new(Grbl::new(
+        Machine::Grbl(_) => Box::new(Grbl::new(
             profile.serial.buffer_bytes,
             opts.unlock,
             cancel.clone(),

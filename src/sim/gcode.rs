@@ -20,11 +20,14 @@ use glam::DVec3;
 
 use super::motion::Recorder;
 use super::{DeviceCode, DeviceMessage, SimReport};
-use crate::device::{DeviceProfile, Dialect, PenLift, Placement};
+use crate::device::{
+    DeviceProfile, Dialect, GcodePen, GcodeSpec, Placement, ServoPen, SpindlePen, ZPen,
+};
 
 struct Gcode<'a> {
     profile: &'a DeviceProfile,
     dialect: Dialect,
+    pen: GcodePen,
     rec: Recorder,
     messages: Vec<DeviceMessage>,
     /// Position in work coordinates = machine - offset.
@@ -47,11 +50,18 @@ struct Word {
     value: f64,
 }
 
-/// Run G-code `bytes` on the simulated `profile`.
-pub fn run(bytes: &[u8], profile: &DeviceProfile, placement: Placement) -> SimReport {
+/// Run G-code `bytes` on the simulated `profile`, whose G-code machine is
+/// `gcode` ([`DeviceProfile::gcode`]).
+pub fn run(
+    bytes: &[u8],
+    profile: &DeviceProfile,
+    gcode: GcodeSpec,
+    placement: Placement,
+) -> SimReport {
     let mut g = Gcode {
         profile,
-        dialect: profile.dialect.unwrap_or(Dialect::Grbl),
+        dialect: gcode.dialect,
+        pen: gcode.pen,
         rec: Recorder::new(profile, placement),
         messages: Vec::new(),
         offset: DVec3::ZERO,
@@ -305,8 +315,8 @@ impl Gcode<'_> {
                     let known = if grbl_d {
                         matches!(code, 0 | 1 | 2 | 30 | 3 | 4 | 5 | 7 | 8 | 9 | 56)
                     } else {
-                        let spindle = matches!(self.profile.pen, PenLift::Spindle { .. })
-                            && matches!(code, 3..=5);
+                        let spindle =
+                            matches!(self.pen, GcodePen::Spindle(_)) && matches!(code, 3..=5);
                         spindle
                             || matches!(
                                 code,
@@ -422,8 +432,8 @@ impl Gcode<'_> {
                 }
                 400 => self.rec.stop(),
                 280 => {
-                    if let (PenLift::M280 { servo, .. }, Some(pv), Some(sv)) =
-                        (&self.profile.pen, p, s)
+                    if let (GcodePen::M280(ServoPen { servo, .. }), Some(pv), Some(sv)) =
+                        (&self.pen, p, s)
                         && pv.round() as u32 == *servo
                     {
                         self.servo_angle = Some(sv);
@@ -499,17 +509,17 @@ impl Gcode<'_> {
     }
 
     fn update_servo_pen(&mut self) {
-        let down = match &self.profile.pen {
-            PenLift::Spindle { down_s, up_s, .. } => {
+        let down = match &self.pen {
+            GcodePen::Spindle(SpindlePen { down_s, up_s, .. }) => {
                 let s = if self.spindle_on { self.spindle_s } else { 0.0 };
                 let up = up_s.unwrap_or(0.0);
                 self.spindle_on && (s - down_s).abs() < (s - up).abs()
             }
-            PenLift::M280 {
+            GcodePen::M280(ServoPen {
                 down_angle,
                 up_angle,
                 ..
-            } => self
+            }) => self
                 .servo_angle
                 .is_some_and(|a| (a - down_angle).abs() < (a - up_angle).abs()),
             _ => return,
@@ -563,7 +573,7 @@ impl Gcode<'_> {
                 },
             )
         };
-        if let PenLift::Z { down_z, up_z, .. } = self.profile.pen {
+        if let GcodePen::Z(ZPen { down_z, up_z, .. }) = self.pen {
             let mid = (down_z + up_z) * 0.5;
             let (was, will) = (self.rec.pos.z <= mid, target.z <= mid);
             if was && !will {

@@ -14,7 +14,7 @@ use glam::{DVec2, DVec3};
 use super::motion::Recorder;
 use super::{DeviceCode, DeviceMessage, LineCounter, SimReport};
 use crate::device::profile::HPGL_MAX;
-use crate::device::{DeviceProfile, PenLift, Placement};
+use crate::device::{DeviceProfile, HpglMachine, Machine, Placement};
 
 /// Instructions the simulator accepts but does not draw.
 const NOT_DRAWN: &[&[u8; 2]] = &[
@@ -262,7 +262,7 @@ impl Hpgl<'_> {
                 }
                 self.rec.stop();
                 if self.rec.select_pen(pen.trunc() as u32)
-                    && let PenLift::Hpgl { pen_change_s, .. } = self.profile.pen
+                    && let Machine::Hpgl(HpglMachine { pen_change_s, .. }) = self.profile.machine
                 {
                     self.rec.dwell(pen_change_s);
                 }
@@ -352,9 +352,9 @@ impl Hpgl<'_> {
         self.rec.stop();
         self.rec.set_pen(down);
         let d = if down {
-            self.profile.pen.down_delay_s()
+            self.profile.pen().down_delay_s()
         } else {
-            self.profile.pen.up_delay_s()
+            self.profile.pen().up_delay_s()
         };
         self.rec.dwell(d);
     }

@@ -20,7 +20,7 @@ pub mod time;
 
 use std::fmt;
 
-use crate::device::{DeviceError, DeviceProfile, PaperSpec, Placement, Protocol};
+use crate::device::{DeviceError, DeviceProfile, PaperSpec, Placement, Rotation};
 pub use motion::{MotionRecord, Stroke, Travel};
 
 /// What a device said about one place in its input.
@@ -130,7 +130,7 @@ fn unbounded_paper(profile: &DeviceProfile) -> PaperSpec {
         x_range: x,
         y_range: y,
         origin_mm: [-x[0] * profile.unit_mm, -y[0] * profile.unit_mm],
-        rotation: 0,
+        rotation: Rotation::Deg0,
         start: Vec::new(),
         park: None,
         notes: String::new(),
@@ -149,9 +149,9 @@ pub fn simulate_on(
 /// Run `bytes` through the simulated `profile` on `paper`.
 pub fn simulate_paper(bytes: &[u8], profile: &DeviceProfile, paper: &PaperSpec) -> SimReport {
     let placement = Placement::identity(profile, paper);
-    match profile.protocol {
-        Protocol::Hpgl => hpgl::run(bytes, profile, placement),
-        Protocol::Gcode => gcode::run(bytes, profile, placement),
+    match profile.gcode() {
+        None => hpgl::run(bytes, profile, placement),
+        Some(spec) => gcode::run(bytes, profile, spec, placement),
     }
 }
 

@@ -10,7 +10,7 @@ use serialport::TTYPort;
 
 use super::exec::Executor;
 use super::{SimOptions, SimResult};
-use crate::device::{DeviceProfile, Dialect, Protocol};
+use crate::device::{DeviceProfile, Machine, Protocol};
 use crate::link::marlin::checksum;
 
 const XON: u8 = 0x11;
@@ -73,7 +73,7 @@ impl Dev {
     }
 
     fn is_hpgl(&self) -> bool {
-        self.profile.protocol == Protocol::Hpgl
+        self.profile.protocol() == Protocol::Hpgl
     }
 
     fn wire_held(&self, now: f64) -> bool {
@@ -266,7 +266,7 @@ impl Dev {
     }
 
     fn receive_line(&mut self, b: u8, t: f64) {
-        let grbl = self.profile.dialect != Some(Dialect::Marlin);
+        let grbl = matches!(self.profile.machine, Machine::Grbl(_));
         if grbl {
             match b {
                 b'?' => {
@@ -320,23 +320,23 @@ impl Dev {
         self.parse_after = t;
         self.hold = false;
         self.out.clear();
-        match (self.profile.protocol, self.profile.dialect) {
-            (Protocol::Gcode, Some(Dialect::Marlin)) => {
+        match self.profile.machine {
+            Machine::Marlin(_) => {
                 self.last_n = 0;
                 self.reply(t, b"start\n");
             }
-            (Protocol::Gcode, _) => {
+            Machine::Grbl(_) => {
                 self.alarm |= moving;
                 self.reply(t, b"\r\nGrbl 1.1h ['$' for help]\r\n");
             }
-            _ => {
+            Machine::Hpgl(_) => {
                 self.halted = true;
             }
         }
     }
 
     fn execute_lines(&mut self, now: f64) {
-        let grbl = self.profile.dialect != Some(Dialect::Marlin);
+        let grbl = matches!(self.profile.machine, Machine::Grbl(_));
         loop {
             if self.hold || self.halted {
                 return;

@@ -9,7 +9,7 @@
 
 use glam::DVec3;
 
-use crate::device::{DeviceProfile, PenLift, Protocol};
+use crate::device::{DeviceProfile, HpglMachine, Machine, Protocol};
 use crate::link::resume::instructions;
 use crate::sim::time::Planner;
 
@@ -84,7 +84,7 @@ impl Executor {
     /// Seconds to execute `cmd`: one HP-GL instruction group or one G-code
     /// line (line number and checksum already removed).
     pub fn exec(&mut self, cmd: &[u8]) -> f64 {
-        match self.profile.protocol {
+        match self.profile.protocol() {
             Protocol::Hpgl => self.hpgl(cmd),
             Protocol::Gcode => self.gcode(cmd),
         }
@@ -111,7 +111,9 @@ impl Executor {
                     self.pen_down = false;
                     if n != self.pen {
                         self.pen = n;
-                        if let PenLift::Hpgl { pen_change_s, .. } = self.profile.pen {
+                        if let Machine::Hpgl(HpglMachine { pen_change_s, .. }) =
+                            self.profile.machine
+                        {
                             t += self.dwell(pen_change_s);
                         }
                     }
@@ -156,9 +158,9 @@ impl Executor {
         }
         self.pen_down = down;
         let d = if down {
-            self.profile.pen.down_delay_s()
+            self.profile.pen().down_delay_s()
         } else {
-            self.profile.pen.up_delay_s()
+            self.profile.pen().up_delay_s()
         };
         self.dwell(d)
     }
@@ -206,9 +208,9 @@ impl Executor {
                 self.absolute = false;
             } else if gv == 4.0 {
                 let p = get(b'P').unwrap_or(0.0);
-                let secs = match self.profile.dialect {
-                    Some(crate::device::Dialect::Marlin) => p / 1000.0,
-                    _ => p,
+                let secs = match self.profile.machine {
+                    Machine::Marlin(_) => p / 1000.0,
+                    Machine::Grbl(_) | Machine::Hpgl(_) => p,
                 };
                 return t + self.dwell(secs);
             }
