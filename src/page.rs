@@ -145,9 +145,11 @@ impl std::str::FromStr for Paper {
     }
 }
 
-/// How the picture plane is mapped onto the drawing area.
+/// How the picture plane is scaled onto the drawing area (not to be
+/// confused with [`crate::device::Placement`], where a sheet lies on a
+/// device's paper).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Placement {
+pub enum Scaling {
     /// Scale uniformly so the union of all frames fills the area, centred.
     Fit,
     /// A fixed scale in mm per model unit, with the picture-plane origin
@@ -166,10 +168,10 @@ pub struct PageMap {
 
 impl PageMap {
     /// The mapping that places `bounds` (picture plane) in `area` (page mm)
-    /// as the placement says. An empty or degenerate `bounds` is centred.
-    pub fn new(bounds: Option<Rect>, area: Rect, placement: Placement) -> Result<Self, PageError> {
-        match placement {
-            Placement::Scale(s) => {
+    /// as `scaling` says. An empty or degenerate `bounds` is centred.
+    pub fn new(bounds: Option<Rect>, area: Rect, scaling: Scaling) -> Result<Self, PageError> {
+        match scaling {
+            Scaling::Scale(s) => {
                 if !(s.is_finite() && s > 0.0) {
                     return Err(PageError::BadScale(s));
                 }
@@ -178,7 +180,7 @@ impl PageMap {
                     offset: area.centre(),
                 })
             }
-            Placement::Fit => {
+            Scaling::Fit => {
                 let Some(b) = bounds else {
                     return Ok(Self {
                         scale: 1.0,
@@ -298,7 +300,7 @@ mod tests {
         // A 2 x 1 picture into a 100 x 100 area at (10,10): scale 50, centred vertically.
         let bounds = Rect::new(DVec2::new(-1.0, 0.0), DVec2::new(1.0, 1.0));
         let area = Rect::new(DVec2::new(10.0, 10.0), DVec2::new(110.0, 110.0));
-        let m = PageMap::new(Some(bounds), area, Placement::Fit).unwrap();
+        let m = PageMap::new(Some(bounds), area, Scaling::Fit).unwrap();
         assert_eq!(m.scale, 50.0);
         assert_eq!(m.apply(DVec2::new(-1.0, 0.0)), DVec2::new(10.0, 35.0));
         assert_eq!(m.apply(DVec2::new(1.0, 1.0)), DVec2::new(110.0, 85.0));
@@ -307,9 +309,9 @@ mod tests {
     #[test]
     fn explicit_scale_puts_the_line_of_sight_at_the_centre() {
         let area = Rect::new(DVec2::ZERO, DVec2::new(200.0, 100.0));
-        let m = PageMap::new(None, area, Placement::Scale(2.0)).unwrap();
+        let m = PageMap::new(None, area, Scaling::Scale(2.0)).unwrap();
         assert_eq!(m.apply(DVec2::new(1.0, -1.0)), DVec2::new(102.0, 48.0));
-        assert!(PageMap::new(None, area, Placement::Scale(0.0)).is_err());
+        assert!(PageMap::new(None, area, Scaling::Scale(0.0)).is_err());
     }
 
     #[test]

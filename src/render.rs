@@ -16,7 +16,7 @@ use glam::DVec2;
 
 use crate::hidden::{self, Drawing, EngineOptions, HiddenError, Method, Sampling, Warning};
 use crate::optimize::{LayerStats, OptimizeOptions, PlotStats, optimize_sheet};
-use crate::page::{Layer, PageError, PageMap, Paper, Placement, Sheet, Tile};
+use crate::page::{Layer, PageError, PageMap, Paper, Scaling, Sheet, Tile};
 use crate::script::{self, Frame, ScriptError};
 
 /// Points per outline: a fixed count, or a chord tolerance on the page.
@@ -125,7 +125,7 @@ pub struct RenderOptions {
     /// Gap between tiles, mm.
     pub gap: f64,
     /// Fit the frames to the page, or a fixed scale.
-    pub placement: Placement,
+    pub scaling: Scaling,
     /// Sheets per frame, layers, or tiles.
     pub layout: Layout,
     /// Join, reorder and simplify each sheet's lines for the pen (`None`:
@@ -142,7 +142,7 @@ impl Default for RenderOptions {
             paper: Paper::new("a4", 210.0, 297.0),
             margin: 10.0,
             gap: 5.0,
-            placement: Placement::Fit,
+            scaling: Scaling::Fit,
             layout: Layout::PerFrame,
             optimize: Some(OptimizeOptions::default()),
         }
@@ -210,7 +210,7 @@ fn union_bounds<'a>(drawings: impl IntoIterator<Item = &'a Drawing>) -> Option<R
 }
 
 /// Pose the deck's frames (those in range) and draw each with hidden lines
-/// removed. With a tolerance in mm and a fitted placement the scale depends
+/// removed. With a tolerance in mm and a fitted scaling the scale depends
 /// on the drawing, so a first pass at 64 points finds the extent and the
 /// second pass uses the tolerance that extent gives.
 pub fn render_frames(deck: &Deck, opts: &RenderOptions) -> Result<Vec<RenderedFrame>, RenderError> {
@@ -249,9 +249,9 @@ pub fn render_frames(deck: &Deck, opts: &RenderOptions) -> Result<Vec<RenderedFr
     let sampling = match opts.detail {
         Detail::Points(n) => Sampling::Points(n),
         Detail::ToleranceMm(mm) => {
-            let scale = match opts.placement {
-                Placement::Scale(s) => s,
-                Placement::Fit => {
+            let scale = match opts.scaling {
+                Scaling::Scale(s) => s,
+                Scaling::Fit => {
                     let coarse = frames
                         .par_iter()
                         .map(|f| {
@@ -259,7 +259,7 @@ pub fn render_frames(deck: &Deck, opts: &RenderOptions) -> Result<Vec<RenderedFr
                         })
                         .collect::<Result<Vec<_>, _>>()?;
                     let map =
-                        PageMap::new(union_bounds(&coarse), drawing_area(opts)?, Placement::Fit)?;
+                        PageMap::new(union_bounds(&coarse), drawing_area(opts)?, Scaling::Fit)?;
                     map.scale
                 }
             };
@@ -331,7 +331,7 @@ pub fn optimize_sheets(sheets: Vec<Sheet>, opts: &RenderOptions) -> (Vec<Sheet>,
 pub fn layout(frames: &[RenderedFrame], opts: &RenderOptions) -> Result<Vec<Sheet>, RenderError> {
     let area = drawing_area(opts)?;
     let bounds = union_bounds(frames.iter().map(|f| &f.drawing));
-    let map = PageMap::new(bounds, area, opts.placement)?;
+    let map = PageMap::new(bounds, area, opts.scaling)?;
     let layer = |f: &RenderedFrame, map: &PageMap| Layer {
         name: format!("frame {:04}", f.frame.index),
         lines: f

@@ -10,7 +10,7 @@ use ovoid::device::{self, DeviceProfile, Job, JobOptions, Protocol};
 use ovoid::hidden::Method;
 use ovoid::output::files::{self, OutputFile};
 use ovoid::output::{json, svg};
-use ovoid::page::{Paper, Placement, Sheet, Tile};
+use ovoid::page::{Paper, Scaling, Sheet, Tile};
 use ovoid::render::{self, Detail, FrameRange, Layout, RenderOptions, RenderedFrame};
 
 use super::UsageError;
@@ -109,7 +109,7 @@ impl DrawArgs {
             frames: self.frames,
             paper: self.paper.clone(),
             margin: self.margin,
-            placement: self.scale.map_or(Placement::Fit, Placement::Scale),
+            scaling: self.scale.map_or(Scaling::Fit, Scaling::Scale),
             layout: match (self.layers, self.tile) {
                 (true, _) => Layout::Layers,
                 (false, Some(t)) => Layout::Tile(t),
