@@ -559,3 +559,102 @@ impl RawProfile {
         Ok(paper)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::device::registry::BUILTIN;
+
+    const GRBL: &str = include_str!("../../../devices/grbl-servo.toml");
+    const MARLIN: &str = include_str!("../../../devices/marlin-servo.toml");
+    const HP: &str = include_str!("../../../devices/hp7475a.toml");
+
+    fn message(text: &str) -> String {
+        match DeviceProfile::from_toml(text, "t.toml") {
+            Err(DeviceError::Invalid { message, .. }) => message,
+            other => panic!("expected an invalid profile, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn every_language_and_pen_combination_gives_its_machine_or_message() {
+        let hpgl_pen =
+            "[pen]\nmode = \"hpgl\"\ndown_delay_s = 0.05\nup_delay_s = 0.05\npen_change_s = 2.0\n";
+        let m280 = "[pen]\nmode = \"m280\"\nservo = 0\ndown_angle = 30.0\nup_angle = 90.0\ndown_delay_s = 0.2\nup_delay_s = 0.2\n";
+        let z = "[pen]\nmode = \"z\"\ndown_z = 0.0\nup_z = 3.0\nz_feed_mm_min = 1000.0\ndown_delay_s = 0.0\nup_delay_s = 0.0\n";
+        let swap_pen = |text: &str, pen: &str| {
+            let a = text.find("[pen]").unwrap();
+            let b = text.find("[motion]").unwrap();
+            format!("{}{pen}\n{}", &text[..a], &text[b..])
+        };
+        assert_eq!(
+            message(&HP.replacen("pens = 6", "pens = 6\ndialect = \"grbl\"", 1)),
+            "HP-GL profiles take no dialect"
+        );
+        assert_eq!(
+            message(&swap_pen(HP, z)),
+            "HP-GL profiles need pen mode 'hpgl'"
+        );
+        assert_eq!(
+            message(&GRBL.replacen("dialect = \"grbl\"\n", "", 1)),
+            "G-code profiles need dialect 'grbl' or 'marlin'"
+        );
+        assert_eq!(
+            message(&swap_pen(GRBL, hpgl_pen)),
+            "G-code profiles need pen mode 'spindle', 'z' or 'm280'"
+        );
+        assert_eq!(
+            message(&swap_pen(GRBL, m280)),
+            "Grbl has no M280; use pen mode 'spindle' or 'z'"
+        );
+        let grbl_z = DeviceProfile::from_toml(&swap_pen(GRBL, z), "t.toml").unwrap();
+        assert!(matches!(
+            grbl_z.machine,
+            Machine::Grbl(GrblMachine {
+                pen: GrblPen::Z(_),
+                decimals: 3
+            })
+        ));
+        let marlin_z = DeviceProfile::from_toml(&swap_pen(MARLIN, z), "t.toml").unwrap();
+        assert!(matches!(
+            marlin_z.machine,
+            Machine::Marlin(MarlinMachine {
+                pen: GcodePen::Z(_),
+                ..
+            })
+        ));
+        let hp = DeviceProfile::from_toml(HP, "t.toml").unwrap();
+        assert_eq!((hp.protocol(), hp.dialect()), (Protocol::Hpgl, None));
+        assert_eq!(hp.language_name(), "hpgl");
+        assert_eq!(marlin_z.language_name(), "gcode/marlin");
+        assert_eq!(grbl_z.gcode().map(|g| g.dialect), Some(Dialect::Grbl));
+    }
+
+    #[test]
+    fn a_bad_rotation_is_refused_with_its_degrees() {
+        let text = GRBL.replacen(
+            "origin_mm = [0.0, 0.0]",
+            "origin_mm = [0.0, 0.0]\nrotation = 45",
+            1,
+        );
+        assert_eq!(
+            message(&text),
+            "paper 'a4': rotation must be 0, 90, 180 or 270, got 45"
+        );
+    }
+
+    #[test]
+    fn profiles_print_back_as_they_were_read() {
+        for (file, text) in BUILTIN {
+            let p = DeviceProfile::from_toml(text, file).unwrap();
+            let shown = toml::to_string(&p).unwrap();
+            assert_eq!(DeviceProfile::from_toml(&shown, file).unwrap(), p, "{file}");
+            let raw: RawProfile = toml::from_str(text).unwrap();
+            assert_eq!(RawProfile::from_profile(&p), raw, "{file}");
+        }
+        // HP-GL has no decimals, yet a profile that sets them shows them.
+        let hp = HP.replacen("pens = 6", "pens = 6\ndecimals = 5", 1);
+        let shown = toml::to_string(&DeviceProfile::from_toml(&hp, "t.toml").unwrap()).unwrap();
+        assert!(shown.contains("\ndecimals = 5\n"), "{shown}");
+    }
+}
