@@ -10,7 +10,7 @@ use ovoid::device::{DeviceProfile, JobOptions, Protocol};
 use ovoid::hidden::Method;
 use ovoid::output::files::{self, OutputFile};
 use ovoid::output::{json, svg};
-use ovoid::page::{Paper, Placement, Tile};
+use ovoid::page::{Paper, Scaling, Tile};
 use ovoid::render::{
     self, Detail, DeviceJob, DeviceRender, FrameRange, Layout, RenderOptions, RenderedFrame,
 };
@@ -110,7 +110,7 @@ impl DrawArgs {
             frames: self.frames,
             paper: self.paper.clone(),
             margin: self.margin,
-            placement: self.scale.map_or(Placement::Fit, Placement::Scale),
+            scaling: self.scale.map_or(Scaling::Fit, Scaling::Scale),
             layout: match (self.layers, self.tile) {
                 (true, _) => Layout::Layers,
                 (false, Some(t)) => Layout::Tile(t),
@@ -380,11 +380,8 @@ fn device_files(args: &RenderArgs, out: &Path) -> Result<Option<Vec<OutputFile>>
     };
     let registry = registry(args.target.devices.as_deref())?;
     let profile = registry.get(name)?;
-    if profile.protocol != protocol {
-        let speaks = match profile.protocol {
-            Protocol::Hpgl => "hpgl",
-            Protocol::Gcode => "gcode",
-        };
+    if profile.protocol() != protocol {
+        let speaks = profile.protocol().name();
         return Err(UsageError(format!(
             "device '{}' speaks {speaks}, not {ext}: use --format {speaks}",
             profile.name

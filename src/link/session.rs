@@ -201,7 +201,7 @@ impl Connected<'_> {
 /// G-code devices keep the profile's.
 pub fn serial_for(profile: &DeviceProfile, handshake: HpglHandshake) -> Serial {
     let mut serial = profile.serial.clone();
-    if profile.protocol == Protocol::Hpgl {
+    if profile.protocol() == Protocol::Hpgl {
         serial.flow_control = match handshake {
             HpglHandshake::XonXoff => FlowControl::Software,
             HpglHandshake::Hardwire => FlowControl::Hardware,
