@@ -2,7 +2,7 @@
 //! the independent ray-casting oracle (tests/oracle), and the CLI's
 //! handling of frames the exact engine cannot draw.
 
-mod oracle;
+use crate::oracle;
 
 use std::fs;
 use std::path::{Path, PathBuf};

@@ -1,7 +1,7 @@
 //! The 1974 hidden-line engine on scenes whose answer is known by hand,
 //! and on random scenes checked by an independent ray test.
 
-mod scene;
+use crate::scene;
 
 use std::f64::consts::{PI, TAU};
 

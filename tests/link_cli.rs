@@ -2,14 +2,12 @@
 //! process, `ovoid plot` / `ovoid send` in another; a fault stops the plot
 //! with the command to resume, which then finishes it; Ctrl-C exits 130.
 
-mod link_common;
-
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
-use link_common::*;
+use crate::link_common::*;
 
 const OVOID: &str = env!("CARGO_BIN_EXE_ovoid");
 

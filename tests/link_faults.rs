@@ -3,11 +3,9 @@
 //! uninterrupted drawing, no stroke missing, at most the stroke in flight
 //! redrawn (two when the next stroke may be queued, `lookahead` 1).
 
-mod link_common;
-
 use std::path::Path;
 
-use link_common::*;
+use crate::link_common::*;
 use ovoid::device::{DeviceProfile, Job};
 use ovoid::link::{HpglHandshake, Journal, LinkError};
 use ovoid::simdev::Faults;

@@ -2,12 +2,10 @@
 //! stops the job before anything moves, a disk that fills up mid-job stops
 //! it safely with the last good journal intact, and Ctrl-C stops cleanly.
 
-mod link_common;
-
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use link_common::*;
+use crate::link_common::*;
 use ovoid::device::{DeviceProfile, Job};
 use ovoid::link::{
     CancelToken, HpglHandshake, Journal, LinkError, Plan, Progress, ProgressInfo, Stopped,

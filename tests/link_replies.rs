@@ -1,11 +1,9 @@
 //! Device replies that are split across reads, interleaved with status
 //! reports, or malformed; Grbl alarm at start with and without --unlock.
 
-mod link_common;
-
 use std::path::Path;
 
-use link_common::*;
+use crate::link_common::*;
 use ovoid::link::{HpglHandshake, LinkError};
 use ovoid::simdev::{Faults, SimOptions};
 

@@ -5,9 +5,7 @@
 //! device's speed and byte rate; Marlin, with one line in flight per round
 //! trip, the first eight frames of each deck.
 
-mod link_common;
-
-use link_common::*;
+use crate::link_common::*;
 use ovoid::link::{HpglHandshake, Journal, Plan};
 use ovoid::simdev::Faults;
 

@@ -1,9 +1,7 @@
 //! The simulated device executes at the time model's speed: its busy time
 //! over a job equals the simulator's plot-time estimate for the same bytes.
 
-mod link_common;
-
-use link_common::*;
+use crate::link_common::*;
 use ovoid::simdev::exec::Executor;
 
 #[test]

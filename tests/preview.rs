@@ -5,7 +5,7 @@
 //!   most 0.5 % of the pixels may differ by more than 32 levels in a channel.
 //! * On failure a three-panel image (expected | differences in red | actual)
 //!   is written to `target/preview-diff/DECK.png`.
-//! * `OVOID_BLESS=1 cargo test --test preview` rewrites the references; look
+//! * `OVOID_BLESS=1 cargo test --test tests preview::` rewrites the references; look
 //!   at every changed image before committing it.
 //! * The method is given explicitly (`--method 1974`) so that a change of the
 //!   default method does not change the pictures.
@@ -131,7 +131,7 @@ fn check_reference(deck: &str) {
     assert_eq!((got.width, got.height), (397, 561), "{deck}: A4 at 48 dpi");
     let want_bytes = std::fs::read(&reference).unwrap_or_else(|e| {
         panic!(
-            "{}: {e}; run `OVOID_BLESS=1 cargo test --test preview` to create it",
+            "{}: {e}; run `OVOID_BLESS=1 cargo test --test tests preview::` to create it",
             reference.display()
         )
     });

@@ -1,0 +1,42 @@
+//! The integration tests, in one binary (ripgrep's layout): each former
+//! test binary is a module here, the helpers they share are modules too.
+//! `cargo test --test tests NAME::` runs one of them, e.g.
+//! `cargo test --test tests preview::`.
+
+// Shared helpers.
+mod link_common;
+mod oracle;
+mod scene;
+
+// The tests.
+mod actions;
+mod cli;
+mod cohen;
+mod deck_errors;
+mod deck_parse;
+mod device_cli;
+mod device_clip;
+mod device_gcode_oracle;
+mod device_hp2xx;
+mod device_hpgl;
+mod device_profiles;
+mod device_roundtrip;
+mod device_snapshots;
+mod exact;
+mod exact_decks;
+mod hidden;
+mod link_cli;
+mod link_faults;
+mod link_journal;
+mod link_replies;
+mod link_stream;
+mod link_timing;
+mod optimize_cli;
+mod optimize_input;
+mod optimize_order;
+mod optimize_props;
+mod preview;
+mod preview_cli;
+mod script;
+mod sim_errors;
+mod sim_time;
