@@ -1,24 +1,16 @@
 //! The figure model and the report's actions, against hand-computed poses.
 
-use std::sync::Arc;
-
 use glam::{DMat3, DVec3};
 use ovoid::deck::{Axis, Deck, EllipsoidCard, JointCard, Span};
 use ovoid::figure::{ActionError, Figure, FigureError};
 use proptest::prelude::*;
 
+use crate::util::{span_in, v3 as v};
+
 const EPS: f64 = 1e-12;
 
 fn span(line: u32) -> Span {
-    Span {
-        file: Arc::from("fig.deck"),
-        line,
-        col: 1,
-    }
-}
-
-fn v(x: f64, y: f64, z: f64) -> DVec3 {
-    DVec3::new(x, y, z)
+    span_in("fig.deck", line)
 }
 
 type JointSpec<'a> = (&'a str, usize, DVec3, usize, DVec3);

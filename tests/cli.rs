@@ -1,52 +1,10 @@
 //! The real `ovoid` binary on every bundled deck, and on bad input.
 
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
-fn ovoid(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ovoid"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the ovoid binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-/// Every `.deck` file under `decks/`, figures included.
-fn all_decks() -> Vec<PathBuf> {
-    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
-        for entry in fs::read_dir(dir).expect("decks/ is readable").flatten() {
-            let p = entry.path();
-            if p.is_dir() {
-                walk(&p, out);
-            } else if p.extension().is_some_and(|e| e == "deck") {
-                out.push(p);
-            }
-        }
-    }
-    let mut out = Vec::new();
-    walk(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("decks"),
-        &mut out,
-    );
-    out.sort();
-    out
-}
-
-/// The decks that draw (the files in `decks/figures/` only define figures).
-fn animation_decks() -> Vec<PathBuf> {
-    all_decks()
-        .into_iter()
-        .filter(|p| {
-            p.parent()
-                .is_some_and(|d| d.file_name().is_some_and(|n| n == "decks"))
-        })
-        .collect()
-}
+use crate::util::{all_decks, decks, ovoid, text};
 
 fn frame_count(check_stdout: &str) -> usize {
     check_stdout
@@ -58,7 +16,7 @@ fn frame_count(check_stdout: &str) -> usize {
 
 #[test]
 fn the_bundled_decks_are_there() {
-    let decks = animation_decks();
+    let decks = decks();
     let names: Vec<String> = decks
         .iter()
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
@@ -97,7 +55,7 @@ fn every_deck_checks() {
 
 #[test]
 fn every_animation_deck_renders_to_json_with_every_frame() {
-    for deck in animation_decks() {
+    for deck in decks() {
         let d = deck.to_str().unwrap();
         let frames = frame_count(&text(&ovoid(&["check", d]).stdout));
         assert!(frames >= 1, "{d} draws nothing");
@@ -132,7 +90,7 @@ fn every_animation_deck_renders_to_json_with_every_frame() {
 #[test]
 fn every_animation_deck_renders_to_svg_files() {
     let dir = tempfile::tempdir().unwrap();
-    for deck in animation_decks() {
+    for deck in decks() {
         let d = deck.to_str().unwrap();
         let stem = deck.file_stem().unwrap().to_str().unwrap();
         let frames = frame_count(&text(&ovoid(&["check", d]).stdout));
@@ -190,22 +148,27 @@ fn layers_and_tiles_make_one_page() {
     assert!(svg.contains("inkscape:label=\"frames 0001-0004\""), "{svg}");
 }
 
-#[test]
-fn a_bad_deck_exits_1_with_its_location_and_writes_nothing() {
-    let dir = tempfile::tempdir().unwrap();
-    let deck = dir.path().join("bad.deck");
-    fs::write(
-        &deck,
-        "ellipsoid body 1 2 3\nview 0 0 100\ndraw\nshfit 1 2 3\n",
-    )
-    .unwrap();
-    let out_stem = dir.path().join("bad");
-    let out = ovoid(&[
+/// `deck_text` written to `NAME.deck` in `dir` and rendered to `dir/NAME`.
+fn render_written(dir: &Path, name: &str, deck_text: &str) -> Output {
+    let deck = dir.join(format!("{name}.deck"));
+    fs::write(&deck, deck_text).unwrap();
+    let out_stem = dir.join(name);
+    ovoid(&[
         "render",
         deck.to_str().unwrap(),
         "-o",
         out_stem.to_str().unwrap(),
-    ]);
+    ])
+}
+
+#[test]
+fn a_bad_deck_exits_1_with_its_location_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = render_written(
+        dir.path(),
+        "bad",
+        "ellipsoid body 1 2 3\nview 0 0 100\ndraw\nshfit 1 2 3\n",
+    );
     assert_eq!(out.status.code(), Some(1));
     let err = text(&out.stderr);
     assert!(err.contains("bad.deck:4:1"), "{err}");
@@ -221,20 +184,12 @@ fn a_bad_deck_exits_1_with_its_location_and_writes_nothing() {
 #[test]
 fn a_frame_behind_the_eye_exits_1_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
-    let deck = dir.path().join("behind.deck");
     // The second frame moves the sphere behind the observer.
-    fs::write(
-        &deck,
+    let out = render_written(
+        dir.path(),
+        "behind",
         "ellipsoid ball 10 10 10\nview 0 0 100\nshift 0 0 200\ndraw\nshift 0 0 -400\ndraw\n",
-    )
-    .unwrap();
-    let out_stem = dir.path().join("behind");
-    let out = ovoid(&[
-        "render",
-        deck.to_str().unwrap(),
-        "-o",
-        out_stem.to_str().unwrap(),
-    ]);
+    );
     assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
     assert!(
         text(&out.stderr).contains("behind.deck:6"),

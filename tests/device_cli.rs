@@ -1,15 +1,10 @@
 //! `ovoid devices` and `ovoid sim` through the binary.
 
-use std::process::{Command, Output};
+use std::process::Output;
 
-use ovoid::device::{DeviceProfile, DeviceRegistry};
+use ovoid::device::DeviceProfile;
 
-fn ovoid(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ovoid"))
-        .args(args)
-        .output()
-        .expect("run ovoid")
-}
+use crate::util::{ovoid, profile};
 
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
@@ -30,13 +25,7 @@ fn devices_lists_and_shows_profiles() {
     assert!(o.status.success());
     // What `show` prints is a profile that loads back to the same values.
     let back = DeviceProfile::from_toml(&stdout(&o), "shown.toml").unwrap();
-    assert_eq!(
-        &back,
-        DeviceRegistry::builtin()
-            .unwrap()
-            .get("marlin-servo")
-            .unwrap()
-    );
+    assert_eq!(back, profile("marlin-servo"));
     let o = ovoid(&["devices", "show", "hp7457a"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("did you mean 'hp7475a'"));

@@ -2,33 +2,20 @@
 //! with clipping on, cut exactly at the border.
 
 use glam::DVec2;
-use ovoid::device::{DeviceError, DeviceRegistry, JobOptions, write_job};
+use ovoid::device::{DeviceError, JobOptions, write_job};
 use ovoid::geom::Polyline;
-use ovoid::page::{Layer, Paper, Sheet};
+use ovoid::page::{Paper, Sheet};
 use ovoid::sim::simulate_on;
 
-fn v(x: f64, y: f64) -> DVec2 {
-    DVec2::new(x, y)
-}
+use crate::util::{a4_sheet, clipped, profile, sheet_on, v};
 
 fn a4(lines: Vec<Polyline>) -> Sheet {
-    Sheet {
-        paper: Paper {
-            name: "a4".into(),
-            width: 297.0,
-            height: 210.0,
-        },
-        layers: vec![Layer {
-            name: "body".into(),
-            lines,
-        }],
-    }
+    a4_sheet(vec![("body", lines)])
 }
 
 #[test]
 fn a_drawing_that_does_not_fit_is_refused_with_where_and_why() {
-    let reg = DeviceRegistry::builtin().unwrap();
-    let hp = reg.get("hp7550a").unwrap();
+    let hp = &profile("hp7550a");
     let fits = a4(vec![Polyline::open(vec![v(50.0, 50.0), v(60.0, 60.0)])]);
     // HP 7550A on A4: clip x 12..283.75 mm, y 4..194 mm on the page.
     let off = a4(vec![
@@ -54,8 +41,7 @@ fn a_drawing_that_does_not_fit_is_refused_with_where_and_why() {
 
 #[test]
 fn clipping_cuts_exactly_at_the_hard_clip_border() {
-    let reg = DeviceRegistry::builtin().unwrap();
-    let hp = reg.get("hp7550a").unwrap();
+    let hp = &profile("hp7550a");
     // Device = (page - (12, 4)) / 0.025. Border x = 283.75 mm -> 10870 units.
     let sheet = a4(vec![
         // Crosses the whole width at y = 100 mm: kept from x 12 to 283.75.
@@ -72,15 +58,7 @@ fn clipping_cuts_exactly_at_the_hard_clip_border() {
         // Wholly off the clip area: vanishes.
         Polyline::open(vec![v(1.0, 1.0), v(5.0, 2.0)]),
     ]);
-    let job = write_job(
-        &[sheet],
-        hp,
-        &JobOptions {
-            clip: true,
-            ..JobOptions::default()
-        },
-    )
-    .unwrap();
+    let job = write_job(&[sheet], hp, &clipped()).unwrap();
     let r = simulate_on(&job.files()[0], hp, "a4").unwrap();
     assert!(r.messages.is_empty(), "{:?}", r.messages);
     let strokes: Vec<Vec<DVec2>> = r.record.strokes.iter().map(|s| s.points.clone()).collect();
@@ -96,18 +74,9 @@ fn clipping_cuts_exactly_at_the_hard_clip_border() {
 
 #[test]
 fn non_finite_points_and_empty_jobs_are_refused() {
-    let reg = DeviceRegistry::builtin().unwrap();
-    let g = reg.get("grbl-z").unwrap();
+    let g = &profile("grbl-z");
     let bad = a4(vec![Polyline::open(vec![v(50.0, 50.0), v(f64::NAN, 60.0)])]);
-    let err = write_job(
-        &[bad],
-        g,
-        &JobOptions {
-            clip: true,
-            ..JobOptions::default()
-        },
-    )
-    .unwrap_err();
+    let err = write_job(&[bad], g, &clipped()).unwrap_err();
     assert!(
         matches!(
             err,
@@ -124,12 +93,13 @@ fn non_finite_points_and_empty_jobs_are_refused() {
         Err(DeviceError::Empty)
     ));
     // A sheet no paper of the device matches names the papers it has.
+    let a0 = Paper {
+        name: "a0".into(),
+        width: 1189.0,
+        height: 841.0,
+    };
     let big = Sheet {
-        paper: Paper {
-            name: "a0".into(),
-            width: 1189.0,
-            height: 841.0,
-        },
+        paper: a0,
         layers: vec![],
     };
     let err = write_job(&[big], g, &JobOptions::default())
@@ -144,8 +114,7 @@ fn non_finite_points_and_empty_jobs_are_refused() {
 #[test]
 fn drawable_area_and_required_margin_on_a_portrait_sheet() {
     use ovoid::device::{drawable_area, required_margin};
-    let reg = DeviceRegistry::builtin().unwrap();
-    let hp = reg.get("hp7475a").unwrap();
+    let hp = &profile("hp7475a");
     let portrait: Paper = "a4".parse().unwrap();
     // Landscape paper: clip x 10..10+11040u, y 4..4+7721u (u = 0.02488 mm).
     // The portrait sheet is that turned a quarter: its x runs down the
@@ -169,12 +138,6 @@ fn drawable_area_and_required_margin_on_a_portrait_sheet() {
         v(210.0 - m, 297.0 - m),
         v(m, 297.0 - m),
     ])];
-    let sheet = Sheet {
-        paper: portrait,
-        layers: vec![Layer {
-            name: "frame".into(),
-            lines,
-        }],
-    };
+    let sheet = sheet_on(portrait, vec![("frame", lines)]);
     assert!(write_job(&[sheet], hp, &JobOptions::default()).is_ok());
 }

@@ -2,10 +2,12 @@
 //! crate without diagnostics, and fits the firmware's line limit.
 
 use glam::DVec2;
-use ovoid::device::{DeviceRegistry, JobOptions, Protocol, write_job};
+use ovoid::device::{JobOptions, Protocol, write_job};
 use ovoid::geom::Polyline;
-use ovoid::page::{Layer, Paper, Sheet};
+use ovoid::page::Sheet;
 use proptest::prelude::*;
+
+use crate::util::{a4_sheet, registry};
 
 fn check_all_lines(text: &str, max_line: usize, ctx: &str) {
     for (n, line) in text.split_inclusive('\n').enumerate() {
@@ -37,23 +39,7 @@ fn check_all_lines(text: &str, max_line: usize, ctx: &str) {
 }
 
 fn sheet(lines: Vec<Polyline>) -> Sheet {
-    Sheet {
-        paper: Paper {
-            name: "a4".into(),
-            width: 297.0,
-            height: 210.0,
-        },
-        layers: vec![
-            Layer {
-                name: "one".into(),
-                lines: lines.clone(),
-            },
-            Layer {
-                name: "two".into(),
-                lines,
-            },
-        ],
-    }
+    a4_sheet(vec![("one", lines.clone()), ("two", lines)])
 }
 
 proptest! {
@@ -64,7 +50,7 @@ proptest! {
         lines in proptest::collection::vec(proptest::collection::vec((5.0f64..292.0, 5.0f64..205.0), 1..20), 1..10),
         pause in any::<bool>(),
     ) {
-        let reg = DeviceRegistry::builtin().unwrap();
+        let reg = registry();
         let polys: Vec<Polyline> = lines
             .into_iter()
             .map(|pts| Polyline::open(pts.into_iter().map(|(x, y)| DVec2::new(x, y)).collect()))

@@ -8,9 +8,10 @@
 use std::process::Command;
 
 use glam::DVec2;
-use ovoid::device::{DeviceRegistry, JobOptions, Protocol, write_job};
+use ovoid::device::{JobOptions, Protocol, write_job};
 use ovoid::geom::Polyline;
-use ovoid::page::{Layer, Paper, Sheet};
+
+use crate::util::{paper_of, registry, sheet_on};
 
 fn hp2xx_available() -> bool {
     Command::new("hp2xx").arg("-V").output().is_ok()
@@ -26,7 +27,7 @@ fn hp2xx_reads_every_hpgl_profile_output() {
         eprintln!("skipping: hp2xx is not installed (apt-get install -y hp2xx)");
         return;
     }
-    let reg = DeviceRegistry::builtin().unwrap();
+    let reg = registry();
     let dir = tempfile::tempdir().unwrap();
     for profile in reg.iter().filter(|p| p.protocol == Protocol::Hpgl) {
         let paper = &profile.papers[0];
@@ -41,28 +42,16 @@ fn hp2xx_reads_every_hpgl_profile_output() {
                 mm(lo + (hi - lo) * DVec2::new(i as f64 / 199.0, ((i * 37) % 101) as f64 / 100.0))
             })
             .collect();
-        let sheet = Sheet {
-            paper: Paper {
-                name: paper.name.clone(),
-                width: paper.width_mm,
-                height: paper.height_mm,
-            },
-            layers: vec![
-                Layer {
-                    name: "walk".into(),
-                    lines: vec![Polyline::open(walk)],
-                },
-                Layer {
-                    name: "box".into(),
-                    lines: vec![Polyline::closed(vec![
-                        mm(lo),
-                        mm(DVec2::new(hi.x, lo.y)),
-                        mm(hi),
-                        mm(DVec2::new(lo.x, hi.y)),
-                    ])],
-                },
-            ],
-        };
+        let border = Polyline::closed(vec![
+            mm(lo),
+            mm(DVec2::new(hi.x, lo.y)),
+            mm(hi),
+            mm(DVec2::new(lo.x, hi.y)),
+        ]);
+        let sheet = sheet_on(
+            paper_of(paper),
+            [("walk", vec![Polyline::open(walk)]), ("box", vec![border])],
+        );
         let job = write_job(&[sheet], profile, &JobOptions::default()).unwrap();
         let path = dir.path().join(format!("{}.hpgl", profile.name));
         std::fs::write(&path, &job.files()[0]).unwrap();

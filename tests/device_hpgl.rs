@@ -2,23 +2,15 @@
 //! mode, stroke indices on commands.
 
 use glam::DVec2;
-use ovoid::device::{CommandKind, DeviceRegistry, JobOptions, write_job};
+use ovoid::device::{CommandKind, JobOptions, write_job};
 use ovoid::geom::Polyline;
-use ovoid::page::{Layer, Paper, Sheet};
+use ovoid::page::Sheet;
 use ovoid::sim::simulate_on;
 
+use crate::util::{a4_sheet, profile};
+
 fn sheet(lines: Vec<Polyline>) -> Sheet {
-    Sheet {
-        paper: Paper {
-            name: "a4".into(),
-            width: 297.0,
-            height: 210.0,
-        },
-        layers: vec![Layer {
-            name: "l".into(),
-            lines,
-        }],
-    }
+    a4_sheet(vec![("l", lines)])
 }
 
 /// HP 7550A on A4: device = (page - (12, 4)) / 0.025, so page = 12 + d/40, 4 + d/40.
@@ -28,8 +20,7 @@ fn page(dx: f64, dy: f64) -> DVec2 {
 
 #[test]
 fn each_stroke_takes_the_shorter_of_absolute_and_relative() {
-    let reg = DeviceRegistry::builtin().unwrap();
-    let hp = reg.get("hp7550a").unwrap();
+    let hp = &profile("hp7550a");
     let s = sheet(vec![
         // First stroke: position unknown after IN, so absolute.
         Polyline::open(vec![page(10000.0, 7000.0), page(10010.0, 7000.0)]),
@@ -72,8 +63,7 @@ fn each_stroke_takes_the_shorter_of_absolute_and_relative() {
 fn relative_coordinates_do_not_drift() {
     // 3000 steps of 0.3 plotter units: relative deltas are 0 or 1, but
     // every point must land on its own rounded absolute position.
-    let reg = DeviceRegistry::builtin().unwrap();
-    let hp = reg.get("hp7550a").unwrap();
+    let hp = &profile("hp7550a");
     let pts: Vec<DVec2> = (0..3000)
         .map(|i| page(500.0 + 0.3 * i as f64, 500.0 + 0.17 * i as f64))
         .collect();

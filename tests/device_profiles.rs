@@ -4,9 +4,11 @@
 
 use ovoid::device::{DeviceError, DeviceProfile, DeviceRegistry, PenLift, Protocol};
 
+use crate::util::registry;
+
 #[test]
 fn builtin_profiles_are_consistent() {
-    let reg = DeviceRegistry::builtin().unwrap();
+    let reg = registry();
     let names = reg.names();
     for want in [
         "hp7470a",
@@ -119,7 +121,7 @@ fn builtin_profiles_are_consistent() {
 
 #[test]
 fn hp_units_follow_the_references() {
-    let reg = DeviceRegistry::builtin().unwrap();
+    let reg = registry();
     // The 7475A manual's 0.02488 mm; the HP-GL standard 0.025 mm elsewhere
     // (vpype#848: the 7550A is 0.025 mm).
     assert_eq!(reg.get("hp7475a").unwrap().unit_mm, 0.02488);
@@ -222,7 +224,7 @@ fn a_devices_directory_adds_and_overrides_profiles() {
 
 #[test]
 fn unknown_device_suggests_the_nearest_name() {
-    let reg = DeviceRegistry::builtin().unwrap();
+    let reg = registry();
     let err = reg.get("grbl-sevro").unwrap_err().to_string();
     assert!(err.contains("did you mean 'grbl-servo'"), "{err}");
     let err = reg.get("laser").unwrap_err().to_string();

@@ -5,11 +5,13 @@
 //! and no device report.
 
 use glam::DVec2;
-use ovoid::device::{DeviceProfile, DeviceRegistry, JobOptions, PaperSpec, Protocol, write_job};
+use ovoid::device::{DeviceProfile, JobOptions, PaperSpec, Protocol, write_job};
 use ovoid::geom::Polyline;
-use ovoid::page::{Layer, Paper, Sheet};
+use ovoid::page::{Paper, Sheet};
 use ovoid::sim::{SimReport, simulate_on};
 use proptest::prelude::*;
+
+use crate::util::{self, paper_of, profile, registry};
 
 /// The oracle: page mm → device units for an unrotated paper, rounded to
 /// the device grid (1 plotter unit, or 10^-decimals mm).
@@ -34,21 +36,11 @@ fn clip_on_page(profile: &DeviceProfile, paper: &PaperSpec) -> (DVec2, DVec2) {
 }
 
 fn sheet_on(paper: &PaperSpec, layers: Vec<Vec<Polyline>>) -> Sheet {
-    Sheet {
-        paper: Paper {
-            name: paper.name.clone(),
-            width: paper.width_mm,
-            height: paper.height_mm,
-        },
-        layers: layers
-            .into_iter()
-            .enumerate()
-            .map(|(i, lines)| Layer {
-                name: format!("layer{i}"),
-                lines,
-            })
-            .collect(),
-    }
+    let named = layers
+        .into_iter()
+        .enumerate()
+        .map(|(i, lines)| (format!("layer{i}"), lines));
+    util::sheet_on(paper_of(paper), named)
 }
 
 /// Check one simulated sheet against the sheet's polylines.
@@ -146,8 +138,7 @@ fn per_layer() -> JobOptions {
 
 #[test]
 fn by_default_every_layer_is_drawn_with_pen_1() {
-    let reg = DeviceRegistry::builtin().unwrap();
-    let profile = reg.get("hp7475a").unwrap();
+    let profile = &profile("hp7475a");
     let paper = &profile.papers[0];
     let sheet = sheet_on(paper, hand_made(paper, profile));
     assert!(
@@ -226,7 +217,7 @@ fn hand_made(paper: &PaperSpec, profile: &DeviceProfile) -> Vec<Vec<Polyline>> {
 
 #[test]
 fn hand_made_sheets_round_trip_on_every_profile_and_paper() {
-    let reg = DeviceRegistry::builtin().unwrap();
+    let reg = registry();
     for profile in reg.iter() {
         for paper in &profile.papers {
             run_one(profile, paper, hand_made(paper, profile));
@@ -236,7 +227,7 @@ fn hand_made_sheets_round_trip_on_every_profile_and_paper() {
 
 #[test]
 fn several_sheets_feed_or_split_into_files() {
-    let reg = DeviceRegistry::builtin().unwrap();
+    let reg = registry();
     for profile in reg.iter() {
         let paper = &profile.papers[0];
         let a = sheet_on(paper, hand_made(paper, profile));
@@ -291,7 +282,7 @@ proptest! {
 
     #[test]
     fn random_sheets_round_trip(layers in arb_layers(), which in 0usize..64) {
-        let reg = DeviceRegistry::builtin().unwrap();
+        let reg = registry();
         let profiles: Vec<&DeviceProfile> = reg.iter().collect();
         for profile in profiles {
             let paper = &profile.papers[which % profile.papers.len()];
@@ -317,22 +308,14 @@ fn portrait_sheet_turns_a_quarter_onto_landscape_paper() {
     // HP 7475A A4 is loaded landscape (297 x 210), origin (10, 4) mm,
     // 0.02488 mm units. A portrait sheet point (x, y) lies on the paper at
     // (y, 210 - x), so device = ((y - 10) / u, (206 - x) / u).
-    let reg = DeviceRegistry::builtin().unwrap();
-    let hp = reg.get("hp7475a").unwrap();
-    let sheet = Sheet {
-        paper: Paper {
-            name: "a4".into(),
-            width: 210.0,
-            height: 297.0,
-        },
-        layers: vec![Layer {
-            name: "l".into(),
-            lines: vec![Polyline::open(vec![
-                DVec2::new(20.0, 30.0),
-                DVec2::new(100.0, 250.0),
-            ])],
-        }],
+    let hp = &profile("hp7475a");
+    let a4_portrait = Paper {
+        name: "a4".into(),
+        width: 210.0,
+        height: 297.0,
     };
+    let line = Polyline::open(vec![DVec2::new(20.0, 30.0), DVec2::new(100.0, 250.0)]);
+    let sheet = util::sheet_on(a4_portrait, [("l", vec![line])]);
     let job = write_job(std::slice::from_ref(&sheet), hp, &JobOptions::default()).unwrap();
     let r = simulate_on(&job.files()[0], hp, "a4").unwrap();
     assert!(r.messages.is_empty(), "{:?}", r.messages);
@@ -349,22 +332,14 @@ fn portrait_sheet_turns_a_quarter_onto_landscape_paper() {
 
 #[test]
 fn a_smaller_sheet_on_a_named_paper_sits_at_its_lower_left() {
-    let reg = DeviceRegistry::builtin().unwrap();
-    let hp = reg.get("hp7550a").unwrap();
-    let sheet = Sheet {
-        paper: Paper {
-            name: "postcard".into(),
-            width: 148.0,
-            height: 105.0,
-        },
-        layers: vec![Layer {
-            name: "l".into(),
-            lines: vec![Polyline::open(vec![
-                DVec2::new(30.0, 20.0),
-                DVec2::new(50.0, 20.0),
-            ])],
-        }],
+    let hp = &profile("hp7550a");
+    let postcard = Paper {
+        name: "postcard".into(),
+        width: 148.0,
+        height: 105.0,
     };
+    let line = Polyline::open(vec![DVec2::new(30.0, 20.0), DVec2::new(50.0, 20.0)]);
+    let sheet = util::sheet_on(postcard, [("l", vec![line])]);
     assert!(
         write_job(std::slice::from_ref(&sheet), hp, &JobOptions::default()).is_err(),
         "no paper matches a postcard"
@@ -388,16 +363,9 @@ fn a_smaller_sheet_on_a_named_paper_sits_at_its_lower_left() {
 #[test]
 fn every_deck_round_trips_on_every_profile() {
     use ovoid::render::{self, Detail, Layout, RenderOptions};
-    let decks_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("decks");
-    let mut decks: Vec<_> = std::fs::read_dir(&decks_dir)
-        .unwrap()
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|e| e == "deck"))
-        .collect();
-    decks.sort();
+    let decks = util::decks();
     assert!(decks.len() >= 5, "{decks:?}");
-    let reg = DeviceRegistry::builtin().unwrap();
+    let reg = registry();
     for path in &decks {
         let deck = ovoid::deck::parse_file(path).unwrap();
         let base = RenderOptions {

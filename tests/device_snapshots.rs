@@ -2,44 +2,33 @@
 //! Each snapshot was checked by hand against the profile's numbers (see
 //! the comments); `cargo insta review` shows any change.
 
-use glam::DVec2;
-use ovoid::device::{DeviceRegistry, JobOptions, write_job};
+use ovoid::device::{JobOptions, write_job};
 use ovoid::geom::Polyline;
-use ovoid::page::{Layer, Paper, Sheet};
+use ovoid::page::Sheet;
 
-fn v(x: f64, y: f64) -> DVec2 {
-    DVec2::new(x, y)
-}
+use crate::util::{a4_sheet, profile, v};
 
 /// A4 landscape: a triangle and a short tick in layer 1, a line in layer 2.
 fn small_sheet() -> Sheet {
-    Sheet {
-        paper: Paper {
-            name: "a4".into(),
-            width: 297.0,
-            height: 210.0,
-        },
-        layers: vec![
-            Layer {
-                name: "outline".into(),
-                lines: vec![
-                    Polyline::closed(vec![v(20.0, 20.0), v(60.0, 20.0), v(60.0, 50.0)]),
-                    Polyline::open(vec![v(70.0, 70.0), v(71.0, 72.0)]),
-                ],
-            },
-            Layer {
-                name: "detail".into(),
-                lines: vec![Polyline::open(vec![v(100.0, 100.0), v(150.0, 120.0)])],
-            },
-        ],
-    }
+    a4_sheet(vec![
+        (
+            "outline",
+            vec![
+                Polyline::closed(vec![v(20.0, 20.0), v(60.0, 20.0), v(60.0, 50.0)]),
+                Polyline::open(vec![v(70.0, 70.0), v(71.0, 72.0)]),
+            ],
+        ),
+        (
+            "detail",
+            vec![Polyline::open(vec![v(100.0, 100.0), v(150.0, 120.0)])],
+        ),
+    ])
 }
 
 fn text(device: &str, sheet: &Sheet) -> String {
-    let reg = DeviceRegistry::builtin().unwrap();
     let job = write_job(
         std::slice::from_ref(sheet),
-        reg.get(device).unwrap(),
+        &profile(device),
         &JobOptions::default(),
     )
     .unwrap();
@@ -61,26 +50,17 @@ fn hpgl_hp7475a_small_sheet() {
 
 #[test]
 fn hpgl_hp7440a_splits_long_strokes_for_its_60_byte_buffer() {
-    let sheet = Sheet {
-        paper: Paper {
-            name: "a4".into(),
-            width: 297.0,
-            height: 210.0,
-        },
-        layers: vec![Layer {
-            name: "zigzag".into(),
-            lines: vec![Polyline::open(
-                (0..12)
-                    .map(|i| {
-                        v(
-                            100.0 + 10.0 * i as f64,
-                            if i % 2 == 0 { 100.0 } else { 150.0 },
-                        )
-                    })
-                    .collect(),
-            )],
-        }],
-    };
+    let zigzag = Polyline::open(
+        (0..12)
+            .map(|i| {
+                v(
+                    100.0 + 10.0 * i as f64,
+                    if i % 2 == 0 { 100.0 } else { 150.0 },
+                )
+            })
+            .collect(),
+    );
+    let sheet = a4_sheet(vec![("zigzag", vec![zigzag])]);
     let out = text("hp7440a", &sheet);
     for instr in out.split_inclusive(';') {
         assert!(instr.len() <= 60, "{instr}");

@@ -1,8 +1,8 @@
 //! The exact engine against hand geometry and the independent ray-casting
 //! oracle (tests/oracle).
 
-use crate::oracle;
-use crate::scene;
+use crate::util::oracle;
+use crate::util::scene;
 
 use glam::{DMat3, DVec2, DVec3};
 use ovoid::figure::Ellipsoid;

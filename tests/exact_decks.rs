@@ -2,31 +2,16 @@
 //! the independent ray-casting oracle (tests/oracle), and the CLI's
 //! handling of frames the exact engine cannot draw.
 
-use crate::oracle;
-
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use ovoid::hidden::{EngineOptions, Method, Sampling, render};
 use ovoid::script;
 
-/// The animation decks (the files in `decks/figures/` only define figures).
-fn animation_decks() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("decks");
-    let mut out: Vec<PathBuf> = fs::read_dir(dir)
-        .expect("decks/ is readable")
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|e| e == "deck"))
-        .collect();
-    out.sort();
-    out
-}
+use crate::util::{decks, oracle, ovoid};
 
 #[test]
 fn every_deck_matches_the_ray_casting_oracle() {
-    let decks = animation_decks();
+    let decks = decks();
     assert!(decks.len() >= 5, "{decks:?}");
     for path in decks {
         let deck = ovoid::deck::parse_file(&path).expect("bundled deck parses");
@@ -86,16 +71,14 @@ fn the_cli_refuses_a_frame_with_the_eye_inside_an_ellipsoid() {
             let outdir = dir.path().join(format!("{name}-{method}"));
             fs::create_dir(&outdir).unwrap();
             let out = outdir.join(name);
-            let o = Command::new(env!("CARGO_BIN_EXE_ovoid"))
-                .args([
-                    "render",
-                    deck.to_str().unwrap(),
-                    "-o",
-                    out.to_str().unwrap(),
-                ])
-                .args(["--method", method])
-                .output()
-                .unwrap();
+            let o = ovoid(&[
+                "render",
+                deck.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                "--method",
+                method,
+            ]);
             let err = String::from_utf8_lossy(&o.stderr);
             if method == "1974" && name == "crossing" {
                 // The report's outline (the great circle at z = 1) is in
@@ -124,18 +107,15 @@ fn the_cli_refuses_a_frame_with_the_eye_inside_an_ellipsoid() {
 fn the_cli_prints_stats_per_frame() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("wave");
-    let o = Command::new(env!("CARGO_BIN_EXE_ovoid"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args([
-            "render",
-            "decks/wave.deck",
-            "-o",
-            out.to_str().unwrap(),
-            "--stats",
-        ])
-        .args(["--frames", "1-3"])
-        .output()
-        .unwrap();
+    let o = ovoid(&[
+        "render",
+        "decks/wave.deck",
+        "-o",
+        out.to_str().unwrap(),
+        "--stats",
+        "--frames",
+        "1-3",
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     for k in 1..=3 {

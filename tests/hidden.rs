@@ -1,7 +1,7 @@
 //! The 1974 hidden-line engine on scenes whose answer is known by hand,
 //! and on random scenes checked by an independent ray test.
 
-use crate::scene;
+use crate::util::scene;
 
 use std::f64::consts::{PI, TAU};
 

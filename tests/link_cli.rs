@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
-use crate::link_common::*;
+use crate::util::link::*;
+use crate::util::profile;
 
 const OVOID: &str = env!("CARGO_BIN_EXE_ovoid");
 

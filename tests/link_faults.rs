@@ -5,7 +5,8 @@
 
 use std::path::Path;
 
-use crate::link_common::*;
+use crate::util::link::*;
+use crate::util::profile;
 use ovoid::device::{DeviceProfile, Job};
 use ovoid::link::{HpglHandshake, Journal, LinkError};
 use ovoid::simdev::Faults;

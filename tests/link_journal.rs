@@ -5,7 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::link_common::*;
+use crate::util::link::*;
+use crate::util::profile;
 use ovoid::device::{DeviceProfile, Job};
 use ovoid::link::{
     CancelToken, HpglHandshake, Journal, LinkError, Plan, Progress, ProgressInfo, Stopped,
@@ -138,12 +139,7 @@ fn disk_full_mid_job_stops_safely_and_keeps_the_last_journal() {
     // Free the space, resume.
     std::fs::remove_file(mnt.join("filler")).expect("rm");
     let d2 = resume(&job, &p, 200.0, &so, j, "full disk");
-    let redrawn = union_redrawn(
-        &want,
-        &strokes(&d1.report.record),
-        &strokes(&d2.report.record),
-        false,
-    );
+    let redrawn = resumed_redraws(&want, &d1, &d2);
     assert!(redrawn <= 2, "{redrawn}");
 }
 
@@ -263,10 +259,5 @@ fn second_interrupt_stops_at_once() {
     assert!(tail.ends_with("PU;SP0;"), "{tail:?}");
     let j = Journal::load(&jpath).expect("journal");
     let d2 = resume(&job, &p, 200.0, &so, j, "second interrupt");
-    union_redrawn(
-        &want,
-        &strokes(&d1.report.record),
-        &strokes(&d2.report.record),
-        false,
-    );
+    resumed_redraws(&want, &d1, &d2);
 }

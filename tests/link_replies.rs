@@ -3,7 +3,8 @@
 
 use std::path::Path;
 
-use crate::link_common::*;
+use crate::util::link::*;
+use crate::util::profile;
 use ovoid::link::{HpglHandshake, LinkError};
 use ovoid::simdev::{Faults, SimOptions};
 

@@ -5,7 +5,8 @@
 //! device's speed and byte rate; Marlin, with one line in flight per round
 //! trip, the first eight frames of each deck.
 
-use crate::link_common::*;
+use crate::util::link::*;
+use crate::util::{decks, profile};
 use ovoid::link::{HpglHandshake, Journal, Plan};
 use ovoid::simdev::Faults;
 
@@ -127,12 +128,7 @@ fn sheets_pause_for_the_operator_between_them() {
         assert!(r.is_err(), "{dev}: the fault stops the job");
         let j = Journal::load(&jp).expect("journal");
         let d2 = resume(&job, &p, 200.0, &so, j, dev);
-        let redrawn = union_redrawn(
-            &want,
-            &strokes(&d1.report.record),
-            &strokes(&d2.report.record),
-            false,
-        );
+        let redrawn = resumed_redraws(&want, &d1, &d2);
         assert!(redrawn <= 2, "{dev}: {redrawn}");
     }
 }

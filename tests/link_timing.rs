@@ -1,7 +1,8 @@
 //! The simulated device executes at the time model's speed: its busy time
 //! over a job equals the simulator's plot-time estimate for the same bytes.
 
-use crate::link_common::*;
+use crate::util::link::*;
+use crate::util::{decks, profile};
 use ovoid::simdev::exec::Executor;
 
 #[test]

@@ -3,10 +3,12 @@
 //! with strokes worked out by hand from each fixture.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use glam::DVec2;
 use resvg::usvg::roxmltree;
+
+use crate::util::{ovoid, seg_dist, text};
 
 const INKSCAPE_NS: &str = "http://www.inkscape.org/namespaces/inkscape";
 
@@ -14,13 +16,6 @@ fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures/svg")
         .join(name)
-}
-
-fn ovoid(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ovoid"))
-        .args(args)
-        .output()
-        .expect("the ovoid binary runs")
 }
 
 /// A stroke as drawn: its points (SVG coordinates) and whether it closes.
@@ -100,16 +95,6 @@ fn parse_path(d: &str) -> Stroke {
     Stroke { points, closed }
 }
 
-fn seg_dist(p: DVec2, (u, v): (DVec2, DVec2)) -> f64 {
-    let d = v - u;
-    let t = if d.length_squared() > 0.0 {
-        ((p - u).dot(d) / d.length_squared()).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(u + d * t)
-}
-
 /// The largest distance from points sampled along `a` to the strokes `b`.
 fn directed(a: &[Stroke], b: &[Stroke]) -> f64 {
     let sb: Vec<_> = b.iter().flat_map(Stroke::segments).collect();
@@ -135,6 +120,20 @@ fn same_drawing(got: &[Stroke], want: &[Stroke], tol: f64) {
     );
 }
 
+/// `ovoid optimize` on the fixture `svg`, written to `out`, with `extra`
+/// flags.
+fn optimize(svg: &str, out: &str, extra: &[&str]) -> Output {
+    let input = fixture(svg);
+    let mut args = vec!["optimize", input.to_str().unwrap(), "-o", out];
+    args.extend_from_slice(extra);
+    ovoid(&args)
+}
+
+/// `run` exited 0 (its stderr shown if not).
+fn assert_success(run: &Output) {
+    assert!(run.status.success(), "{}", text(&run.stderr));
+}
+
 fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("ovoid-optimize-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -146,18 +145,8 @@ fn temp_dir(name: &str) -> PathBuf {
 fn transforms_and_nested_groups() {
     let dir = temp_dir("transforms");
     let out = dir.join("out.svg");
-    let run = ovoid(&[
-        "optimize",
-        fixture("transforms.svg").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--stats",
-    ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let run = optimize("transforms.svg", out.to_str().unwrap(), &["--stats"]);
+    assert_success(&run);
     let text = std::fs::read_to_string(&out).expect("output written");
     let p = parse_output(&text);
     assert_eq!(
@@ -196,17 +185,8 @@ fn transforms_and_nested_groups() {
 
 #[test]
 fn layers_units_and_curves() {
-    let run = ovoid(&[
-        "optimize",
-        fixture("layers_curves.svg").to_str().unwrap(),
-        "-o",
-        "-",
-    ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let run = optimize("layers_curves.svg", "-", &[]);
+    assert_success(&run);
     let p = parse_output(&String::from_utf8(run.stdout).expect("UTF-8"));
     // 8 in × 4 in, and one user unit is 0.254 mm.
     assert_eq!(
@@ -270,12 +250,7 @@ fn layers_units_and_curves() {
 fn malformed_svg_fails_with_a_message_and_writes_nothing() {
     let dir = temp_dir("malformed");
     let out = dir.join("out.svg");
-    let run = ovoid(&[
-        "optimize",
-        fixture("malformed.svg").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let run = optimize("malformed.svg", out.to_str().unwrap(), &[]);
     assert_eq!(run.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains("malformed.svg:4:"), "{stderr}");
@@ -288,12 +263,7 @@ fn malformed_svg_fails_with_a_message_and_writes_nothing() {
     );
     // A file already there is left as it was.
     std::fs::write(&out, "keep me").unwrap();
-    let run = ovoid(&[
-        "optimize",
-        fixture("malformed.svg").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let run = optimize("malformed.svg", out.to_str().unwrap(), &[]);
     assert_eq!(run.status.code(), Some(1));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "keep me");
     let _ = std::fs::remove_dir_all(&dir);
@@ -308,13 +278,7 @@ fn missing_input_and_bad_tolerance_fail_cleanly() {
         stderr.contains("/nonexistent/in.svg: cannot read: "),
         "{stderr}"
     );
-    let run = ovoid(&[
-        "optimize",
-        fixture("transforms.svg").to_str().unwrap(),
-        "-o",
-        "-",
-        "--join-tolerance=-1",
-    ]);
+    let run = optimize("transforms.svg", "-", &["--join-tolerance=-1"]);
     assert_eq!(run.status.code(), Some(2), "a usage error");
     assert!(String::from_utf8_lossy(&run.stderr).contains("--join-tolerance"));
 }
@@ -323,21 +287,12 @@ fn missing_input_and_bad_tolerance_fail_cleanly() {
 fn switches_turn_stages_off() {
     // With joining and simplifying off, the two touching lines stay two
     // strokes and every input vertex survives.
-    let run = ovoid(&[
-        "optimize",
-        fixture("transforms.svg").to_str().unwrap(),
-        "-o",
+    let run = optimize(
+        "transforms.svg",
         "-",
-        "--no-join",
-        "--no-simplify",
-        "--no-reloop",
-        "--no-improve",
-    ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+        &["--no-join", "--no-simplify", "--no-reloop", "--no-improve"],
     );
+    assert_success(&run);
     let p = parse_output(&String::from_utf8(run.stdout).unwrap());
     let strokes = &p.layers[0].1;
     assert_eq!(strokes.len(), 7);

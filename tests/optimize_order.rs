@@ -10,6 +10,8 @@ use ovoid::geom::Polyline;
 use ovoid::optimize::order::greedy;
 use proptest::prelude::*;
 
+use crate::util::lcg;
+
 fn reference(lines: &[Polyline], home: DVec2, reloop: bool) -> Vec<Polyline> {
     let lines: Vec<&Polyline> = lines.iter().filter(|l| !l.points.is_empty()).collect();
     let mut done = vec![false; lines.len()];
@@ -109,13 +111,7 @@ fn star_of_segments_sharing_an_end() {
 
 #[test]
 fn greedy_equals_reference_on_two_thousand_segments() {
-    let mut s = 99u64;
-    let mut rnd = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rnd = lcg(99);
     let ls: Vec<Polyline> = (0..2000)
         .map(|i| {
             // Half uniform, half in a 5 mm cluster.

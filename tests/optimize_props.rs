@@ -7,6 +7,8 @@ use ovoid::geom::Polyline;
 use ovoid::optimize::{Improve, OptimizeOptions, PlotStats, optimize};
 use proptest::prelude::*;
 
+use crate::util::{lcg, seg_dist};
+
 /// An undirected segment as sortable bits.
 type Seg = ([u64; 2], [u64; 2]);
 
@@ -121,15 +123,7 @@ fn directed_hausdorff(a: &[Polyline], b: &[Polyline]) -> f64 {
     let (sa, sb) = (segs(a), segs(b));
     let dist = |p: DVec2| {
         sb.iter()
-            .map(|&(u, v)| {
-                let d = v - u;
-                let t = if d.length_squared() > 0.0 {
-                    ((p - u).dot(d) / d.length_squared()).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                p.distance(u + d * t)
-            })
+            .map(|&s| seg_dist(p, s))
             .fold(f64::INFINITY, f64::min)
     };
     let mut worst: f64 = 0.0;
@@ -227,13 +221,7 @@ proptest! {
 fn improvement_beats_greedy_on_a_random_set() {
     // 2 000 short segments from a fixed generator: the improved order must
     // travel clearly less than greedy (a loose bound; the benchmarks measure).
-    let mut s = 7u64;
-    let mut rnd = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rnd = lcg(7);
     let lines: Vec<Polyline> = (0..2000)
         .map(|_| {
             let a = DVec2::new(10.0 + 280.0 * rnd(), 10.0 + 180.0 * rnd());

@@ -13,6 +13,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::util::{decks, repo};
+
 /// Resolution of the reference images: an A4 sheet is 397 × 561 pixels.
 const DPI: &str = "48";
 /// A channel differing by more than this counts the pixel as different.
@@ -59,10 +61,6 @@ fn encode(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
     w.write_image_data(rgb).unwrap();
     w.finish().unwrap();
     out
-}
-
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 /// `target/preview-diff/`.
@@ -197,14 +195,10 @@ fn wave() {
 #[test]
 fn every_bundled_deck_has_a_reference() {
     let tested = ["all_actions", "bow", "dog_trot", "jump", "walk", "wave"];
-    let mut decks: Vec<String> = std::fs::read_dir(repo().join("decks"))
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "deck"))
+    let decks: Vec<String> = decks()
+        .iter()
         .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
         .collect();
-    decks.sort();
     assert_eq!(
         decks, tested,
         "add a test and a reference for each new deck"

@@ -2,32 +2,18 @@
 //! binary: animations, SVG input, the travel overlay, errors that write
 //! nothing, completion scripts and man pages.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Command;
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn ovoid(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ovoid"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("the ovoid binary runs")
-}
+use crate::util::{ovoid_in, repo, text};
 
 fn deck(name: &str) -> String {
     repo().join("decks").join(name).display().to_string()
 }
 
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
 /// The frame count `ovoid check` prints (`frames: N`).
 fn checked_frames(deck_path: &str) -> u32 {
-    let out = ovoid(&["check", deck_path], &repo());
+    let out = ovoid_in(&["check", deck_path], &repo());
     assert!(out.status.success(), "{}", text(&out.stderr));
     text(&out.stdout)
         .lines()
@@ -64,7 +50,7 @@ fn decode_all(path: &Path) -> (u32, u32, Option<u32>, u32, Vec<Vec<u8>>) {
 fn animation_has_one_frame_per_drawn_frame() {
     let dir = tempfile::tempdir().unwrap();
     let bow = deck("bow.deck");
-    let out = ovoid(
+    let out = ovoid_in(
         &[
             "-q", "preview", &bow, "--method", "1974", "--dpi", "16", "-o", "bow.apng",
         ],
@@ -87,7 +73,7 @@ fn animation_has_one_frame_per_drawn_frame() {
 #[test]
 fn animate_flag_and_frame_range() {
     let dir = tempfile::tempdir().unwrap();
-    let out = ovoid(
+    let out = ovoid_in(
         &[
             "-q",
             "preview",
@@ -128,7 +114,7 @@ fn animate_flag_and_frame_range() {
 #[test]
 fn contact_sheet_is_a_still_png() {
     let dir = tempfile::tempdir().unwrap();
-    let out = ovoid(
+    let out = ovoid_in(
         &[
             "-q",
             "preview",
@@ -173,7 +159,7 @@ fn travel_overlay_is_drawn_only_when_asked() {
         if travel {
             args.push("--travel");
         }
-        let out = ovoid(&args, dir.path());
+        let out = ovoid_in(&args, dir.path());
         assert!(out.status.success(), "{}", text(&out.stderr));
     }
     let (.., plain) = decode_all(&dir.path().join("plain.png"));
@@ -191,7 +177,7 @@ fn an_svg_is_rendered_as_it_is() {
              <rect x="0" y="0" width="50" height="50" fill="black"/></svg>"#,
     )
     .unwrap();
-    let out = ovoid(
+    let out = ovoid_in(
         &["preview", "box.svg", "--dpi", "25.4", "-o", "box.png"],
         dir.path(),
     );
@@ -216,7 +202,7 @@ fn bad_input_exits_1_and_writes_no_png() {
         &["preview", "missing.svg", "-o", "out.png"],
     ];
     for args in cases {
-        let out = ovoid(args, dir.path());
+        let out = ovoid_in(args, dir.path());
         assert_eq!(
             out.status.code(),
             Some(1),
@@ -247,7 +233,7 @@ fn usage_mistakes_exit_2() {
         &["man", "no-such-command"],
     ];
     for args in cases {
-        let out = ovoid(args, dir.path());
+        let out = ovoid_in(args, dir.path());
         assert_eq!(
             out.status.code(),
             Some(2),
@@ -271,7 +257,7 @@ fn completions_for_every_shell() {
         ("elvish", "edit:completion"),
         ("powershell", "Register-ArgumentCompleter"),
     ] {
-        let out = ovoid(&["completions", shell], &repo());
+        let out = ovoid_in(&["completions", shell], &repo());
         assert!(out.status.success(), "{shell}: {}", text(&out.stderr));
         let script = text(&out.stdout);
         assert!(script.contains(marker), "{shell} script lacks {marker:?}");
@@ -284,7 +270,7 @@ fn completions_for_every_shell() {
 
 #[test]
 fn man_pages_are_roff() {
-    let out = ovoid(&["man"], &repo());
+    let out = ovoid_in(&["man"], &repo());
     assert!(out.status.success(), "{}", text(&out.stderr));
     let page = text(&out.stdout);
     assert!(
@@ -294,7 +280,7 @@ fn man_pages_are_roff() {
     );
     assert!(page.contains(".TH ovoid 1"), "a title header");
     assert!(page.contains(".SH SYNOPSIS") && page.contains(".SH SUBCOMMANDS"));
-    let sub = text(&ovoid(&["man", "preview"], &repo()).stdout);
+    let sub = text(&ovoid_in(&["man", "preview"], &repo()).stdout);
     assert!(sub.contains(".TH ovoid-preview 1"), "{sub}");
     assert!(
         sub.contains("\\-\\-travel"),
@@ -306,7 +292,7 @@ fn man_pages_are_roff() {
 fn device_preview_is_drawn_from_the_simulated_plotter() {
     let dir = tempfile::tempdir().unwrap();
     let walk = deck("walk.deck");
-    let out = ovoid(
+    let out = ovoid_in(
         &[
             "preview", &walk, "--frames", "1", "--dpi", "24", "--device", "hp7475a", "-o",
             "plot.png",
@@ -327,7 +313,7 @@ fn device_preview_is_drawn_from_the_simulated_plotter() {
     });
     assert!(blue_in_corner, "the plot time in the corner");
 
-    let unknown = ovoid(
+    let unknown = ovoid_in(
         &[
             "preview",
             &walk,
@@ -374,14 +360,14 @@ fn device_preview_matches_the_rendered_job() {
         "job",
     ];
     render.extend(common);
-    let out = ovoid(&render, dir.path());
+    let out = ovoid_in(&render, dir.path());
     assert!(out.status.success(), "{}", text(&out.stderr));
-    let sim = ovoid(&["sim", "job.hpgl", "--device", "hp7475a"], dir.path());
+    let sim = ovoid_in(&["sim", "job.hpgl", "--device", "hp7475a"], dir.path());
     assert!(sim.status.success(), "{}", text(&sim.stderr));
     let sim = text(&sim.stdout);
     let mut preview = vec!["-q", "preview", walk.as_str(), "--dpi", "12", "-o", "p.png"];
     preview.extend(common);
-    let out = ovoid(&preview, dir.path());
+    let out = ovoid_in(&preview, dir.path());
     assert!(out.status.success(), "{}", text(&out.stderr));
     let said = text(&out.stderr);
     for key in ["pen down", "pen up"] {
@@ -432,7 +418,7 @@ fn travel_of_an_svg_before_and_after_optimizing() {
     let dir = tempfile::tempdir().unwrap();
     let walk = deck("walk.deck");
     let run = |args: &[&str]| {
-        let out = ovoid(args, dir.path());
+        let out = ovoid_in(args, dir.path());
         assert!(out.status.success(), "{args:?}: {}", text(&out.stderr));
         text(&out.stderr)
     };
@@ -459,7 +445,7 @@ fn travel_of_an_svg_before_and_after_optimizing() {
     let (.., frames) = decode_all(&dir.path().join("o.png"));
     assert!(reddish(&frames[0], 3) > 0, "travel is drawn");
     // An SVG cannot be animated.
-    let out = ovoid(
+    let out = ovoid_in(
         &["preview", "o.svg", "--animate", "-o", "x.png"],
         dir.path(),
     );
@@ -487,7 +473,7 @@ fn errors_end_with_a_next_step() {
         ),
     ];
     for (args, hint) in cases {
-        let out = ovoid(args, dir.path());
+        let out = ovoid_in(args, dir.path());
         assert_eq!(out.status.code(), Some(1), "{args:?}");
         let err = text(&out.stderr);
         let last = err.trim_end().lines().last().unwrap_or_default();

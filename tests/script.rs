@@ -1,21 +1,13 @@
 //! Running action cards: frames, repeat blocks, errors.
 
-use std::sync::Arc;
-
 use glam::DVec3;
 use ovoid::deck::{Action, ActionCard, Axis, Deck, EllipsoidCard, JointCard, RotateCentre, Span};
 use ovoid::script::{ScriptError, frame_count, frames};
 
-fn span(line: u32) -> Span {
-    Span {
-        file: Arc::from("anim.deck"),
-        line,
-        col: 1,
-    }
-}
+use crate::util::{span_in, v3 as v};
 
-fn v(x: f64, y: f64, z: f64) -> DVec3 {
-    DVec3::new(x, y, z)
+fn span(line: u32) -> Span {
+    span_in("anim.deck", line)
 }
 
 /// Builds action cards with line numbers in order of appearance, starting

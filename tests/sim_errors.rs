@@ -2,13 +2,13 @@
 //! a panic.
 
 use glam::DVec2;
-use ovoid::device::DeviceRegistry;
 use ovoid::sim::{DeviceCode, SimReport, simulate};
 use proptest::prelude::*;
 
+use crate::util::profile;
+
 fn run(device: &str, bytes: &[u8]) -> SimReport {
-    let reg = DeviceRegistry::builtin().unwrap();
-    simulate(bytes, reg.get(device).unwrap())
+    simulate(bytes, &profile(device))
 }
 
 fn codes(r: &SimReport) -> Vec<DeviceCode> {
@@ -180,9 +180,8 @@ proptest! {
         Just(b'L'), Just(b'B'), Just(b'T'), Just(b'G'), Just(b';'), Just(b','), Just(b'-'), Just(b'.'), Just(0x1b),
         Just(0x03), Just(b':'), b'0'..=b'9', any::<u8>(),
     ], 0..200)) {
-        let reg = DeviceRegistry::builtin().unwrap();
         for name in ["hp7475a", "hp7440a"] {
-            let r = simulate(&bytes, reg.get(name).unwrap());
+            let r = simulate(&bytes, &profile(name));
             prop_assert!(r.time_s.is_finite() && r.time_s >= 0.0);
             for s in &r.record.strokes {
                 prop_assert!(s.points.iter().all(|p| p.is_finite()));
@@ -196,9 +195,8 @@ proptest! {
         Just(b'J'), Just(b'N'), Just(b'*'), Just(b'$'), Just(b'('), Just(b')'), Just(b';'), Just(b'\n'), Just(b' '),
         Just(b'-'), Just(b'.'), b'0'..=b'9', any::<u8>(),
     ], 0..200)) {
-        let reg = DeviceRegistry::builtin().unwrap();
         for name in ["grbl-servo", "grbl-z", "marlin-servo"] {
-            let r = simulate(&bytes, reg.get(name).unwrap());
+            let r = simulate(&bytes, &profile(name));
             prop_assert!(r.time_s.is_finite() && r.time_s >= 0.0);
         }
     }

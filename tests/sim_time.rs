@@ -2,9 +2,11 @@
 //! simulated plotter reading bytes.
 
 use glam::DVec3;
-use ovoid::device::{DeviceProfile, DeviceRegistry, PenLift};
+use ovoid::device::{DeviceProfile, PenLift};
 use ovoid::sim::simulate;
 use ovoid::sim::time::{Planner, junction_speed, trapezoid_time};
+
+use crate::util::profile;
 
 const V: f64 = 50.0; // mm/s
 const A: f64 = 200.0; // mm/s²
@@ -56,8 +58,7 @@ fn right_angle_corner_slows_to_the_junction_speed() {
 }
 
 fn hp_profile(down: f64, up: f64, change: f64) -> DeviceProfile {
-    let reg = DeviceRegistry::builtin().unwrap();
-    let mut p = reg.get("hp7550a").unwrap().clone();
+    let mut p = profile("hp7550a");
     p.motion.draw_speed_mm_s = V;
     p.motion.travel_speed_mm_s = V;
     p.motion.draw_accel_mm_s2 = A;
@@ -94,9 +95,8 @@ fn simulator_clock_from_hpgl_bytes() {
 
 #[test]
 fn gcode_dwell_units_differ_between_grbl_and_marlin() {
-    let reg = DeviceRegistry::builtin().unwrap();
-    let grbl = simulate(b"G4 P1.5\n", reg.get("grbl-servo").unwrap());
-    let marlin = simulate(b"G4 P1500\n", reg.get("marlin-servo").unwrap());
+    let grbl = simulate(b"G4 P1.5\n", &profile("grbl-servo"));
+    let marlin = simulate(b"G4 P1500\n", &profile("marlin-servo"));
     assert!(
         close(grbl.time_s, 1.5) && close(marlin.time_s, 1.5),
         "{} {}",
@@ -105,7 +105,7 @@ fn gcode_dwell_units_differ_between_grbl_and_marlin() {
     );
     // 100 mm at F3000 (50 mm/s) with Grbl at 1000 mm/s²: 0.05 s and 1.25 mm
     // each way, 97.5 mm cruise = 1.95 s; total 2.05 s.
-    let mut p = reg.get("grbl-servo").unwrap().clone();
+    let mut p = profile("grbl-servo");
     p.motion.draw_accel_mm_s2 = 1000.0;
     let r = simulate(
         b"G21\nG90\nG0 X10 Y10\nM3 S1000\nG1 X110 Y10 F3000\nM5\n",

@@ -4,9 +4,7 @@
 //! `cargo test --test tests preview::`.
 
 // Shared helpers.
-mod link_common;
-mod oracle;
-mod scene;
+mod util;
 
 // The tests.
 mod actions;

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use glam::DVec2;
-use ovoid::device::{DeviceProfile, DeviceRegistry, Job, JobOptions, write_job};
+use ovoid::device::{DeviceProfile, Job, write_job};
 use ovoid::link::{
     CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Progress, Silent, Stopped,
     StreamOptions, StreamReport, open, stream_job,
@@ -14,26 +14,7 @@ use ovoid::link::{
 use ovoid::render::{self, Layout, RenderOptions};
 use ovoid::simdev::{Faults, SimDevice, SimOptions, SimResult};
 
-/// A built-in profile.
-pub fn profile(name: &str) -> DeviceProfile {
-    DeviceRegistry::builtin()
-        .expect("built-in profiles")
-        .get(name)
-        .expect("profile")
-        .clone()
-}
-
-/// The decks shipped in `decks/`.
-pub fn decks() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> =
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("decks"))
-            .expect("decks/")
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "deck"))
-            .collect();
-    v.sort();
-    v
-}
+use super::clipped;
 
 /// The job for `deck` on `profile`: every frame as a layer of one sheet
 /// (`frames` limits how many), clipped to the device.
@@ -50,15 +31,7 @@ pub fn deck_job(deck: &Path, profile: &DeviceProfile, frames: Option<u32>) -> Jo
     };
     let frames = render::render_frames(&d, &opts).expect("render");
     let sheets = render::compose(&frames, &opts).expect("compose");
-    write_job(
-        &sheets,
-        profile,
-        &JobOptions {
-            clip: true,
-            ..JobOptions::default()
-        },
-    )
-    .expect("job")
+    write_job(&sheets, profile, &clipped()).expect("job")
 }
 
 /// A drawing as comparable strokes: (sheet, pen, points rounded to 1e-6).
@@ -225,6 +198,17 @@ pub fn sim_opts(speed: f64, faults: Faults) -> SimOptions {
         faults,
         ..SimOptions::default()
     }
+}
+
+/// [`union_redrawn`] of a stopped run `first` and its resume `second`
+/// (no device error): how many strokes both drew.
+pub fn resumed_redraws(want: &Strokes, first: &SimResult, second: &SimResult) -> usize {
+    union_redrawn(
+        want,
+        &strokes(&first.report.record),
+        &strokes(&second.report.record),
+        false,
+    )
 }
 
 /// Check `a ∪ b` against `want`: every wanted stroke drawn whole in one of

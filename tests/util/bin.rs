@@ -1,0 +1,23 @@
+//! The real `ovoid` binary, run as a user runs it.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// Run `ovoid args` in the repository root and wait for it.
+pub fn ovoid(args: &[&str]) -> Output {
+    ovoid_in(args, Path::new(env!("CARGO_MANIFEST_DIR")))
+}
+
+/// Run `ovoid args` in `dir` and wait for it.
+pub fn ovoid_in(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ovoid"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("the ovoid binary runs")
+}
+
+/// Output bytes as text (lossy).
+pub fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
