@@ -93,11 +93,7 @@ fn non_finite_points_and_empty_jobs_are_refused() {
         Err(DeviceError::Empty)
     ));
     // A sheet no paper of the device matches names the papers it has.
-    let a0 = Paper {
-        name: "a0".into(),
-        width: 1189.0,
-        height: 841.0,
-    };
+    let a0 = Paper::new("a0", 1189.0, 841.0);
     let big = Sheet {
         paper: a0,
         layers: vec![],

@@ -309,11 +309,7 @@ fn portrait_sheet_turns_a_quarter_onto_landscape_paper() {
     // 0.02488 mm units. A portrait sheet point (x, y) lies on the paper at
     // (y, 210 - x), so device = ((y - 10) / u, (206 - x) / u).
     let hp = &profile("hp7475a");
-    let a4_portrait = Paper {
-        name: "a4".into(),
-        width: 210.0,
-        height: 297.0,
-    };
+    let a4_portrait = Paper::new("a4", 210.0, 297.0);
     let line = Polyline::open(vec![DVec2::new(20.0, 30.0), DVec2::new(100.0, 250.0)]);
     let sheet = util::sheet_on(a4_portrait, [("l", vec![line])]);
     let job = write_job(std::slice::from_ref(&sheet), hp, &JobOptions::default()).unwrap();
@@ -333,11 +329,7 @@ fn portrait_sheet_turns_a_quarter_onto_landscape_paper() {
 #[test]
 fn a_smaller_sheet_on_a_named_paper_sits_at_its_lower_left() {
     let hp = &profile("hp7550a");
-    let postcard = Paper {
-        name: "postcard".into(),
-        width: 148.0,
-        height: 105.0,
-    };
+    let postcard = Paper::new("postcard", 148.0, 105.0);
     let line = Polyline::open(vec![DVec2::new(30.0, 20.0), DVec2::new(50.0, 20.0)]);
     let sheet = util::sheet_on(postcard, [("l", vec![line])]);
     assert!(
@@ -377,7 +369,7 @@ fn every_deck_round_trips_on_every_profile() {
         for profile in reg.iter() {
             let paper = &profile.papers[0];
             let opts = RenderOptions {
-                paper: Paper::new(paper.name.clone(), paper.width_mm, paper.height_mm),
+                paper: paper_of(paper),
                 ..base.clone()
             };
             let opts = render::fit_to_device(&opts, profile).unwrap();

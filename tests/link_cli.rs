@@ -8,7 +8,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 use crate::util::link::*;
-use crate::util::profile;
+use crate::util::{ovoid_in, profile, repo, text};
 
 const OVOID: &str = env!("CARGO_BIN_EXE_ovoid");
 
@@ -58,7 +58,7 @@ fn recorded_strokes(path: &Path) -> usize {
 }
 
 fn deck() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/bow.deck")
+    repo().join("decks/bow.deck")
 }
 
 const DRAW: [&str; 6] = ["--frames", "1-2", "--layers", "--margin", "15", "--clip"];
@@ -135,18 +135,19 @@ fn send_streams_a_gcode_file() {
     std::fs::write(&file, &job.files()[0]).expect("write");
     let rec = dir.path().join("r.json");
     let mut d = sim_device("marlin-servo", 200.0, &[], &rec);
-    let out = Command::new(OVOID)
-        .current_dir(dir.path())
-        .arg("send")
-        .arg(&file)
-        .args(["--device", "marlin-servo", "--port", &d.port, "--quiet"])
-        .output()
-        .expect("send runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = ovoid_in(
+        &[
+            "send",
+            file.to_str().unwrap(),
+            "--device",
+            "marlin-servo",
+            "--port",
+            &d.port,
+            "--quiet",
+        ],
+        dir.path(),
     );
+    assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(
         out.stderr.is_empty(),
         "--quiet prints nothing: {}",
@@ -194,37 +195,42 @@ fn plot_fits_the_drawing_to_the_device_as_render_does() {
     // With default options the page margin lies inside the HP 7475A's hard
     // clip; plot must widen it as render does, and draw what render writes.
     let dir = tempfile::tempdir().expect("tempdir");
-    let render = Command::new(OVOID)
-        .current_dir(dir.path())
-        .arg("render")
-        .arg(deck())
-        .args(["--frames", "1", "--format", "hpgl", "--device", "hp7475a"])
-        .args(["-o", "bow"])
-        .output()
-        .expect("render runs");
-    assert!(
-        render.status.success(),
-        "{}",
-        String::from_utf8_lossy(&render.stderr)
+    let render = ovoid_in(
+        &[
+            "render",
+            deck().to_str().unwrap(),
+            "--frames",
+            "1",
+            "--format",
+            "hpgl",
+            "--device",
+            "hp7475a",
+            "-o",
+            "bow",
+        ],
+        dir.path(),
     );
+    assert!(render.status.success(), "{}", text(&render.stderr));
     let hpgl = std::fs::read(dir.path().join("bow.hpgl")).expect("bow.hpgl");
     let p = profile("hp7475a");
     let want = strokes(&ovoid::sim::simulate(&hpgl, &p).record);
     assert!(!want.is_empty());
     let rec = dir.path().join("r.json");
     let mut d = sim_device("hp7475a", 200.0, &[], &rec);
-    let out = Command::new(OVOID)
-        .current_dir(dir.path())
-        .arg("plot")
-        .arg(deck())
-        .args(["--frames", "1", "--device", "hp7475a", "--port", &d.port])
-        .output()
-        .expect("plot runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = ovoid_in(
+        &[
+            "plot",
+            deck().to_str().unwrap(),
+            "--frames",
+            "1",
+            "--device",
+            "hp7475a",
+            "--port",
+            &d.port,
+        ],
+        dir.path(),
     );
+    assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(d.stop().success());
     assert_eq!(recorded_strokes(&rec), want.len());
 }

@@ -9,8 +9,7 @@ use crate::util::link::*;
 use crate::util::profile;
 use ovoid::device::{DeviceProfile, Job};
 use ovoid::link::{
-    CancelToken, HpglHandshake, Journal, LinkError, Plan, Progress, ProgressInfo, Stopped,
-    StreamOptions, StreamReport,
+    CancelToken, HpglHandshake, Journal, LinkError, Plan, Stopped, StreamOptions, StreamReport,
 };
 use ovoid::simdev::{Faults, SimResult};
 
@@ -79,24 +78,13 @@ impl Drop for Tmpfs {
     }
 }
 
-/// Fills the file system holding `dir` once `at` strokes are confirmed
-/// (confirmations may come in batches, so not at a count of updates).
-struct FillDisk {
-    dir: PathBuf,
-    at: u32,
-    n: usize,
-}
-impl Progress for FillDisk {
-    fn update(&mut self, info: &ProgressInfo) {
-        if self.n == 0 && info.strokes_done >= self.at && info.strokes_done < info.strokes {
-            self.n += 1;
-            let chunk = vec![0u8; 4096];
-            let mut f = std::fs::File::create(self.dir.join("filler")).expect("filler");
-            use std::io::Write;
-            while f.write_all(&chunk).is_ok() {}
-            let _ = f.sync_all();
-        }
-    }
+/// Fills the file system holding `dir`.
+fn fill_disk(dir: &Path) {
+    let chunk = vec![0u8; 4096];
+    let mut f = std::fs::File::create(dir.join("filler")).expect("filler");
+    use std::io::Write;
+    while f.write_all(&chunk).is_ok() {}
+    let _ = f.sync_all();
 }
 
 #[test]
@@ -115,11 +103,7 @@ fn disk_full_mid_job_stops_safely_and_keeps_the_last_journal() {
     let _guard = Tmpfs(mnt.clone());
     let jpath = mnt.join("plot.journal");
     let so = stream_opts(HpglHandshake::Query, Some(jpath.clone()));
-    let mut fill = FillDisk {
-        dir: mnt.clone(),
-        at: 4,
-        n: 0,
-    };
+    let mut fill = OnceAt::new(4, || fill_disk(&mnt));
     let (r, d1) = run_with(
         &job,
         &p,
@@ -143,26 +127,6 @@ fn disk_full_mid_job_stops_safely_and_keeps_the_last_journal() {
     assert!(redrawn <= 2, "{redrawn}");
 }
 
-/// Interrupts (once or twice, as Ctrl-C would) once `at` strokes are
-/// confirmed drawn.
-struct Interrupt {
-    cancel: CancelToken,
-    at: u32,
-    n: usize,
-    twice: bool,
-}
-impl Progress for Interrupt {
-    fn update(&mut self, info: &ProgressInfo) {
-        if self.n == 0 && info.strokes_done >= self.at && info.strokes_done < info.strokes {
-            self.n += 1;
-            self.cancel.request();
-            if self.twice {
-                self.cancel.request();
-            }
-        }
-    }
-}
-
 /// The whole job streamed to a simulated device, with Ctrl-C pressed (twice
 /// when `twice`) once 5 strokes are confirmed drawn.
 fn run_interrupted(
@@ -172,12 +136,13 @@ fn run_interrupted(
     twice: bool,
 ) -> (Result<StreamReport, Box<Stopped>>, SimResult) {
     let cancel = CancelToken::new();
-    let mut int = Interrupt {
-        cancel: cancel.clone(),
-        at: 5,
-        n: 0,
-        twice,
-    };
+    // Ctrl-C once (or twice) when 5 strokes are confirmed drawn.
+    let mut int = OnceAt::new(5, || {
+        cancel.request();
+        if twice {
+            cancel.request();
+        }
+    });
     run_with(
         job,
         p,

@@ -8,8 +8,8 @@ use std::time::Duration;
 use glam::DVec2;
 use ovoid::device::{DeviceProfile, Job, write_job};
 use ovoid::link::{
-    CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Progress, Silent, Stopped,
-    StreamOptions, StreamReport, open, stream_job,
+    CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Progress, ProgressInfo, Silent,
+    Stopped, StreamOptions, StreamReport, open, stream_job,
 };
 use ovoid::render::{self, Layout, RenderOptions};
 use ovoid::simdev::{Faults, SimDevice, SimOptions, SimResult};
@@ -148,6 +148,32 @@ pub fn run_with(
     drop(io);
     let res = dev.finish().expect("device thread");
     (r, res)
+}
+
+/// A progress receiver that runs `act` once, at the first update with at
+/// least `at` strokes confirmed and the job not yet done (confirmations may
+/// come in batches, so not at a count of updates).
+pub struct OnceAt<F: FnMut()> {
+    at: u32,
+    act: Option<F>,
+}
+
+impl<F: FnMut()> OnceAt<F> {
+    /// Run `act` once `at` strokes are confirmed.
+    pub fn new(at: u32, act: F) -> Self {
+        OnceAt { at, act: Some(act) }
+    }
+}
+
+impl<F: FnMut()> Progress for OnceAt<F> {
+    fn update(&mut self, info: &ProgressInfo) {
+        if info.strokes_done >= self.at
+            && info.strokes_done < info.strokes
+            && let Some(mut act) = self.act.take()
+        {
+            act();
+        }
+    }
 }
 
 /// How long one run may take before the test process gives up: a link

@@ -12,20 +12,12 @@ pub fn v(x: f64, y: f64) -> DVec2 {
 
 /// The paper a device profile's `spec` describes, as loaded.
 pub fn paper_of(spec: &PaperSpec) -> Paper {
-    Paper {
-        name: spec.name.clone(),
-        width: spec.width_mm,
-        height: spec.height_mm,
-    }
+    Paper::new(spec.name.clone(), spec.width_mm, spec.height_mm)
 }
 
 /// A4 landscape, 297 × 210 mm.
 pub fn a4() -> Paper {
-    Paper {
-        name: "a4".into(),
-        width: 297.0,
-        height: 210.0,
-    }
+    Paper::new("a4", 297.0, 210.0)
 }
 
 /// A sheet on `paper` with the `layers` (name, lines) in order.
