@@ -5,13 +5,15 @@
 //!   most 0.5 % of the pixels may differ by more than 32 levels in a channel.
 //! * On failure a three-panel image (expected | differences in red | actual)
 //!   is written to `target/preview-diff/DECK.png`.
-//! * `OVOID_BLESS=1 cargo test --test preview` rewrites the references; look
+//! * `OVOID_BLESS=1 cargo test --test tests preview::` rewrites the references; look
 //!   at every changed image before committing it.
 //! * The method is given explicitly (`--method 1974`) so that a change of the
 //!   default method does not change the pictures.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+use crate::util::{decks, repo};
 
 /// Resolution of the reference images: an A4 sheet is 397 × 561 pixels.
 const DPI: &str = "48";
@@ -59,10 +61,6 @@ fn encode(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
     w.write_image_data(rgb).unwrap();
     w.finish().unwrap();
     out
-}
-
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 /// `target/preview-diff/`.
@@ -131,7 +129,7 @@ fn check_reference(deck: &str) {
     assert_eq!((got.width, got.height), (397, 561), "{deck}: A4 at 48 dpi");
     let want_bytes = std::fs::read(&reference).unwrap_or_else(|e| {
         panic!(
-            "{}: {e}; run `OVOID_BLESS=1 cargo test --test preview` to create it",
+            "{}: {e}; run `OVOID_BLESS=1 cargo test --test tests preview::` to create it",
             reference.display()
         )
     });
@@ -197,14 +195,10 @@ fn wave() {
 #[test]
 fn every_bundled_deck_has_a_reference() {
     let tested = ["all_actions", "bow", "dog_trot", "jump", "walk", "wave"];
-    let mut decks: Vec<String> = std::fs::read_dir(repo().join("decks"))
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "deck"))
+    let decks: Vec<String> = decks()
+        .iter()
         .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
         .collect();
-    decks.sort();
     assert_eq!(
         decks, tested,
         "add a test and a reference for each new deck"

@@ -6,34 +6,15 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use glam::DVec2;
-use ovoid::device::{DeviceProfile, DeviceRegistry, Job, JobOptions};
+use ovoid::device::{DeviceProfile, Job};
 use ovoid::link::{
-    CancelToken, HpglHandshake, Io, JobRun, Journal, OpenOptions, Operator, Plan, Progress, Silent,
+    CancelToken, HpglHandshake, Io, JobRun, Journal, OpenOptions, Operator, Plan, Progress, ProgressInfo, Silent,
     Stopped, StreamOptions, StreamReport, open, stream_job,
 };
 use ovoid::render::{self, Layout, RenderOptions};
 use ovoid::simdev::{Faults, SimDevice, SimOptions, SimResult};
 
-/// A built-in profile.
-pub fn profile(name: &str) -> DeviceProfile {
-    DeviceRegistry::builtin()
-        .expect("built-in profiles")
-        .get(name)
-        .expect("profile")
-        .clone()
-}
-
-/// The decks shipped in `decks/`.
-pub fn decks() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> =
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("decks"))
-            .expect("decks/")
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "deck"))
-            .collect();
-    v.sort();
-    v
-}
+use super::clipped;
 
 /// The job for `deck` on `profile`: every frame as a layer of one sheet
 /// (`frames` limits how many), fitted and clipped to the device, as
@@ -49,11 +30,7 @@ pub fn deck_job(deck: &Path, profile: &DeviceProfile, frames: Option<u32>) -> Jo
         }),
         ..RenderOptions::default()
     };
-    let job_options = JobOptions {
-        clip: true,
-        ..JobOptions::default()
-    };
-    render::device_job(&d, &opts, profile, &job_options)
+    render::device_job(&d, &opts, profile, &clipped())
         .expect("job")
         .job
 }
@@ -182,6 +159,32 @@ pub fn run_with(
     (r, res)
 }
 
+/// A progress receiver that runs `act` once, at the first update with at
+/// least `at` strokes confirmed and the job not yet done (confirmations may
+/// come in batches, so not at a count of updates).
+pub struct OnceAt<F: FnMut()> {
+    at: u32,
+    act: Option<F>,
+}
+
+impl<F: FnMut()> OnceAt<F> {
+    /// Run `act` once `at` strokes are confirmed.
+    pub fn new(at: u32, act: F) -> Self {
+        OnceAt { at, act: Some(act) }
+    }
+}
+
+impl<F: FnMut()> Progress for OnceAt<F> {
+    fn update(&mut self, info: &ProgressInfo) {
+        if info.strokes_done >= self.at
+            && info.strokes_done < info.strokes
+            && let Some(mut act) = self.act.take()
+        {
+            act();
+        }
+    }
+}
+
 /// How long one run may take before the test process gives up: a link
 /// test must fail, never hang.
 pub const WATCHDOG: Duration = Duration::from_secs(240);
@@ -230,6 +233,17 @@ pub fn sim_opts(speed: f64, faults: Faults) -> SimOptions {
         faults,
         ..SimOptions::default()
     }
+}
+
+/// [`union_redrawn`] of a stopped run `first` and its resume `second`
+/// (no device error): how many strokes both drew.
+pub fn resumed_redraws(want: &Strokes, first: &SimResult, second: &SimResult) -> usize {
+    union_redrawn(
+        want,
+        &strokes(&first.report.record),
+        &strokes(&second.report.record),
+        false,
+    )
 }
 
 /// Check `a ∪ b` against `want`: every wanted stroke drawn whole in one of
