@@ -31,6 +31,7 @@ pub mod link;
 pub mod optimize;
 pub mod output;
 pub mod page;
+pub mod protocol;
 pub mod render;
 pub mod script;
 pub mod sim;
