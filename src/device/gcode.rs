@@ -14,13 +14,14 @@ use super::fmt::{push_fixed, push_short, quantize};
 use super::job::{CommandKind, Job, JobOptions};
 use super::mapping::DeviceSheet;
 use super::profile::{DeviceProfile, Dialect, PenLift, Protocol};
+use crate::protocol::{grbl, marlin};
 
 /// Write the G-code job for sheets already mapped to `profile`.
 pub fn write_gcode(sheets: &[DeviceSheet], profile: &DeviceProfile, opts: &JobOptions) -> Job {
     let dialect = profile.dialect.unwrap_or(Dialect::Grbl);
     let sync: &[u8] = match dialect {
-        Dialect::Grbl => b"G4 P0.01\n",
-        Dialect::Marlin => b"M400\n",
+        Dialect::Grbl => grbl::JOB_SYNC,
+        Dialect::Marlin => marlin::SYNC,
     };
     let mut w = Writer {
         job: Job::new(Protocol::Gcode, profile.sheet_feeder),

@@ -18,6 +18,7 @@ use super::fmt::push_int;
 use super::job::{CommandKind, Job};
 use super::mapping::DeviceSheet;
 use super::profile::{DeviceProfile, Protocol};
+use crate::protocol::hpgl::JOB_SYNC;
 
 /// An integer point in plotter units.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -54,7 +55,7 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
     let mut stroke = 0u32;
     for (si, sheet) in sheets.iter().enumerate() {
         if si > 0 {
-            w.job.push(CommandKind::Sync, b"OA;", None);
+            w.job.push(CommandKind::Sync, JOB_SYNC, None);
             if profile.sheet_feeder {
                 w.job.push(CommandKind::PageAdvance, b"PG;", None);
             } else {
@@ -103,7 +104,7 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
         let end = w.job.commands.len();
         w.job.sheets.push(first..end);
     }
-    w.job.push(CommandKind::Sync, b"OA;", None);
+    w.job.push(CommandKind::Sync, JOB_SYNC, None);
     w.job.strokes = stroke;
     w.job
 }

@@ -4,6 +4,15 @@ use super::error::LinkError;
 use super::stream::CancelToken;
 use super::transport::Io;
 
+/// How long [`Driver::poll`] waits for replies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wait {
+    /// Wait a little (the port's timeout) for a reply to come.
+    ForReply,
+    /// Take only what has already arrived.
+    ArrivedOnly,
+}
+
 /// A protocol driver: flow control, sync points, replies.
 pub trait Driver {
     /// Configure the device (handshake, line numbers) and check it answers.
@@ -14,8 +23,8 @@ pub trait Driver {
     /// device has executed everything before it.
     fn sync(&mut self, io: &mut Io, tag: usize) -> Result<(), LinkError>;
     /// Read and handle replies; append the tags of confirmed sync points.
-    /// With `wait`, wait a little (the port's timeout) for a reply to come.
-    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: bool) -> Result<(), LinkError>;
+    /// `wait` says whether to wait a little for a reply to come.
+    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: Wait) -> Result<(), LinkError>;
     /// Sync points sent and not yet confirmed.
     fn pending(&self) -> usize;
     /// After the last sync point: wait until the device is idle.
@@ -33,14 +42,13 @@ pub(crate) fn check_immediate(cancel: &CancelToken) -> Result<(), LinkError> {
     }
 }
 
-/// Read the device's replies — waiting for some when `wait`, else only what
-/// has already arrived — unless an immediate stop has been asked for.
-pub(crate) fn read_replies(io: &mut Io, cancel: &CancelToken, wait: bool) -> Result<(), LinkError> {
+/// Read the device's replies — waiting for some, or only what has already
+/// arrived — unless an immediate stop has been asked for.
+pub(crate) fn read_replies(io: &mut Io, cancel: &CancelToken, wait: Wait) -> Result<(), LinkError> {
     check_immediate(cancel)?;
-    if wait {
-        io.fill()?;
-    } else {
-        io.fill_ready()?;
-    }
+    match wait {
+        Wait::ForReply => io.fill()?,
+        Wait::ArrivedOnly => io.fill_ready()?,
+    };
     Ok(())
 }

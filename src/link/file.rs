@@ -2,13 +2,18 @@
 //! the protocol, with stroke numbers so it can be checkpointed and resumed
 //! like a job written from a deck.
 //!
-//! HP-GL: one command per instruction (up to `;`); `PU` with coordinates is
-//! a travel that leads to a new stroke, a `PD` after the pen was up starts
-//! it. G-code: one command per line; `G0` is a travel leading to a new
-//! stroke; the non-motion lines just before it are the lift, those after it
-//! the lowering; lines before the first travel are setup.
+//! HP-GL (read by [`crate::protocol::hpgl`]'s tokenizer): one command per
+//! `;` outside labels and device-control sequences, named by its first
+//! instruction; `PU` with coordinates is a travel that leads to a new
+//! stroke, a `PD` after the pen was up starts it. G-code: one command per
+//! line; a line whose first word ([`crate::protocol::gcode`]) is `G0` is a
+//! travel leading to a new stroke; the non-motion lines just before it are
+//! the lift, those after it the lowering; lines before the first travel are
+//! setup.
 
 use crate::device::{CommandKind, Job, Protocol};
+use crate::protocol::gcode;
+use crate::protocol::hpgl::{self, Token};
 
 /// Split `bytes` in `protocol` into a one-sheet job.
 pub fn file_job(bytes: &[u8], protocol: Protocol) -> Job {
@@ -26,58 +31,66 @@ fn hpgl(bytes: &[u8], job: &mut Job) {
     let mut stroke: Option<u32> = None;
     let mut pen_down = false;
     let mut start = 0;
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == 0x1b {
-            // Device-control: up to ':' or two bytes after "ESC.".
-            let mut j = (i + 3).min(bytes.len());
-            if let Some(k) = bytes[i..].iter().position(|&b| b == b':') {
-                let letter = bytes.get(i + 2).copied().unwrap_or(0).to_ascii_uppercase();
-                if b"@HIMNPST".contains(&letter) {
-                    j = i + k + 1;
+    // The first instruction of the command under way: mnemonic, whether it
+    // has parameters, and its pen number.
+    let mut first: Option<([u8; 2], bool, u32)> = None;
+    hpgl::lex(bytes, |t| {
+        if first.is_none() {
+            first = match &t {
+                Token::Instruction(i) => {
+                    let pen = match i.params {
+                        [p] if p.fract() == 0.0 && (0.0..=f64::from(u32::MAX)).contains(p) => {
+                            *p as u32
+                        }
+                        _ => 0,
+                    };
+                    Some((i.mnemonic, !i.params.is_empty(), pen))
                 }
-            }
-            i = j;
-            continue;
-        }
-        if bytes[i] != b';' {
-            i += 1;
-            continue;
-        }
-        i += 1;
-        let cmd = &bytes[start..i];
-        let text = String::from_utf8_lossy(cmd).trim().to_ascii_uppercase();
-        let has_params = text.len() > 3;
-        let kind = if text.starts_with("PU") && has_params {
-            pen_down = false;
-            stroke = Some(stroke.map_or(0, |s| s + 1));
-            CommandKind::Travel
-        } else if text.starts_with("PU") {
-            pen_down = false;
-            CommandKind::PenUp
-        } else if text.starts_with("PD") {
-            let k = if pen_down {
-                CommandKind::Draw
-            } else {
-                CommandKind::PenDown
+                Token::Separator { .. } => None,
+                // A label, a device-control sequence or garbage first: setup.
+                _ => Some(([0; 2], false, 0)),
             };
-            pen_down = true;
-            k
-        } else if let Some(n) = text.strip_prefix("SP") {
-            pen_down = false;
-            CommandKind::SelectPen(n.trim_end_matches(';').trim().parse().unwrap_or(0))
-        } else if text.starts_with("OA") {
-            CommandKind::Sync
-        } else {
-            CommandKind::Setup
+        }
+        if !t.ends_command() {
+            return;
+        }
+        let Some(end) = t.end() else { return };
+        let kind = match first.take() {
+            Some((m, params, pen)) => match &m {
+                b"PU" if params => {
+                    pen_down = false;
+                    stroke = Some(stroke.map_or(0, |s| s + 1));
+                    CommandKind::Travel
+                }
+                b"PU" => {
+                    pen_down = false;
+                    CommandKind::PenUp
+                }
+                b"PD" => {
+                    let k = if pen_down {
+                        CommandKind::Draw
+                    } else {
+                        CommandKind::PenDown
+                    };
+                    pen_down = true;
+                    k
+                }
+                b"SP" => {
+                    pen_down = false;
+                    CommandKind::SelectPen(pen)
+                }
+                b"OA" => CommandKind::Sync,
+                _ => CommandKind::Setup,
+            },
+            None => CommandKind::Setup,
         };
         let s = match kind {
             CommandKind::Travel | CommandKind::PenDown | CommandKind::Draw => stroke,
             _ => None,
         };
-        job.push(kind, cmd, s);
-        start = i;
-    }
+        job.push(kind, &bytes[start..end], s);
+        start = end;
+    });
     if start < bytes.len() && !bytes[start..].iter().all(u8::is_ascii_whitespace) {
         job.push(CommandKind::End, &bytes[start..], None);
     }
@@ -86,30 +99,30 @@ fn hpgl(bytes: &[u8], job: &mut Job) {
 
 fn gcode(bytes: &[u8], job: &mut Job) {
     let lines: Vec<&[u8]> = bytes.split_inclusive(|&b| b == b'\n').collect();
-    let word = |l: &[u8]| -> String {
-        let t = String::from_utf8_lossy(l).to_ascii_uppercase();
-        t.split([';', '(']).next().unwrap_or("").trim().to_string()
+    // The first word of a line, when it is G0 (travel) or G1 (draw).
+    let motion = |l: &[u8]| -> Option<f64> {
+        let w = *gcode::words(l).first()?;
+        (w.is(b'G', 0.0) || w.is(b'G', 1.0)).then_some(w.value)
     };
-    let is_travel = |t: &str| t.starts_with("G0 ") || t.starts_with("G00 ") || t == "G0";
-    let is_draw = |t: &str| t.starts_with("G1 ") || t.starts_with("G01 ");
+    let is_travel = |l: &[u8]| motion(l) == Some(0.0);
+    let is_draw = |l: &[u8]| motion(l) == Some(1.0);
     let mut kinds = vec![CommandKind::Setup; lines.len()];
     let mut strokes = vec![None; lines.len()];
     let mut stroke: Option<u32> = None;
     let mut after_travel = false;
     for (i, l) in lines.iter().enumerate() {
-        let t = word(l);
-        if is_travel(&t) {
+        if is_travel(l) {
             stroke = Some(stroke.map_or(0, |s| s + 1));
             kinds[i] = CommandKind::Travel;
             after_travel = true;
             // The non-motion lines just before are the lift.
             let mut k = i;
-            while k > 0 && kinds[k - 1] == CommandKind::Draw && !is_draw(&word(lines[k - 1])) {
+            while k > 0 && kinds[k - 1] == CommandKind::Draw && !is_draw(lines[k - 1]) {
                 k -= 1;
                 kinds[k] = CommandKind::PenUp;
             }
         } else if stroke.is_some() {
-            kinds[i] = if after_travel && !is_draw(&t) {
+            kinds[i] = if after_travel && !is_draw(l) {
                 CommandKind::PenDown
             } else {
                 after_travel = false;

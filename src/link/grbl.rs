@@ -12,13 +12,15 @@
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
-use super::driver::{Driver, read_replies};
+use super::driver::{Driver, Wait, read_replies};
 use super::error::LinkError;
 use super::stream::CancelToken;
 use super::transport::Io;
 
-/// The sync point.
-pub const SYNC: &[u8] = b"G4 P0\n";
+/// The sync point (see [`crate::protocol::grbl::LINK_SYNC`]).
+pub use crate::protocol::grbl::LINK_SYNC as SYNC;
+use crate::protocol::grbl::{FEED_HOLD, SOFT_RESET, STATUS};
+pub use crate::protocol::grbl::{alarm_meaning, error_meaning};
 
 /// A Grbl driver.
 #[derive(Debug)]
@@ -31,64 +33,6 @@ pub struct Grbl {
     unlock: bool,
     cancel: CancelToken,
     pending_done: Vec<usize>,
-}
-
-/// What a Grbl `error:N` means (Grbl 1.1 error codes).
-pub fn error_meaning(n: u32) -> &'static str {
-    match n {
-        1 => "G-code words consist of a letter and a value; the letter was not found",
-        2 => "numeric value format is not valid or missing an expected value",
-        3 => "Grbl '$' system command was not recognized or supported",
-        4 => "negative value received for an expected positive value",
-        5 => "homing cycle is not enabled via settings",
-        6 => "minimum step pulse time must be greater than 3 µs",
-        7 => "EEPROM read failed; reset and restored to default values",
-        8 => "Grbl '$' command cannot be used unless Grbl is IDLE",
-        9 => "G-code locked out during alarm or jog state",
-        10 => "soft limits cannot be enabled without homing also enabled",
-        11 => "max characters per line exceeded; the line was not processed",
-        13 => "safety door detected as opened and door state initiated",
-        14 => "build info or startup line exceeded EEPROM line length limit",
-        15 => "jog target exceeds machine travel",
-        16 => "jog command with no '=' or contains prohibited G-code",
-        17 => "laser mode requires PWM output",
-        20 => "unsupported or invalid G-code command found in block",
-        21 => "more than one G-code command from the same modal group found in block",
-        22 => "feed rate has not yet been set or is undefined",
-        23 => "G-code command in block requires an integer value",
-        24 => "two G-code commands that both require the use of the XYZ axis words",
-        25 => "a G-code word was repeated in the block",
-        26 => "a G-code command implicitly or explicitly requires XYZ axis words, none found",
-        27 => "N line number value is not within the valid range of 1 - 9,999,999",
-        28 => "a G-code command was sent, but is missing some required P or L value words",
-        29 => "Grbl supports six work coordinate systems G54-G59",
-        30 => "the G53 G-code command requires either a G0 seek or G1 feed motion mode",
-        31 => "there are unused axis words in the block and G80 motion mode cancel is active",
-        32 => "a G2 or G3 arc was commanded but there are no XYZ axis words in the plane",
-        33 => "the motion command has an invalid target",
-        34 => "arc radius definition error",
-        35 => "a G2 or G3 arc in offset mode has no IJK words in the plane",
-        36 => "there are unused, leftover G-code words that aren't used by any command",
-        37 => "G43.1 dynamic tool length offset is not assigned to a configured tool length axis",
-        38 => "tool number greater than max supported value",
-        _ => "unknown Grbl error",
-    }
-}
-
-/// What a Grbl `ALARM:N` means.
-pub fn alarm_meaning(n: u32) -> &'static str {
-    match n {
-        1 => "hard limit triggered; machine position is likely lost, re-homing is recommended",
-        2 => "soft limit: the target exceeds the machine travel; position retained, unlock with $X",
-        3 => "reset while in motion; position is likely lost, re-homing is recommended",
-        4 => "probe fail: the probe is not in the expected initial state",
-        5 => "probe fail: the probe did not contact the workpiece",
-        6 => "homing fail: reset during the homing cycle",
-        7 => "homing fail: safety door opened during the homing cycle",
-        8 => "homing fail: pull-off failed to clear the limit switch",
-        9 => "homing fail: could not find the limit switch",
-        _ => "unknown Grbl alarm",
-    }
 }
 
 impl Grbl {
@@ -146,14 +90,14 @@ impl Grbl {
     }
 
     fn poll_once(&mut self, io: &mut Io, done: &mut Vec<usize>) -> Result<(), LinkError> {
-        self.poll_with(io, done, true)
+        self.poll_with(io, done, Wait::ForReply)
     }
 
     fn poll_with(
         &mut self,
         io: &mut Io,
         done: &mut Vec<usize>,
-        wait: bool,
+        wait: Wait,
     ) -> Result<(), LinkError> {
         read_replies(io, &self.cancel, wait)?;
         while let Some(line) = io.next_line() {
@@ -168,7 +112,7 @@ impl Grbl {
     /// Ask for the status until it comes; returns the state word.
     fn status(&mut self, io: &mut Io, done: &mut Vec<usize>) -> Result<String, LinkError> {
         self.state = None;
-        io.write_all(b"?")?;
+        io.write_all(&[STATUS])?;
         io.expect_reply();
         let t0 = Instant::now();
         loop {
@@ -240,7 +184,7 @@ impl Driver for Grbl {
         Ok(())
     }
 
-    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: bool) -> Result<(), LinkError> {
+    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: Wait) -> Result<(), LinkError> {
         done.append(&mut self.pending_done);
         self.poll_with(io, done, wait)
     }
@@ -269,9 +213,9 @@ impl Driver for Grbl {
     fn abort(&mut self, io: &mut Io, _pen_up: &[u8]) {
         // Feed hold, then soft reset: Grbl stops the spindle (the pen servo
         // lifts) and discards its buffers. The position is lost.
-        let _ = io.write_all(b"!");
+        let _ = io.write_all(&[FEED_HOLD]);
         std::thread::sleep(Duration::from_millis(50));
-        let _ = io.write_all(&[0x18]);
+        let _ = io.write_all(&[SOFT_RESET]);
         let _ = io.drain();
     }
 }

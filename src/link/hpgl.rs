@@ -20,7 +20,7 @@
 use std::collections::VecDeque;
 use std::time::Duration;
 
-use super::driver::{Driver, read_replies};
+use super::driver::{Driver, Wait, read_replies};
 use super::error::LinkError;
 use super::stream::CancelToken;
 use super::transport::Io;
@@ -38,36 +38,9 @@ pub enum HpglHandshake {
     Hardwire,
 }
 
-/// The sync point.
-pub const SYNC: &[u8] = b"OA;OE;";
-
-/// What an HP-GL `OE` error number means (7470A list).
-pub fn error_meaning(n: u32) -> &'static str {
-    match n {
-        1 => "instruction not recognized",
-        2 => "wrong number of parameters",
-        3 => "out-of-range parameter or illegal character",
-        5 => "unknown character set",
-        6 => "position overflow",
-        7 => "buffer overflow (polygon buffer)",
-        8 => "vector received while the pinch wheels were raised",
-        _ => "unknown HP-GL error",
-    }
-}
-
-/// What an HP-GL I/O error (`ESC.E`) means.
-pub fn io_error_meaning(n: u32) -> &'static str {
-    match n {
-        10 => "output request received while a previous one was still being processed",
-        11 => "invalid byte after ESC.",
-        12 => "invalid byte in a device-control instruction",
-        13 => "device-control parameter out of range",
-        14 => "too many device-control parameters",
-        15 => "framing, parity or overrun error on the serial line",
-        16 => "input buffer overflow: bytes were lost (flow control failed)",
-        _ => "unknown I/O error",
-    }
-}
+/// The sync point (see [`crate::protocol::hpgl::LINK_SYNC`]).
+pub use crate::protocol::hpgl::LINK_SYNC as SYNC;
+pub use crate::protocol::hpgl::{error_meaning, io_error_meaning};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Immediate {
@@ -169,10 +142,10 @@ impl Hpgl {
     }
 
     fn poll_once(&mut self, io: &mut Io) -> Result<(), LinkError> {
-        self.poll_with(io, true)
+        self.poll_with(io, Wait::ForReply)
     }
 
-    fn poll_with(&mut self, io: &mut Io, wait: bool) -> Result<(), LinkError> {
+    fn poll_with(&mut self, io: &mut Io, wait: Wait) -> Result<(), LinkError> {
         read_replies(io, &self.cancel, wait)?;
         if self.mode == HpglHandshake::EnqAck {
             while io.take_byte(0x06) {
@@ -273,7 +246,7 @@ impl Driver for Hpgl {
         for chunk in bytes.chunks(step) {
             self.write_block(io, chunk)?;
         }
-        self.poll_with(io, false)
+        self.poll_with(io, Wait::ArrivedOnly)
     }
 
     fn sync(&mut self, io: &mut Io, tag: usize) -> Result<(), LinkError> {
@@ -285,7 +258,7 @@ impl Driver for Hpgl {
         self.send(io, SYNC)
     }
 
-    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: bool) -> Result<(), LinkError> {
+    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: Wait) -> Result<(), LinkError> {
         let r = self.poll_with(io, wait);
         done.append(&mut self.done);
         r

@@ -20,28 +20,13 @@
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
-use super::driver::{Driver, read_replies};
+use super::driver::{Driver, Wait, read_replies};
 use super::error::LinkError;
 use super::stream::CancelToken;
 use super::transport::Io;
 
-/// The sync point.
-pub const SYNC: &[u8] = b"M400\n";
-
-/// The Marlin checksum: XOR of every byte before `*`.
-pub fn checksum(bytes: &[u8]) -> u8 {
-    bytes.iter().fold(0, |a, &b| a ^ b)
-}
-
-/// `N<n> <cmd>*<cs>\n`.
-pub fn frame(n: u64, cmd: &[u8]) -> Vec<u8> {
-    let cmd = cmd.strip_suffix(b"\n").unwrap_or(cmd);
-    let mut v = format!("N{n} ").into_bytes();
-    v.extend_from_slice(cmd);
-    let cs = checksum(&v);
-    v.extend_from_slice(format!("*{cs}\n").as_bytes());
-    v
-}
+use crate::protocol::marlin::is_transmission_error;
+pub use crate::protocol::marlin::{SYNC, checksum, frame};
 
 /// A Marlin driver.
 #[derive(Debug)]
@@ -127,10 +112,7 @@ impl Marlin {
             self.resend = Some((n, Instant::now()));
             io.expect_reply();
         } else if let Some(e) = line.strip_prefix("Error:") {
-            let transmission = ["checksum", "Line Number", "No Checksum", "No Line Number"]
-                .iter()
-                .any(|k| e.contains(k));
-            if !transmission {
+            if !is_transmission_error(e) {
                 return Err(LinkError::Device {
                     code: "Error".into(),
                     meaning: e.trim().to_string(),
@@ -151,10 +133,10 @@ impl Marlin {
     }
 
     fn poll_once(&mut self, io: &mut Io) -> Result<(), LinkError> {
-        self.poll_with(io, true)
+        self.poll_with(io, Wait::ForReply)
     }
 
-    fn poll_with(&mut self, io: &mut Io, wait: bool) -> Result<(), LinkError> {
+    fn poll_with(&mut self, io: &mut Io, wait: Wait) -> Result<(), LinkError> {
         read_replies(io, &self.cancel, wait)?;
         while let Some(line) = io.next_line() {
             self.kicked = false;
@@ -240,7 +222,7 @@ impl Driver for Marlin {
         Ok(())
     }
 
-    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: bool) -> Result<(), LinkError> {
+    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: Wait) -> Result<(), LinkError> {
         let r = self.poll_with(io, wait);
         done.append(&mut self.done);
         r
@@ -269,7 +251,7 @@ impl Driver for Marlin {
         }
         let until = Instant::now() + io.timeout.min(Duration::from_secs(1));
         while self.inflight_bytes + bytes.len() > self.window && Instant::now() < until {
-            if self.poll_with(io, true).is_err() {
+            if self.poll_with(io, Wait::ForReply).is_err() {
                 break;
             }
         }
@@ -281,17 +263,5 @@ impl Driver for Marlin {
                 "marlin: no room in the receive buffer to stop; the device keeps what it holds"
             );
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn checksum_of_a_known_line() {
-        // "N1 G28": N=0x4e ^ '1'=0x31 ^ ' '=0x20 ^ 'G'=0x47 ^ '2'=0x32 ^ '8'=0x38.
-        let x = 0x4eu8 ^ 0x31 ^ 0x20 ^ 0x47 ^ 0x32 ^ 0x38;
-        assert_eq!(frame(1, b"G28\n"), format!("N1 G28*{x}\n").into_bytes());
     }
 }

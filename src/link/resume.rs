@@ -3,6 +3,8 @@
 //! so the pen comes back up and moves cleanly before it goes down.
 
 use crate::device::{CommandKind, Job, Protocol};
+use crate::protocol::gcode;
+use crate::protocol::hpgl::{self, Token};
 
 /// Where a (resumed) run starts and what it sends first.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -93,16 +95,15 @@ pub fn plan_resume(job: &Job, from: usize) -> Plan {
     }
 }
 
-/// The `F` word of a G-code line, as written.
+/// The `F` word of a G-code line, its number as written.
 fn feed_of(line: &[u8]) -> Option<String> {
-    let text = std::str::from_utf8(line).ok()?;
-    let text = text.split(';').next()?;
-    let at = text.find(['F', 'f'])?;
-    let num: String = text[at + 1..]
-        .chars()
-        .take_while(|c| c.is_ascii_digit() || *c == '.')
-        .collect();
-    (!num.is_empty()).then_some(num)
+    let mut compact = Vec::with_capacity(line.len());
+    gcode::compact(line, &mut compact);
+    let (_, num) = gcode::scan(&compact)
+        .map_while(Result::ok)
+        .find(|(letter, _)| *letter == b'F')?;
+    let plain = num.iter().all(|c| c.is_ascii_digit() || *c == b'.');
+    plain.then(|| String::from_utf8_lossy(num).into_owned())
 }
 
 /// HP-GL state after commands `from..to`.
@@ -122,7 +123,9 @@ pub struct HpglState {
 pub fn hpgl_state(job: &Job, from: usize, to: usize) -> HpglState {
     let mut st = HpglState::default();
     for c in &job.commands[from..to] {
-        for (m, params) in instructions(job.command_bytes(c)) {
+        hpgl::lex(job.command_bytes(c), |t| {
+            let Token::Instruction(i) = t else { return };
+            let (m, params) = (i.mnemonic, i.params);
             match &m {
                 b"IN" => st = HpglState::default(),
                 b"PA" | b"PR" | b"PU" | b"PD" => {
@@ -147,48 +150,9 @@ pub fn hpgl_state(job: &Job, from: usize, to: usize) -> HpglState {
                 b"SP" => st.pen = params.first().map_or(0, |&p| p.max(0.0) as u32),
                 _ => {}
             }
-        }
+        });
     }
     st
-}
-
-/// Split HP-GL into (mnemonic, numeric parameters); labels and escape
-/// sequences are not expected in job commands and are skipped.
-pub fn instructions(bytes: &[u8]) -> Vec<([u8; 2], Vec<f64>)> {
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < bytes.len() {
-        let b = bytes[i];
-        if b.is_ascii_alphabetic() && i + 1 < bytes.len() && bytes[i + 1].is_ascii_alphabetic() {
-            let m = [b.to_ascii_uppercase(), bytes[i + 1].to_ascii_uppercase()];
-            i += 2;
-            let mut params = Vec::new();
-            loop {
-                while i < bytes.len() && matches!(bytes[i], b' ' | b',' | b'\r' | b'\n' | b'\t') {
-                    i += 1;
-                }
-                if i >= bytes.len() || bytes[i] == b';' || bytes[i].is_ascii_alphabetic() {
-                    break;
-                }
-                let s = i;
-                i += 1;
-                while i < bytes.len() && matches!(bytes[i], b'0'..=b'9' | b'.') {
-                    i += 1;
-                }
-                match std::str::from_utf8(&bytes[s..i])
-                    .ok()
-                    .and_then(|t| t.parse().ok())
-                {
-                    Some(v) => params.push(v),
-                    None => break,
-                }
-            }
-            out.push((m, params));
-        } else {
-            i += 1;
-        }
-    }
-    out
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use super::driver::Driver;
+use super::driver::{Driver, Wait};
 use super::error::LinkError;
 use super::grbl::Grbl;
 use super::hpgl::{Hpgl, HpglHandshake};
@@ -258,7 +258,7 @@ pub fn stream_job(
                 // Lower the pen for stroke s only once all but `lookahead`
                 // of the strokes before it are confirmed drawn.
                 while s > journal.strokes_done + opts.lookahead {
-                    driver.poll(io, &mut done, true)?;
+                    driver.poll(io, &mut done, Wait::ForReply)?;
                     confirm(&mut done, &mut journal, &before, &save)?;
                 }
             }
@@ -267,7 +267,7 @@ pub fn stream_job(
                 CommandKind::Pause => {
                     driver.sync(io, i + 1)?;
                     loop {
-                        driver.poll(io, &mut done, true)?;
+                        driver.poll(io, &mut done, Wait::ForReply)?;
                         confirm(&mut done, &mut journal, &before, &save)?;
                         if driver.pending() == 0 && done.is_empty() {
                             break;
@@ -282,7 +282,7 @@ pub fn stream_job(
                     sent_bytes += c.len as u64;
                 }
             }
-            driver.poll(io, &mut done, false)?;
+            driver.poll(io, &mut done, Wait::ArrivedOnly)?;
             confirm(&mut done, &mut journal, &before, &save)?;
             if journal.next_command != reported {
                 reported = journal.next_command;
@@ -298,7 +298,7 @@ pub fn stream_job(
         }
         driver.sync(io, job.commands.len())?;
         loop {
-            driver.poll(io, &mut done, true)?;
+            driver.poll(io, &mut done, Wait::ForReply)?;
             confirm(&mut done, &mut journal, &before, &save)?;
             if driver.pending() == 0 && done.is_empty() {
                 break;
@@ -348,15 +348,15 @@ pub fn stream_job(
                 let mut tag = None;
                 // The pending syncs first, so the journal is as late as can be.
                 loop {
-                    driver.poll(io, &mut done, true)?;
+                    driver.poll(io, &mut done, Wait::ForReply)?;
                     confirm(&mut done, &mut journal, &before, &save)?;
                     if driver.pending() == 0 && done.is_empty() {
                         break;
                     }
                 }
-                if job.protocol == Protocol::Hpgl {
-                    // Lift, and absolute coordinates for the park move.
-                    driver.send(io, b"PU;PA;")?;
+                let lift = crate::protocol::before_park(job.protocol);
+                if !lift.is_empty() {
+                    driver.send(io, lift)?;
                 }
                 for &k in tail.iter().rev() {
                     driver.send(io, job.command_bytes(&job.commands[k]))?;
@@ -365,7 +365,7 @@ pub fn stream_job(
                 if tag.is_some() {
                     driver.sync(io, usize::MAX)?;
                     while driver.pending() > 0 {
-                        driver.poll(io, &mut done, true)?;
+                        driver.poll(io, &mut done, Wait::ForReply)?;
                         done.retain(|&t| t != usize::MAX);
                     }
                 }

@@ -11,7 +11,7 @@ use serialport::TTYPort;
 use super::exec::Executor;
 use super::{SimOptions, SimResult};
 use crate::device::{DeviceProfile, Dialect, Protocol};
-use crate::link::marlin::checksum;
+use crate::protocol::marlin::checksum;
 
 const XON: u8 = 0x11;
 const XOFF: u8 = 0x13;

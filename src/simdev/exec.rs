@@ -10,7 +10,7 @@
 use glam::DVec3;
 
 use crate::device::{DeviceProfile, PenLift, Protocol};
-use crate::link::resume::instructions;
+use crate::protocol::hpgl::instructions;
 use crate::sim::time::Planner;
 
 /// The executor's state.
