@@ -16,7 +16,6 @@ use ovoid::link::{
     CancelToken, HpglHandshake, Io, Journal, OpenOptions, Plan, Progress, ProgressInfo,
     StreamOptions, open, plan_resume, stream_job,
 };
-use ovoid::simdev::exec::Executor;
 
 /// Exit with this status after the message was printed.
 #[derive(Debug, thiserror::Error)]
@@ -132,15 +131,7 @@ pub fn default_journal(input: &Path, device: &str) -> PathBuf {
 
 /// Estimated plot seconds before each command, and the total at the end.
 pub fn time_before(job: &Job, profile: &DeviceProfile) -> Vec<f64> {
-    let mut ex = Executor::new(profile);
-    let mut t = 0.0;
-    let mut v = Vec::with_capacity(job.commands.len() + 1);
-    for c in &job.commands {
-        v.push(t);
-        t += ex.exec(job.command_bytes(c));
-    }
-    v.push(t + ex.finish());
-    v
+    ovoid::sim::time_before(job, profile)
 }
 
 struct Bar {

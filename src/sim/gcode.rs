@@ -1,4 +1,6 @@
-//! G-code interpreter for the simulated plotter, Grbl 1.1 or Marlin.
+//! G-code interpreter for the simulated plotter, Grbl 1.1 or Marlin, one
+//! line at a time ([`GcodeMachine`]; lines and words read by
+//! [`crate::protocol::gcode`], Marlin frames by [`crate::protocol::marlin`]).
 //!
 //! Grbl, as `protocol.c`/`gcode.c` read a line: whitespace and `(…)`/`;`
 //! comments are dropped, letters upper-cased; more than 79 kept characters
@@ -19,11 +21,30 @@
 use glam::DVec3;
 
 use super::motion::Recorder;
-use super::{DeviceCode, DeviceMessage, SimReport};
+use super::{DeviceCode, DeviceMessage, SimReport, Step};
 use crate::device::{DeviceProfile, Dialect, PenLift, Placement};
+use crate::protocol::gcode::{self, Word};
+use crate::protocol::grbl::{self, alarm, error};
+use crate::protocol::marlin;
 
-struct Gcode<'a> {
-    profile: &'a DeviceProfile,
+/// The simulated G-code machine (Grbl or Marlin): executes one line at a
+/// time ([`GcodeMachine::line`]) or the bytes it is fed
+/// ([`GcodeMachine::feed`]).
+#[derive(Debug)]
+pub struct GcodeMachine {
+    state: Gcode,
+    /// The line under way (fed without its newline yet).
+    pending: Vec<u8>,
+    /// Bytes fed, newlines fed, lines executed.
+    fed: usize,
+    newlines: usize,
+    commands: usize,
+    words: Vec<Word>,
+}
+
+#[derive(Debug)]
+struct Gcode {
+    profile: DeviceProfile,
     dialect: Dialect,
     rec: Recorder,
     messages: Vec<DeviceMessage>,
@@ -40,71 +61,133 @@ struct Gcode<'a> {
     last_n: Option<i64>,
 }
 
-/// A word: letter and value.
-#[derive(Debug, Clone, Copy)]
-struct Word {
-    letter: u8,
-    value: f64,
-}
-
-/// Run G-code `bytes` on the simulated `profile`.
-pub fn run(bytes: &[u8], profile: &DeviceProfile, placement: Placement) -> SimReport {
-    let mut g = Gcode {
-        profile,
-        dialect: profile.dialect.unwrap_or(Dialect::Grbl),
-        rec: Recorder::new(profile, placement),
-        messages: Vec::new(),
-        offset: DVec3::ZERO,
-        absolute: true,
-        inches: false,
-        motion: 0,
-        feed: None,
-        spindle_on: false,
-        spindle_s: 0.0,
-        servo_angle: None,
-        alarm: false,
-        last_n: None,
-    };
-    let mut offset = 0;
-    let mut commands = 0;
-    let mut words = Vec::with_capacity(8);
-    for (n, raw) in bytes.split(|&b| b == b'\n').enumerate() {
-        let at = offset;
-        offset += raw.len() + 1;
-        let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
-        if raw.is_empty() && at >= bytes.len() {
-            break;
+impl GcodeMachine {
+    /// A machine for `profile` on the paper of `placement`, just switched on.
+    pub fn new(profile: &DeviceProfile, placement: Placement) -> Self {
+        GcodeMachine {
+            state: Gcode {
+                profile: profile.clone(),
+                dialect: profile.dialect.unwrap_or(Dialect::Grbl),
+                rec: Recorder::new(profile, placement),
+                messages: Vec::new(),
+                offset: DVec3::ZERO,
+                absolute: true,
+                inches: false,
+                motion: 0,
+                feed: None,
+                spindle_on: false,
+                spindle_s: 0.0,
+                servo_angle: None,
+                alarm: false,
+                last_n: None,
+            },
+            pending: Vec::new(),
+            fed: 0,
+            newlines: 0,
+            commands: 0,
+            words: Vec::with_capacity(8),
         }
-        commands += 1;
+    }
+
+    /// Execute the lines `bytes` complete (a line ends at `\n`); their
+    /// seconds.
+    pub fn feed(&mut self, bytes: &[u8]) -> f64 {
+        let mut t = 0.0;
+        let mut rest = bytes;
+        while let Some(p) = rest.iter().position(|&b| b == b'\n') {
+            let at = self.fed - self.pending.len();
+            self.fed += p + 1;
+            let line = self.newlines + 1;
+            self.newlines += 1;
+            t += if self.pending.is_empty() {
+                self.line(&rest[..p], at, line).seconds
+            } else {
+                let mut raw = std::mem::take(&mut self.pending);
+                raw.extend_from_slice(&rest[..p]);
+                let s = self.line(&raw, at, line).seconds;
+                raw.clear();
+                self.pending = raw;
+                s
+            };
+            rest = &rest[p + 1..];
+        }
+        self.fed += rest.len();
+        self.pending.extend_from_slice(rest);
+        t
+    }
+
+    /// The end of the input: a last line without a newline, the note on
+    /// pen-down moves off the paper, the rest of the last chain; their
+    /// seconds.
+    pub fn finish(&mut self) -> f64 {
+        let before = self.state.rec.planner.charged();
+        if !self.pending.is_empty() {
+            let raw = std::mem::take(&mut self.pending);
+            let at = self.fed - raw.len();
+            self.line(&raw, at, self.newlines + 1);
+        }
+        let g = &mut self.state;
+        if g.rec.clip_events > 0 {
+            let k = g.rec.clip_events;
+            g.rec.clip_events = 0;
+            g.messages.push(DeviceMessage {
+                offset: self.fed,
+                line: self.newlines + 1,
+                code: DeviceCode::Note,
+                text: format!("{k} pen-down move(s) left the paper's drawing area"),
+            });
+        }
+        g.rec.stop();
+        g.rec.planner.charged() - before
+    }
+
+    /// Execute one line (`raw`, without its newline; a `\r` at its end is
+    /// dropped) found at byte `offset`, 1-based `line`.
+    pub fn line(&mut self, raw: &[u8], offset: usize, line: usize) -> Step {
+        let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
+        let g = &mut self.state;
+        let before = g.rec.planner.charged();
+        let first = g.messages.len();
+        self.commands += 1;
         let result = match g.dialect {
-            Dialect::Grbl => g.grbl_line(raw, &mut words),
-            Dialect::Marlin => g.marlin_line(raw, &mut words),
+            Dialect::Grbl => g.grbl_line(raw, &mut self.words),
+            Dialect::Marlin => g.marlin_line(raw, &mut self.words),
         };
         if let Err((code, text)) = result {
             g.messages.push(DeviceMessage {
-                offset: at,
-                line: n + 1,
+                offset,
+                line,
                 code,
                 text,
             });
         }
+        Step {
+            seconds: g.rec.planner.charged() - before,
+            messages: first..g.messages.len(),
+        }
     }
-    if g.rec.clip_events > 0 {
-        let k = g.rec.clip_events;
-        g.messages.push(DeviceMessage {
-            offset: bytes.len(),
-            line: bytes.iter().filter(|&&b| b == b'\n').count() + 1,
-            code: DeviceCode::Note,
-            text: format!("{k} pen-down move(s) left the paper's drawing area"),
-        });
+
+    /// Everything the machine reported so far.
+    pub fn messages(&self) -> &[DeviceMessage] {
+        &self.state.messages
     }
-    let time_s = g.rec.planner.total();
-    SimReport {
-        record: g.rec.record,
-        messages: g.messages,
-        time_s,
-        bytes: bytes.len(),
-        commands,
+
+    /// Lines executed so far.
+    pub fn commands(&self) -> usize {
+        self.commands
+    }
+
+    /// What it did, as a report over the bytes it was fed.
+    pub fn report(self) -> SimReport {
+        let mut g = self.state;
+        let time_s = g.rec.planner.total();
+        SimReport {
+            record: g.rec.record,
+            messages: g.messages,
+            time_s,
+            bytes: self.fed,
+            commands: self.commands,
+        }
     }
 }
 
@@ -114,24 +197,16 @@ fn grbl(code: u8, text: &str) -> (DeviceCode, String) {
     (DeviceCode::Grbl(code), text.to_string())
 }
 
-impl Gcode<'_> {
+impl Gcode {
     fn grbl_line(&mut self, raw: &[u8], words: &mut Vec<Word>) -> LineResult {
         // Keep what Grbl's line buffer keeps.
         let mut line = Vec::with_capacity(raw.len());
-        let mut paren = false;
-        for &c in raw {
-            if paren {
-                paren = c != b')';
-            } else if c == b'(' {
-                paren = true;
-            } else if c == b';' {
-                break;
-            } else if c > b' ' {
-                line.push(c.to_ascii_uppercase());
-            }
-        }
-        if line.len() > 79 {
-            return Err(grbl(11, "line overflow: more than 79 characters"));
+        gcode::compact(raw, &mut line);
+        if line.len() > grbl::LINE_MAX {
+            return Err(grbl(
+                error::OVERFLOW,
+                "line overflow: more than 79 characters",
+            ));
         }
         if line.is_empty() {
             return Ok(());
@@ -140,9 +215,13 @@ impl Gcode<'_> {
             return self.grbl_system(&line);
         }
         if self.alarm {
-            return Err(grbl(9, "G-code locked out during alarm; send $X to unlock"));
+            return Err(grbl(
+                error::ALARM_LOCK,
+                "G-code locked out during alarm; send $X to unlock",
+            ));
         }
-        parse_words(&line, words).map_err(|(c, t)| grbl(c, &t))?;
+        gcode::parse_words(&line, words)
+            .map_err(|e| (DeviceCode::Grbl(e.grbl_code()), e.to_string()))?;
         self.execute(words)
     }
 
@@ -154,7 +233,7 @@ impl Gcode<'_> {
                     offset: 0,
                     line: 0,
                     code: DeviceCode::Note,
-                    text: "[MSG:Caution: Unlocked]".into(),
+                    text: grbl::UNLOCKED.into(),
                 });
                 Ok(())
             }
@@ -172,7 +251,7 @@ impl Gcode<'_> {
                 Ok(())
             }
             _ if line.len() > 1 && line[1].is_ascii_digit() && line.contains(&b'=') => Ok(()),
-            _ => Err(grbl(3, "invalid $ statement")),
+            _ => Err(grbl(error::INVALID_STATEMENT, "invalid $ statement")),
         }
     }
 
@@ -183,9 +262,9 @@ impl Gcode<'_> {
             line = &line[..p];
         }
         let mut note = None;
-        if line.len() > 95 {
+        if line.len() > marlin::MAX_CMD {
             note = Some("line longer than MAX_CMD_SIZE (96): truncated".to_string());
-            line = &line[..95];
+            line = &line[..marlin::MAX_CMD];
         }
         let trimmed: Vec<u8> = line
             .iter()
@@ -193,40 +272,24 @@ impl Gcode<'_> {
             .skip_while(|c| c.is_ascii_whitespace())
             .collect();
         let mut body: &[u8] = &trimmed;
-        if body.first().is_some_and(|c| c.eq_ignore_ascii_case(&b'N')) {
-            let star = body.iter().position(|&c| c == b'*');
-            let Some(star) = star else {
-                return Err(marlin("No Checksum with line number".into()));
-            };
-            let cs: u8 = body[..star].iter().fold(0, |a, &c| a ^ c);
-            let given = std::str::from_utf8(&body[star + 1..])
-                .ok()
-                .and_then(|s| s.trim().parse::<u32>().ok());
-            if given != Some(u32::from(cs)) {
+        if let Some(framed) = marlin::unframe(body) {
+            let f = framed.map_err(|why| marlin(why.into()))?;
+            let last = self.last_n.unwrap_or(0);
+            if !f.checksum_ok {
                 return Err(marlin(format!(
-                    "checksum mismatch, Last Line: {}",
-                    self.last_n.unwrap_or(0)
+                    "{}, Last Line: {last}",
+                    marlin::CHECKSUM_MISMATCH
                 )));
             }
-            let end = body[1..]
-                .iter()
-                .position(|c| !c.is_ascii_digit() && *c != b'-')
-                .map_or(star, |p| p + 1);
-            let n: i64 = std::str::from_utf8(&body[1..end])
-                .ok()
-                .and_then(|s| s.parse().ok())
-                .unwrap_or(-1);
-            let is_m110 = body[end..star]
-                .windows(4)
-                .any(|w| w.eq_ignore_ascii_case(b"M110"));
-            if !is_m110 && self.last_n.is_some_and(|l| n != l + 1) {
+            let is_m110 = gcode::words(f.command).iter().any(|w| w.is(b'M', 110.0));
+            if !is_m110 && self.last_n.is_some_and(|l| f.number != l + 1) {
                 return Err(marlin(format!(
-                    "Line Number is not Last Line Number+1, Last Line: {}",
-                    self.last_n.unwrap_or(0)
+                    "{}, Last Line: {last}",
+                    marlin::LINE_NUMBER_MISMATCH
                 )));
             }
-            self.last_n = Some(n);
-            body = &body[end..star];
+            self.last_n = Some(f.number);
+            body = f.command;
         }
         let upper: Vec<u8> = body
             .iter()
@@ -253,7 +316,7 @@ impl Gcode<'_> {
                 ),
             )
         };
-        if parse_words(&upper, words).is_err() {
+        if gcode::parse_words(&upper, words).is_err() {
             return Err(unknown());
         }
         self.execute(words)
@@ -265,7 +328,7 @@ impl Gcode<'_> {
         let unsupported = |w: &Word| -> (DeviceCode, String) {
             let text = format!("unsupported command {}{}", w.letter as char, w.value);
             if grbl_d {
-                (DeviceCode::Grbl(20), text)
+                (DeviceCode::Grbl(error::UNSUPPORTED_COMMAND), text)
             } else {
                 (
                     DeviceCode::MarlinUnknown,
@@ -285,7 +348,10 @@ impl Gcode<'_> {
                     let code = (w.value * 10.0).round() as i64;
                     match code {
                         0 | 10 | 20 | 30 if motion.is_some() && grbl_d => {
-                            return Err(grbl(21, "modal group violation"));
+                            return Err(grbl(
+                                error::MODAL_GROUP_VIOLATION,
+                                "modal group violation",
+                            ));
                         }
                         0 | 10 | 20 | 30 => motion = Some((code / 10) as u8),
                         40 | 280 | 920 | 100 | 300 | 530 | 281 | 301 | 921 => {
@@ -359,7 +425,7 @@ impl Gcode<'_> {
                         return Err(unsupported(w));
                     }
                     if grbl_d && seen[k] {
-                        return Err(grbl(25, "repeated word"));
+                        return Err(grbl(error::WORD_REPEATED, "repeated word"));
                     }
                     seen[k] = true;
                     let v = Some(w.value);
@@ -382,7 +448,7 @@ impl Gcode<'_> {
         if let Some(f) = f {
             if f < 0.0 {
                 return Err(if grbl_d {
-                    grbl(4, "negative value")
+                    grbl(error::NEGATIVE_VALUE, "negative value")
                 } else {
                     (DeviceCode::Marlin, "negative feed".into())
                 });
@@ -440,7 +506,7 @@ impl Gcode<'_> {
             if code == 4.0 {
                 let Some(pv) = p else {
                     return Err(if grbl_d {
-                        grbl(28, "G4 needs P")
+                        grbl(error::VALUE_WORD_MISSING, "G4 needs P")
                     } else {
                         (DeviceCode::Marlin, "G4 needs P or S".into())
                     });
@@ -473,7 +539,7 @@ impl Gcode<'_> {
         }
         let rapid = self.motion == 0;
         if !rapid && self.feed.is_none() && grbl_d {
-            return Err(grbl(22, "feed rate undefined"));
+            return Err(grbl(error::UNDEFINED_FEED_RATE, "feed rate undefined"));
         }
         let cur = self.rec.pos - self.offset;
         let ax = |v: Option<f64>, c: f64, scale: f64, abs: bool| match v {
@@ -532,7 +598,7 @@ impl Gcode<'_> {
                         self.rec.stop();
                         self.alarm = true;
                         return Err((
-                            DeviceCode::GrblAlarm(2),
+                            DeviceCode::GrblAlarm(alarm::SOFT_LIMIT),
                             "soft limit: target exceeds machine travel".into(),
                         ));
                     }
@@ -587,7 +653,7 @@ impl Gcode<'_> {
         let r1 = (target.truncate() - c).length();
         if r0 == 0.0 || (r0 - r1).abs() > 0.005 / self.profile.unit_mm + 0.002 * r0 {
             return Err(if self.dialect == Dialect::Grbl {
-                grbl(33, "invalid arc target")
+                grbl(error::INVALID_TARGET, "invalid arc target")
             } else {
                 (DeviceCode::Marlin, "invalid arc".into())
             });
@@ -618,42 +684,4 @@ impl Gcode<'_> {
         }
         Ok(())
     }
-}
-
-/// Split an upper-cased, space-free line into words. Errors: Grbl codes 1
-/// (expected a letter) and 2 (bad number, or a magnitude above 1e9).
-fn parse_words(line: &[u8], words: &mut Vec<Word>) -> Result<(), (u8, String)> {
-    words.clear();
-    let mut i = 0;
-    while i < line.len() {
-        let letter = line[i];
-        if !letter.is_ascii_uppercase() {
-            return Err((
-                1,
-                format!("expected a command letter, found '{}'", letter as char),
-            ));
-        }
-        i += 1;
-        let s = i;
-        if i < line.len() && (line[i] == b'-' || line[i] == b'+') {
-            i += 1;
-        }
-        let digits_start = i;
-        while i < line.len() && (line[i].is_ascii_digit() || line[i] == b'.') {
-            i += 1;
-        }
-        let text = std::str::from_utf8(&line[s..i]).unwrap_or("");
-        let value = if i == digits_start {
-            None
-        } else {
-            text.parse::<f64>().ok()
-        };
-        // Values beyond 1e9 are refused like malformed numbers (no plotter
-        // coordinate or feed is that large; keeps the model finite).
-        match value {
-            Some(v) if v.abs() <= 1e9 => words.push(Word { letter, value: v }),
-            _ => return Err((2, format!("bad number format after '{}'", letter as char))),
-        }
-    }
-    Ok(())
 }

@@ -1,20 +1,21 @@
-//! HP-GL/1 interpreter for the simulated plotter.
+//! HP-GL/1 interpreter for the simulated plotter, one instruction at a
+//! time ([`HpglMachine`]).
 //!
-//! Syntax as the firmware reads it: a two-letter mnemonic (either case),
-//! parameters separated by commas or spaces, terminated by `;` or by the
-//! next mnemonic; `LB` text runs to the label terminator (ETX unless `DT`
-//! changed it); `ESC .` device-control sequences are not HP-GL and are
-//! skipped. Errors follow the 7470A list: 1 instruction not recognised
-//! (or an unpaired letter), 2 wrong number of parameters (an odd count in
-//! PU/PD/PA/PR: the pairs before it are still plotted), 3 parameter out of
-//! range or illegal character (the instruction is ignored).
+//! The bytes are read by the one HP-GL tokenizer
+//! ([`crate::protocol::hpgl`]); this executes its tokens. Errors follow the
+//! 7470A list: 1 instruction not recognised (or an unpaired letter), 2 wrong
+//! number of parameters (an odd count in PU/PD/PA/PR: the pairs before it
+//! are still plotted), 3 parameter out of range or illegal character (the
+//! instruction is ignored); device-control `ESC .` sequences are not
+//! HP-GL and are skipped (I/O errors 11 and 12 for bad ones).
 
 use glam::{DVec2, DVec3};
 
 use super::motion::Recorder;
-use super::{DeviceCode, DeviceMessage, LineCounter, SimReport};
+use super::{DeviceCode, DeviceMessage, SimReport, Step};
 use crate::device::profile::HPGL_MAX;
 use crate::device::{DeviceProfile, PenLift, Placement};
+use crate::protocol::hpgl::{At, Instruction, Lexer, Token};
 
 /// Instructions the simulator accepts but does not draw.
 const NOT_DRAWN: &[&[u8; 2]] = &[
@@ -29,64 +30,118 @@ const NO_EFFECT: &[&[u8; 2]] = &[
     b"NR", b"EC", b"CV", b"BF", b"PB", b"LO", b"ES",
 ];
 
-struct Hpgl<'a> {
-    bytes: &'a [u8],
-    i: usize,
+/// The simulated HP-GL plotter: executes one token at a time
+/// ([`HpglMachine::execute`]) or the bytes it is fed ([`HpglMachine::feed`]).
+#[derive(Debug)]
+pub struct HpglMachine {
+    lexer: Lexer,
+    state: Hpgl,
+}
+
+#[derive(Debug)]
+struct Hpgl {
     rec: Recorder,
-    profile: &'a DeviceProfile,
+    profile: DeviceProfile,
     relative: bool,
-    label_term: u8,
     draw_speed: f64,
     /// P1, P2 (plotter units) and, when scaling is on, the user window.
     p1: DVec2,
     p2: DVec2,
     scale: Option<[f64; 4]>,
     messages: Vec<DeviceMessage>,
-    lines: LineCounter,
-    params: Vec<f64>,
     commands: usize,
 }
 
-/// Run HP-GL `bytes` on the simulated `profile`.
-pub fn run(bytes: &[u8], profile: &DeviceProfile, placement: Placement) -> SimReport {
-    let clip = placement.clip;
-    let mut h = Hpgl {
-        bytes,
-        i: 0,
-        rec: Recorder::new(profile, placement),
-        profile,
-        relative: false,
-        label_term: 0x03,
-        draw_speed: profile.motion.draw_speed_mm_s,
-        p1: clip.min,
-        p2: clip.max,
-        scale: None,
-        messages: Vec::new(),
-        lines: LineCounter::default(),
-        params: Vec::new(),
-        commands: 0,
-    };
-    h.run();
-    if h.rec.clip_events > 0 {
-        let n = h.rec.clip_events;
-        h.note(
-            bytes.len(),
-            format!("{n} pen-down move(s) crossed the hard-clip limits and were clipped"),
-        );
+impl HpglMachine {
+    /// A plotter for `profile` on the paper of `placement`, just switched on.
+    pub fn new(profile: &DeviceProfile, placement: Placement) -> Self {
+        let clip = placement.clip;
+        HpglMachine {
+            lexer: Lexer::new(),
+            state: Hpgl {
+                rec: Recorder::new(profile, placement),
+                profile: profile.clone(),
+                relative: false,
+                draw_speed: profile.motion.draw_speed_mm_s,
+                p1: clip.min,
+                p2: clip.max,
+                scale: None,
+                messages: Vec::new(),
+                commands: 0,
+            },
+        }
     }
-    let time_s = h.rec.planner.total();
-    SimReport {
-        record: h.rec.record,
-        messages: h.messages,
-        time_s,
-        bytes: bytes.len(),
-        commands: h.commands,
+
+    /// Lex and execute `bytes`; the seconds the instructions they completed
+    /// take.
+    pub fn feed(&mut self, bytes: &[u8]) -> f64 {
+        let HpglMachine { lexer, state } = self;
+        let mut t = 0.0;
+        lexer.feed_all(bytes, &mut |tok| t += state.execute(&tok).seconds);
+        t
+    }
+
+    /// The end of the input: the instruction under way, the clip note and the
+    /// rest of the last chain of moves; their seconds.
+    pub fn finish(&mut self) -> f64 {
+        let HpglMachine { lexer, state } = self;
+        let mut t = 0.0;
+        lexer.finish(&mut |tok| t += state.execute(&tok).seconds);
+        t + self.end(self.lexer.here())
+    }
+
+    /// Execute one token (lexed elsewhere, e.g. by a device reading its
+    /// buffer).
+    pub fn execute(&mut self, tok: &Token<'_>) -> Step {
+        self.state.execute(tok)
+    }
+
+    /// The end of the input at `at`: the clip note and the rest of the last
+    /// chain; its seconds.
+    pub fn end(&mut self, at: At) -> f64 {
+        let h = &mut self.state;
+        let before = h.rec.planner.charged();
+        if h.rec.clip_events > 0 {
+            let n = h.rec.clip_events;
+            h.rec.clip_events = 0;
+            h.msg(
+                at.offset,
+                at.line,
+                DeviceCode::Note,
+                format!("{n} pen-down move(s) crossed the hard-clip limits and were clipped"),
+            );
+        }
+        h.rec.stop();
+        h.rec.planner.charged() - before
+    }
+
+    /// Everything the plotter reported so far.
+    pub fn messages(&self) -> &[DeviceMessage] {
+        &self.state.messages
+    }
+
+    /// Instructions read so far.
+    pub fn commands(&self) -> usize {
+        self.state.commands
+    }
+
+    /// What it did, as a report over the bytes it was fed.
+    pub fn report(self) -> SimReport {
+        let bytes = self.lexer.position();
+        let mut h = self.state;
+        let time_s = h.rec.planner.total();
+        SimReport {
+            record: h.rec.record,
+            messages: h.messages,
+            time_s,
+            bytes,
+            commands: h.commands,
+        }
     }
 }
 
-impl Hpgl<'_> {
-    fn msg(&mut self, at: usize, code: DeviceCode, text: String) {
-        let line = self.lines.line_of(self.bytes, at);
+impl Hpgl {
+    fn msg(&mut self, at: usize, line: usize, code: DeviceCode, text: String) {
         self.messages.push(DeviceMessage {
             offset: at,
             line,
@@ -95,157 +150,57 @@ impl Hpgl<'_> {
         });
     }
 
-    fn note(&mut self, at: usize, text: String) {
-        self.msg(at, DeviceCode::Note, text);
-    }
-
-    fn peek(&self) -> Option<u8> {
-        self.bytes.get(self.i).copied()
-    }
-
-    fn run(&mut self) {
-        while let Some(b) = self.peek() {
-            let at = self.i;
-            if b == 0x1b {
-                self.device_control();
-            } else if b.is_ascii_alphabetic() {
-                self.i += 1;
-                match self.peek() {
-                    Some(c) if c.is_ascii_alphabetic() => {
-                        self.i += 1;
-                        let m = [b.to_ascii_uppercase(), c.to_ascii_uppercase()];
-                        self.commands += 1;
-                        self.instruction(at, m);
-                    }
-                    _ => self.msg(
-                        at,
-                        DeviceCode::Hpgl(1),
-                        format!("unpaired letter '{}'", b as char),
-                    ),
-                }
-            } else if b == b';' || b == b',' || b.is_ascii_whitespace() || b.is_ascii_control() {
-                self.i += 1;
-            } else {
-                self.i += 1;
+    fn execute(&mut self, tok: &Token<'_>) -> Step {
+        let before = self.rec.planner.charged();
+        let first = self.messages.len();
+        match tok {
+            Token::Instruction(i) => {
+                self.commands += 1;
+                self.instruction(i);
+            }
+            Token::Label {
+                at, text_offset, ..
+            } => {
+                self.commands += 1;
                 self.msg(
-                    at,
-                    DeviceCode::Hpgl(3),
-                    format!("illegal character 0x{b:02x}"),
+                    *text_offset,
+                    at.line,
+                    DeviceCode::Note,
+                    "LB label accepted but not drawn by the simulator".into(),
                 );
             }
+            Token::Error { at, error } => {
+                let code = match error.number() {
+                    (false, n) => DeviceCode::Hpgl(n),
+                    (true, n) => DeviceCode::HpglIo(n),
+                };
+                self.msg(at.offset, at.line, code, error.to_string());
+            }
+            Token::DeviceControl { .. } | Token::Separator { .. } => {}
+        }
+        Step {
+            seconds: self.rec.planner.charged() - before,
+            messages: first..self.messages.len(),
         }
     }
 
-    /// `ESC . X [params] :` — not HP-GL; skipped.
-    fn device_control(&mut self) {
-        let at = self.i;
-        self.i += 1;
-        if self.peek() != Some(b'.') {
-            // The invalid byte is consumed with the ESC.
-            if self.peek().is_some() {
-                self.i += 1;
-            }
-            self.msg(at, DeviceCode::HpglIo(11), "invalid byte after ESC".into());
+    fn instruction(&mut self, i: &Instruction<'_>) {
+        let (m, at, line) = (i.mnemonic, i.at.offset, i.at.line);
+        let name = i.name();
+        if m == *b"DT" {
+            // The lexer took the terminator.
             return;
         }
-        self.i += 1;
-        let Some(x) = self.peek() else { return };
-        self.i += 1;
-        if b"@HIMNPST".contains(&x.to_ascii_uppercase()) {
-            // Parameters up to the mandatory ':' terminator.
-            while let Some(c) = self.peek() {
-                self.i += 1;
-                if c == b':' {
-                    break;
-                }
-                if c == 0x1b {
-                    self.i -= 1;
-                    self.msg(
-                        at,
-                        DeviceCode::HpglIo(12),
-                        "device-control instruction not terminated by ':'".into(),
-                    );
-                    break;
-                }
-            }
-        } else if self.peek() == Some(b':') {
-            self.i += 1;
-        }
-    }
-
-    /// Read numeric parameters up to the terminator. `Err(())` after an
-    /// illegal character or a number out of range (error 3 reported).
-    fn read_params(&mut self, at: usize, m: [u8; 2]) -> Result<(), ()> {
-        self.params.clear();
-        let mut bad = false;
-        loop {
-            while matches!(self.peek(), Some(b' ' | b',' | b'\t' | b'\r' | b'\n')) {
-                self.i += 1;
-            }
-            match self.peek() {
-                None => break,
-                Some(b';') => {
-                    self.i += 1;
-                    break;
-                }
-                Some(c) if c.is_ascii_alphabetic() || c == 0x1b => break,
-                Some(c) if c.is_ascii_digit() || c == b'-' || c == b'+' || c == b'.' => {
-                    let s = self.i;
-                    self.i += 1;
-                    while matches!(self.peek(), Some(b'0'..=b'9' | b'.')) {
-                        self.i += 1;
-                    }
-                    let text = std::str::from_utf8(&self.bytes[s..self.i]).unwrap_or("");
-                    match text.parse::<f64>() {
-                        Ok(v) if v.abs() <= HPGL_MAX + 0.9999 => self.params.push(v),
-                        _ => bad = true,
-                    }
-                }
-                Some(_) => {
-                    // Illegal character inside the parameters: skip to the terminator.
-                    bad = true;
-                    while let Some(c) = self.peek() {
-                        if c == b';' || c.is_ascii_alphabetic() {
-                            break;
-                        }
-                        self.i += 1;
-                    }
-                }
-            }
-        }
-        if bad {
-            let name = String::from_utf8_lossy(&m).into_owned();
-            self.msg(
+        if i.bad_params {
+            return self.msg(
                 at,
+                line,
                 DeviceCode::Hpgl(3),
                 format!("{name}: parameter out of range or illegal character"),
             );
-            return Err(());
         }
-        Ok(())
-    }
-
-    fn instruction(&mut self, at: usize, m: [u8; 2]) {
-        match &m {
-            b"LB" => return self.label(),
-            b"DT" => {
-                // The next byte is the new label terminator.
-                if let Some(t) = self.peek() {
-                    self.i += 1;
-                    self.label_term = if t == b';' { 0x03 } else { t };
-                    if self.peek() == Some(b';') {
-                        self.i += 1;
-                    }
-                }
-                return;
-            }
-            _ => {}
-        }
-        if self.read_params(at, m).is_err() {
-            return;
-        }
-        let n = self.params.len();
-        let name = String::from_utf8_lossy(&m).into_owned();
+        let params = i.params;
+        let n = params.len();
         match &m {
             b"IN" => {
                 self.defaults();
@@ -253,12 +208,22 @@ impl Hpgl<'_> {
             }
             b"DF" => self.defaults(),
             b"SP" => {
-                let pen = self.params.first().copied().unwrap_or(0.0);
+                let pen = params.first().copied().unwrap_or(0.0);
                 if n > 1 {
-                    return self.msg(at, DeviceCode::Hpgl(2), "SP takes one parameter".into());
+                    return self.msg(
+                        at,
+                        line,
+                        DeviceCode::Hpgl(2),
+                        "SP takes one parameter".into(),
+                    );
                 }
                 if pen < 0.0 || pen.trunc() > f64::from(self.profile.pens) {
-                    return self.msg(at, DeviceCode::Hpgl(3), format!("SP {pen}: no such pen"));
+                    return self.msg(
+                        at,
+                        line,
+                        DeviceCode::Hpgl(3),
+                        format!("SP {pen}: no such pen"),
+                    );
                 }
                 self.rec.stop();
                 if self.rec.select_pen(pen.trunc() as u32)
@@ -270,21 +235,26 @@ impl Hpgl<'_> {
             b"PU" | b"PD" => {
                 let down = m == *b"PD";
                 self.pen(down);
-                self.plot(at, &name);
+                self.plot(at, line, &name, params);
             }
             b"PA" | b"PR" => {
                 self.relative = m == *b"PR";
-                self.plot(at, &name);
+                self.plot(at, line, &name, params);
             }
             b"PG" | b"AF" | b"AH" if self.profile.sheet_feeder => {
                 self.rec.new_sheet();
             }
-            b"VS" => match self.params.first().copied() {
+            b"VS" => match params.first().copied() {
                 None => self.draw_speed = self.profile.motion.draw_speed_mm_s,
                 Some(v) if v > 0.0 && v <= 128.0 => {
                     self.draw_speed = (v * 10.0).min(self.profile.motion.draw_speed_mm_s)
                 }
-                Some(v) => self.msg(at, DeviceCode::Hpgl(3), format!("VS {v}: out of range")),
+                Some(v) => self.msg(
+                    at,
+                    line,
+                    DeviceCode::Hpgl(3),
+                    format!("VS {v}: out of range"),
+                ),
             },
             b"IP" => match n {
                 0 => {
@@ -293,34 +263,42 @@ impl Hpgl<'_> {
                 }
                 2 | 4 => {
                     let old = self.p2 - self.p1;
-                    self.p1 = DVec2::new(self.params[0], self.params[1]);
+                    self.p1 = DVec2::new(params[0], params[1]);
                     self.p2 = if n == 4 {
-                        DVec2::new(self.params[2], self.params[3])
+                        DVec2::new(params[2], params[3])
                     } else {
                         self.p1 + old
                     };
                 }
                 _ => self.msg(
                     at,
+                    line,
                     DeviceCode::Hpgl(2),
                     "IP takes 0, 2 or 4 parameters".into(),
                 ),
             },
             b"SC" => match n {
                 0 => self.scale = None,
-                4 if self.params[0] != self.params[1] && self.params[2] != self.params[3] => {
-                    self.scale = Some([
-                        self.params[0],
-                        self.params[1],
-                        self.params[2],
-                        self.params[3],
-                    ]);
+                4 if params[0] != params[1] && params[2] != params[3] => {
+                    self.scale = Some([params[0], params[1], params[2], params[3]]);
                 }
-                4 => self.msg(at, DeviceCode::Hpgl(3), "SC: empty user window".into()),
-                _ => self.msg(at, DeviceCode::Hpgl(2), "SC takes 0 or 4 parameters".into()),
+                4 => self.msg(
+                    at,
+                    line,
+                    DeviceCode::Hpgl(3),
+                    "SC: empty user window".into(),
+                ),
+                _ => self.msg(
+                    at,
+                    line,
+                    DeviceCode::Hpgl(2),
+                    "SC takes 0 or 4 parameters".into(),
+                ),
             },
-            _ if NOT_DRAWN.contains(&&m) => self.note(
+            _ if NOT_DRAWN.contains(&&m) => self.msg(
                 at,
+                line,
+                DeviceCode::Note,
                 format!("{name} accepted but not drawn by the simulator"),
             ),
             _ if NO_EFFECT.contains(&&m) => {
@@ -330,6 +308,7 @@ impl Hpgl<'_> {
             }
             _ => self.msg(
                 at,
+                line,
                 DeviceCode::Hpgl(1),
                 format!("instruction '{name}' not recognised"),
             ),
@@ -339,7 +318,6 @@ impl Hpgl<'_> {
     fn defaults(&mut self) {
         self.relative = false;
         self.scale = None;
-        self.label_term = 0x03;
         self.draw_speed = self.profile.motion.draw_speed_mm_s;
         self.p1 = self.rec.clip.min;
         self.p2 = self.rec.clip.max;
@@ -360,15 +338,16 @@ impl Hpgl<'_> {
     }
 
     /// Move through the parameter pairs with the current pen and mode.
-    fn plot(&mut self, at: usize, name: &str) {
-        let n = self.params.len();
+    fn plot(&mut self, at: usize, line: usize, name: &str, params: &[f64]) {
+        let n = params.len();
         let pairs = n / 2;
         for k in 0..pairs {
-            let (x, y) = (self.params[2 * k], self.params[2 * k + 1]);
+            let (x, y) = (params[2 * k], params[2 * k + 1]);
             let target = self.target(x, y);
             if target.x.abs() > HPGL_MAX || target.y.abs() > HPGL_MAX {
                 self.msg(
                     at,
+                    line,
                     DeviceCode::Hpgl(6),
                     format!("{name}: position overflow"),
                 );
@@ -387,6 +366,7 @@ impl Hpgl<'_> {
         if n % 2 == 1 {
             self.msg(
                 at,
+                line,
                 DeviceCode::Hpgl(2),
                 format!("{name}: odd number of coordinates"),
             );
@@ -410,19 +390,5 @@ impl Hpgl<'_> {
         let t = if self.relative { here + d } else { d };
         // Plotter units are integers: the firmware rounds user units.
         if self.scale.is_some() { t.round() } else { t }
-    }
-
-    fn label(&mut self) {
-        let at = self.i;
-        while let Some(c) = self.peek() {
-            self.i += 1;
-            if c == self.label_term {
-                break;
-            }
-        }
-        self.note(
-            at,
-            "LB label accepted but not drawn by the simulator".into(),
-        );
     }
 }

@@ -9,18 +9,24 @@
 //!   pen-down motion clipped at the paper's hard-clip limits.
 //! * [`gcode`] — Grbl 1.1 and Marlin readers: `ok`/`error:N`/`ALARM:N` for
 //!   Grbl, `echo:Unknown command` and checksum errors for Marlin.
+//! * [`machine`] — either of them behind one type, executing one command
+//!   at a time as bytes are fed and reporting each command's duration and
+//!   messages; [`simulate`] is a loop over it.
 //! * [`motion`] — the record; [`time`] — the trapezoid time model;
 //!   [`svg`] — the record drawn as SVG.
 
 pub mod gcode;
 pub mod hpgl;
+pub mod machine;
 pub mod motion;
 pub mod svg;
 pub mod time;
 
 use std::fmt;
+use std::ops::Range;
 
-use crate::device::{DeviceError, DeviceProfile, PaperSpec, Placement, Protocol};
+use crate::device::{DeviceError, DeviceProfile, PaperSpec, Placement};
+pub use machine::{Machine, time_before};
 pub use motion::{MotionRecord, Stroke, Travel};
 
 /// What a device said about one place in its input.
@@ -84,6 +90,16 @@ impl fmt::Display for DeviceMessage {
     }
 }
 
+/// What executing one command did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    /// Seconds it takes, charged by the time model's rule (see
+    /// [`time::Planner::charged`]).
+    pub seconds: f64,
+    /// The messages it raised, as indices into the machine's messages.
+    pub messages: Range<usize>,
+}
+
 /// The outcome of a simulated run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimReport {
@@ -113,6 +129,14 @@ pub fn simulate(bytes: &[u8], profile: &DeviceProfile) -> SimReport {
     match profile.papers.first() {
         Some(p) => simulate_paper(bytes, profile, p),
         None => simulate_paper(bytes, profile, &unbounded_paper(profile)),
+    }
+}
+
+/// The paper [`simulate`] uses.
+fn default_paper(profile: &DeviceProfile) -> PaperSpec {
+    match profile.papers.first() {
+        Some(p) => p.clone(),
+        None => unbounded_paper(profile),
     }
 }
 
@@ -148,29 +172,8 @@ pub fn simulate_on(
 
 /// Run `bytes` through the simulated `profile` on `paper`.
 pub fn simulate_paper(bytes: &[u8], profile: &DeviceProfile, paper: &PaperSpec) -> SimReport {
-    let placement = Placement::identity(profile, paper);
-    match profile.protocol {
-        Protocol::Hpgl => hpgl::run(bytes, profile, placement),
-        Protocol::Gcode => gcode::run(bytes, profile, placement),
-    }
-}
-
-/// 1-based line of byte `offset`, counted incrementally.
-#[derive(Debug, Default)]
-pub(crate) struct LineCounter {
-    at: usize,
-    line: usize,
-}
-
-impl LineCounter {
-    pub(crate) fn line_of(&mut self, bytes: &[u8], offset: usize) -> usize {
-        if offset < self.at {
-            self.at = 0;
-            self.line = 0;
-        }
-        let end = offset.min(bytes.len());
-        self.line += bytes[self.at..end].iter().filter(|&&b| b == b'\n').count();
-        self.at = end;
-        self.line + 1
-    }
+    let mut m = Machine::new(profile, Placement::identity(profile, paper));
+    m.feed(bytes);
+    m.finish();
+    m.report()
 }

@@ -17,6 +17,9 @@
 //!   a segment is left no faster than the pen could still stop within the
 //!   `k − 1` segments after it, as the firmware plans to rest at the end of
 //!   its buffer; without a limit the whole chain is planned at once.
+//! * Charged command by command ([`Planner::charged`]): each move at its
+//!   cruise time (length ÷ speed) while its chain runs, the rest of the
+//!   chain's planned time on the command that brings it to rest.
 
 use glam::DVec3;
 
@@ -37,6 +40,8 @@ pub struct Planner {
     prefix: Vec<f64>,
     chain: Vec<Seg>,
     total: f64,
+    /// The chain under way at cruise speed (length ÷ speed limit).
+    cruise: f64,
     entry: Vec<f64>,
 }
 
@@ -55,6 +60,7 @@ impl Planner {
             prefix: Vec::new(),
             chain: Vec::new(),
             total: 0.0,
+            cruise: 0.0,
             entry: Vec::new(),
         }
     }
@@ -73,6 +79,7 @@ impl Planner {
             v,
             a,
         });
+        self.cruise += len / v;
     }
 
     /// Come to rest: plan and time the current chain.
@@ -131,6 +138,7 @@ impl Planner {
             vi = vf;
         }
         self.chain.clear();
+        self.cruise = 0.0;
     }
 
     /// Stop and wait `seconds`.
@@ -145,6 +153,15 @@ impl Planner {
     pub fn total(&mut self) -> f64 {
         self.stop();
         self.total
+    }
+
+    /// Time charged so far without planning: the chains at rest in full, the
+    /// chain under way at its cruise time (each move length ÷ speed limit).
+    /// Charged command by command, the rest of a chain's planned time falls
+    /// on the command that brings it to rest, so the charges add up to
+    /// [`Planner::total`].
+    pub fn charged(&self) -> f64 {
+        self.total + self.cruise
     }
 }
 

@@ -1,0 +1,173 @@
+//! The simulated device of either language behind one type: fed bytes as
+//! they come, it executes each command as soon as it is complete and
+//! reports what that command took (the time model's charge) and said.
+//!
+//! [`super::simulate`] is a loop over it; the simulated serial device
+//! ([`crate::simdev`]) executes the commands it receives through it; the
+//! link's progress estimate ([`time_before`]) charges a job's commands with
+//! it.
+
+use super::gcode::GcodeMachine;
+use super::hpgl::HpglMachine;
+use super::{DeviceMessage, SimReport};
+use crate::device::{DeviceProfile, Job, Placement, Protocol};
+
+/// A simulated device, HP-GL or G-code.
+#[derive(Debug)]
+pub enum Machine {
+    /// An HP-GL plotter.
+    Hpgl(HpglMachine),
+    /// A Grbl or Marlin machine.
+    Gcode(GcodeMachine),
+}
+
+impl Machine {
+    /// A device for `profile` on the paper of `placement`, just switched on.
+    pub fn new(profile: &DeviceProfile, placement: Placement) -> Self {
+        match profile.protocol {
+            Protocol::Hpgl => Machine::Hpgl(HpglMachine::new(profile, placement)),
+            Protocol::Gcode => Machine::Gcode(GcodeMachine::new(profile, placement)),
+        }
+    }
+
+    /// A device for `profile` on its default paper (as [`super::simulate`]).
+    pub fn for_profile(profile: &DeviceProfile) -> Self {
+        let paper = super::default_paper(profile);
+        Self::new(profile, Placement::identity(profile, &paper))
+    }
+
+    /// Execute every command `bytes` complete; the seconds they take.
+    pub fn feed(&mut self, bytes: &[u8]) -> f64 {
+        match self {
+            Machine::Hpgl(m) => m.feed(bytes),
+            Machine::Gcode(m) => m.feed(bytes),
+        }
+    }
+
+    /// The end of the input: the command under way, the end-of-run notes and
+    /// the rest of the last chain of moves; their seconds.
+    pub fn finish(&mut self) -> f64 {
+        match self {
+            Machine::Hpgl(m) => m.finish(),
+            Machine::Gcode(m) => m.finish(),
+        }
+    }
+
+    /// Everything the device reported so far, in input order.
+    pub fn messages(&self) -> &[DeviceMessage] {
+        match self {
+            Machine::Hpgl(m) => m.messages(),
+            Machine::Gcode(m) => m.messages(),
+        }
+    }
+
+    /// Commands (HP-GL instructions, G-code lines) executed so far.
+    pub fn commands(&self) -> usize {
+        match self {
+            Machine::Hpgl(m) => m.commands(),
+            Machine::Gcode(m) => m.commands(),
+        }
+    }
+
+    /// What it did over the bytes it was fed.
+    pub fn report(self) -> SimReport {
+        match self {
+            Machine::Hpgl(m) => m.report(),
+            Machine::Gcode(m) => m.report(),
+        }
+    }
+}
+
+/// Estimated plot seconds before each command of `job`, and the total at
+/// the end (one more entry than commands): each command charged as the
+/// simulated device executes it.
+pub fn time_before(job: &Job, profile: &DeviceProfile) -> Vec<f64> {
+    let mut m = Machine::for_profile(profile);
+    let mut t = 0.0;
+    let mut v = Vec::with_capacity(job.commands.len() + 1);
+    for c in &job.commands {
+        v.push(t);
+        t += m.feed(job.command_bytes(c));
+    }
+    v.push(t + m.finish());
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::device::DeviceRegistry;
+
+    const HPGL: &[u8] = b"IN;SP1;PU100,100;PD200,100,200,200;PU;PA300,300;PD400,300;\
+        LBlabel\x03PD;PU;SP2;PR;PD10,10,-5,3;PU;XX;OA;SP0;IN;";
+    const GRBL: &[u8] = b"G21\nG90\nM3 S0\nG0 X10 Y10\nM3 S1000\nG4 P0.1\nG1 X20 Y10 F600\n\
+        G1 X20 Y20\nG1 X10 Y20\nM3 S0\nG4 P0.1\nG0 X0 Y0\nM30\nG4 P0.01\n";
+
+    fn profile(name: &str) -> DeviceProfile {
+        DeviceRegistry::builtin()
+            .unwrap()
+            .get(name)
+            .unwrap()
+            .clone()
+    }
+
+    #[test]
+    fn fed_a_byte_at_a_time_it_reports_what_a_whole_run_does() {
+        for (dev, bytes) in [("hp7475a", HPGL), ("grbl-servo", GRBL)] {
+            let p = profile(dev);
+            let whole = super::super::simulate(bytes, &p);
+            let mut m = Machine::for_profile(&p);
+            let mut charged = 0.0;
+            for b in bytes {
+                charged += m.feed(std::slice::from_ref(b));
+            }
+            charged += m.finish();
+            let stepped = m.report();
+            assert_eq!(stepped, whole, "{dev}");
+            assert!(
+                (charged - whole.time_s).abs() <= 1e-9 * whole.time_s,
+                "{dev}: {charged} charged vs {} s",
+                whole.time_s
+            );
+            assert!(whole.time_s > 0.0);
+        }
+    }
+
+    #[test]
+    fn a_move_is_charged_when_it_is_read_and_a_stop_takes_the_rest_of_its_chain() {
+        let p = profile("grbl-servo");
+        let mut m = Machine::for_profile(&p);
+        assert_eq!(m.feed(b"G21\nG90\n"), 0.0);
+        let v = p.motion.travel_speed_mm_s;
+        let first = m.feed(b"G0 X10 Y0\n");
+        assert!((first - 10.0 / v).abs() < 1e-12, "{first}");
+        // The dwell brings the chain to rest: the acceleration's extra time
+        // and the dwell itself.
+        let stop = m.feed(b"G4 P0.5\n");
+        assert!(stop > 0.5, "{stop}");
+        let total = first + stop;
+        assert!((total - m.report().time_s).abs() < 1e-12);
+    }
+
+    #[test]
+    fn time_before_ends_at_the_time_model_total() {
+        let p = profile("hp7475a");
+        let mut job = Job::new(Protocol::Hpgl, false);
+        use crate::device::CommandKind::*;
+        for (k, b) in [
+            (Setup, &b"IN;"[..]),
+            (SelectPen(1), b"SP1;"),
+            (Travel, b"PU100,100;"),
+            (PenDown, b"PD1000,100,1000,1000;"),
+            (PenUp, b"PU;"),
+            (Sync, b"OA;"),
+        ] {
+            job.push(k, b, None);
+        }
+        let t = time_before(&job, &p);
+        assert_eq!(t.len(), job.commands.len() + 1);
+        assert!(t.windows(2).all(|w| w[0] <= w[1]));
+        let model = super::super::simulate(&job.bytes, &p).time_s;
+        assert!((t[t.len() - 1] - model).abs() <= 1e-9 * model);
+    }
+}
