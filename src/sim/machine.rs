@@ -32,8 +32,7 @@ impl Machine {
 
     /// A device for `profile` on its default paper (as [`super::simulate`]).
     pub fn for_profile(profile: &DeviceProfile) -> Self {
-        let paper = super::default_paper(profile);
-        Self::new(profile, Placement::identity(profile, &paper))
+        Self::new(profile, super::default_placement(profile))
     }
 
     /// Execute every command `bytes` complete; the seconds they take.

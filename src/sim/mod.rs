@@ -140,6 +140,11 @@ fn default_paper(profile: &DeviceProfile) -> PaperSpec {
     }
 }
 
+/// The placement [`simulate`] uses: `profile`'s default paper as is.
+pub fn default_placement(profile: &DeviceProfile) -> Placement {
+    Placement::identity(profile, &default_paper(profile))
+}
+
 fn unbounded_paper(profile: &DeviceProfile) -> PaperSpec {
     let max = crate::device::profile::HPGL_MAX;
     let (x, y) = match (profile.motion.travel_x, profile.motion.travel_y) {

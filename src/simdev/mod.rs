@@ -1,7 +1,8 @@
 //! A simulated plotter on a pseudo-terminal: the device's buffer, its
 //! handshake, the byte rate of its baud, execution at the time model's
 //! speed (scaled), faults on demand, and a record of what it drew (the
-//! simulated plotter of [`crate::sim`] fed the bytes it executed).
+//! record of the simulator's machine, [`crate::sim::Machine`], that
+//! executed each command as the device took it).
 //!
 //! [`SimDevice::spawn`] opens a pty pair, runs the device on the master
 //! side in a thread and gives the slave path to open like a serial port.
@@ -14,6 +15,11 @@
 
 mod device;
 pub mod exec;
+mod grbl;
+mod hpgl;
+mod lines;
+mod marlin;
+mod wire;
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -85,7 +91,8 @@ pub struct SimResult {
     /// The bytes it executed (device-control, framing and sync queries
     /// removed), in order.
     pub executed: Vec<u8>,
-    /// The simulated plotter's run over `executed`.
+    /// The simulator's report of what the device executed (message offsets
+    /// count the bytes the device parsed).
     pub report: SimReport,
     /// Bytes lost to a full buffer.
     pub overflows: u64,

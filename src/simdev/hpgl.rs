@@ -1,0 +1,227 @@
+//! The simulated HP-GL plotter: device-control instructions (`ESC .`)
+//! picked off and answered on arrival, bypassing the buffer; the handshakes
+//! they configure (Xon/Xoff thresholds, ENQ/ACK blocks); the buffer parsed
+//! with the one HP-GL tokenizer whenever the plotter is free, each
+//! instruction executed by the simulator's machine as soon as it is
+//! complete, `OA` and `OE` answered when the parser reaches them.
+
+use super::device::Firmware;
+use super::wire::{Reset, Wire};
+use crate::device::DeviceProfile;
+use crate::protocol::hpgl::{At, EscLexer, EscStep, Lexer, Token};
+use crate::sim::hpgl::HpglMachine;
+use crate::sim::{SimReport, default_placement};
+
+const XON: u8 = 0x11;
+const XOFF: u8 = 0x13;
+const ENQ: u8 = 0x05;
+const ACK: u8 = 0x06;
+
+/// The parser and executor side.
+#[derive(Debug)]
+struct Exec {
+    machine: HpglMachine,
+    /// Bytes parsed since the end of the last instruction, and the parse
+    /// offset of the first of them.
+    raw: Vec<u8>,
+    raw_start: usize,
+    /// The error `OE` reports.
+    hpgl_error: u32,
+}
+
+/// The plotter's own state.
+#[derive(Debug)]
+pub(super) struct Hpgl {
+    /// Device-control sequences on arrival.
+    esc: EscLexer,
+    /// The parser of the buffer.
+    lexer: Lexer,
+    exec: Exec,
+    /// Xon/Xoff: (threshold, the free room at which XON is sent).
+    xon_xoff: Option<(usize, usize)>,
+    xoff_char_set: bool,
+    xon_char_set: bool,
+    xoff_sent: bool,
+    enq_block: Option<usize>,
+    enq_pending: bool,
+    /// The error `ESC.E` reports.
+    io_error: u32,
+}
+
+impl Hpgl {
+    pub fn new(profile: &DeviceProfile) -> Self {
+        Hpgl {
+            esc: EscLexer::new(),
+            lexer: Lexer::new(),
+            exec: Exec {
+                machine: HpglMachine::new(profile, default_placement(profile)),
+                raw: Vec::new(),
+                raw_start: 0,
+                hpgl_error: 0,
+            },
+            xon_xoff: None,
+            xoff_char_set: false,
+            xon_char_set: false,
+            xoff_sent: false,
+            enq_block: None,
+            enq_pending: false,
+            io_error: 0,
+        }
+    }
+
+    fn device_control(&mut self, w: &mut Wire, letter: u8, params: &[u8], t: f64) {
+        let text = String::from_utf8_lossy(params).to_string();
+        let p: Vec<Option<usize>> = text.split(';').map(|s| s.trim().parse().ok()).collect();
+        let at = |i: usize| p.get(i).copied().flatten();
+        match letter {
+            b'B' => w.reply(t, format!("{}\r", w.free()).as_bytes()),
+            b'E' => {
+                let f = format!("{}\r", self.io_error);
+                self.io_error = 0;
+                w.reply(t, f.as_bytes());
+            }
+            b'L' => w.reply(t, format!("{}\r", w.cap).as_bytes()),
+            b'K' => w.input.clear(),
+            b'R' => {
+                self.xon_xoff = None;
+                self.enq_block = None;
+                self.xoff_char_set = false;
+                self.xon_char_set = false;
+            }
+            b'H' | b'I' => {
+                let block = at(0).unwrap_or(80).clamp(1, w.cap);
+                if at(1).is_some_and(|c| c != 0) {
+                    self.enq_block = Some(block);
+                } else if at(2).is_some_and(|c| c == XON as usize) {
+                    self.xon_char_set = true;
+                    self.xon_xoff = Some((block, (block + 1).max(w.cap.min(128))));
+                }
+            }
+            b'N' if at(1).is_some_and(|c| c == XOFF as usize) => self.xoff_char_set = true,
+            _ => {}
+        }
+    }
+}
+
+impl Exec {
+    /// A token the parser completed at `t` (the plotter free).
+    fn token(&mut self, w: &mut Wire, tok: &Token<'_>, t: f64) {
+        let mnemonic = match tok {
+            Token::Instruction(i) => i.mnemonic,
+            Token::Label { .. } => *b"LB",
+            // Errors and separators: nothing to execute.
+            _ => return,
+        };
+        let end = tok.end().unwrap_or(self.raw_start);
+        let n = end.saturating_sub(self.raw_start).min(self.raw.len());
+        let bytes: Vec<u8> = self.raw.drain(..n).collect();
+        self.raw_start = end;
+        if w.next_command_fails() {
+            self.hpgl_error = 1;
+            w.fired
+                .push(format!("HP-GL error 1 at command {}", w.commands - 1));
+        }
+        match &mnemonic {
+            b"OA" => {
+                w.exec_free = t;
+                w.reply(t, b"0,0,0\r");
+            }
+            b"OE" => {
+                w.reply(t, format!("{}\r", self.hpgl_error).as_bytes());
+                self.hpgl_error = 0;
+            }
+            _ => {
+                w.executed.extend_from_slice(&bytes);
+                let d = self.machine.execute(tok).seconds;
+                w.execute_for(t, d);
+            }
+        }
+    }
+}
+
+impl Firmware for Hpgl {
+    fn receive(&mut self, w: &mut Wire, b: u8, t: f64) {
+        let here = At { offset: 0, line: 1 };
+        let control = match self.esc.feed(b, here) {
+            EscStep::NotMine => None,
+            EscStep::Pending => return,
+            EscStep::Control { letter, params, .. } => Some((letter, params.to_vec())),
+            EscStep::Error { error, .. } => {
+                self.io_error = u32::from(error.number().1);
+                return;
+            }
+        };
+        if let Some((letter, params)) = control {
+            return self.device_control(w, letter, &params, t);
+        }
+        match b {
+            ENQ if self.enq_block.is_some() => {
+                if w.free() >= self.enq_block.unwrap_or(0) {
+                    w.reply(t, &[ACK]);
+                } else {
+                    self.enq_pending = true;
+                }
+            }
+            _ => {
+                if !w.push_input(b, t) {
+                    self.io_error = 16;
+                }
+            }
+        }
+    }
+
+    fn after_receive(&mut self, w: &mut Wire, t: f64) {
+        if let (Some((thr, on)), true, true) =
+            (self.xon_xoff, self.xon_char_set, self.xoff_char_set)
+        {
+            let free = w.free();
+            if !self.xoff_sent && free < thr {
+                self.xoff_sent = true;
+                w.reply(t, &[XOFF]);
+            } else if self.xoff_sent && free >= on.min(w.cap) {
+                self.xoff_sent = false;
+                w.reply(t, &[XON]);
+            }
+        }
+        if self.enq_pending && w.free() >= self.enq_block.unwrap_or(0) {
+            self.enq_pending = false;
+            w.reply(t, &[ACK]);
+        }
+    }
+
+    fn execute(&mut self, w: &mut Wire, now: f64) {
+        // The plotter parses its buffer a byte at a time while it is free;
+        // an instruction is executed as soon as it is complete.
+        while w.exec_free <= now {
+            let Some((b, arrived)) = w.input.pop_front() else {
+                return;
+            };
+            let t = w.exec_free.max(arrived);
+            self.exec.raw.push(b);
+            let Hpgl { lexer, exec, .. } = self;
+            lexer.feed(b, &mut |tok| exec.token(w, &tok, t));
+            self.after_receive(w, t);
+        }
+    }
+
+    fn reset(&mut self, w: &mut Wire, t: f64, why: &str, kind: Reset) {
+        w.reset(t, why, kind);
+        w.halted = true;
+    }
+
+    fn holds_wire(&self) -> bool {
+        self.xoff_sent
+    }
+
+    fn xon_xoff(&self) -> bool {
+        self.xon_xoff.is_some()
+    }
+
+    fn finish(mut self: Box<Self>, w: &Wire) -> (f64, SimReport) {
+        // An instruction still unterminated in the parser is not executed.
+        let owed = self.exec.machine.end(self.lexer.here());
+        let mut report = self.exec.machine.report();
+        report.bytes = w.executed.len();
+        (owed, report)
+    }
+}
