@@ -20,6 +20,8 @@
 //! * [`input`] reads SVG drawings made elsewhere into sheets.
 //! * [`output`] writes SVG and the JSON frame dump.
 //! * [`geom`] holds the small geometry shared by the stages.
+//! * [`protocol`] owns each device language's lexing, framing, error tables
+//!   and sync commands, for the writers, the simulator and the link.
 
 pub mod deck;
 pub mod device;

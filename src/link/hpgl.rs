@@ -40,6 +40,7 @@ pub enum HpglHandshake {
 
 /// The sync point (see [`crate::protocol::hpgl::LINK_SYNC`]).
 pub use crate::protocol::hpgl::LINK_SYNC as SYNC;
+use crate::protocol::hpgl::{ACK, ENQ};
 pub use crate::protocol::hpgl::{error_meaning, io_error_meaning};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -148,7 +149,7 @@ impl Hpgl {
     fn poll_with(&mut self, io: &mut Io, wait: Wait) -> Result<(), LinkError> {
         read_replies(io, &self.cancel, wait)?;
         if self.mode == HpglHandshake::EnqAck {
-            while io.take_byte(0x06) {
+            while io.take_byte(ACK) {
                 self.credit = 0;
                 self.acked = true;
             }
@@ -211,7 +212,7 @@ impl Hpgl {
                 if self.credit + chunk.len() > self.block {
                     self.acked = false;
                     self.waiting_ack = true;
-                    io.write_all(&[0x05])?;
+                    io.write_all(&[ENQ])?;
                     io.expect_reply();
                     while !self.acked {
                         self.poll_once(io)?;

@@ -41,6 +41,15 @@ pub const JOB_SYNC: &[u8] = b"OA;";
 /// run stopped half-way (the pen may be down, the mode relative).
 pub const LIFT_ABSOLUTE: &[u8] = b"PU;PA;";
 
+/// Xon/Xoff handshake: the plotter may take more.
+pub const XON: u8 = 0x11;
+/// Xon/Xoff handshake: the plotter's buffer is nearly full.
+pub const XOFF: u8 = 0x13;
+/// ENQ/ACK handshake: the host asks for room for a block.
+pub const ENQ: u8 = 0x05;
+/// ENQ/ACK handshake: the plotter has room for a block.
+pub const ACK: u8 = 0x06;
+
 /// The default label terminator (ETX).
 pub const ETX: u8 = 0x03;
 
@@ -670,18 +679,6 @@ pub fn lex(bytes: &[u8], mut out: impl FnMut(Token<'_>)) {
     let mut lx = Lexer::new();
     lx.feed_all(bytes, &mut out);
     lx.finish(&mut out);
-}
-
-/// The instructions of `bytes` as (mnemonic, parameters), labels,
-/// device-control sequences and errors left out.
-pub fn instructions(bytes: &[u8]) -> Vec<([u8; 2], Vec<f64>)> {
-    let mut v = Vec::new();
-    lex(bytes, |t| {
-        if let Token::Instruction(i) = t {
-            v.push((i.mnemonic, i.params.to_vec()));
-        }
-    });
-    v
 }
 
 #[cfg(test)]

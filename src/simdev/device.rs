@@ -15,10 +15,9 @@ use super::marlin::Marlin;
 use super::wire::{Reset, Wire};
 use super::{SimOptions, SimResult};
 use crate::device::{DeviceProfile, Dialect, Protocol};
+use crate::protocol::hpgl::{XOFF, XON};
 use crate::sim::SimReport;
 
-const XON: u8 = 0x11;
-const XOFF: u8 = 0x13;
 /// How long a device told to stop may make no progress before it quits.
 const JAMMED: Duration = Duration::from_secs(2);
 

@@ -8,14 +8,9 @@
 use super::device::Firmware;
 use super::wire::{Reset, Wire};
 use crate::device::DeviceProfile;
-use crate::protocol::hpgl::{At, EscLexer, EscStep, Lexer, Token};
+use crate::protocol::hpgl::{ACK, At, ENQ, EscLexer, EscStep, Lexer, Token, XOFF, XON};
 use crate::sim::hpgl::HpglMachine;
 use crate::sim::{SimReport, default_placement};
-
-const XON: u8 = 0x11;
-const XOFF: u8 = 0x13;
-const ENQ: u8 = 0x05;
-const ACK: u8 = 0x06;
 
 /// The parser and executor side.
 #[derive(Debug)]
