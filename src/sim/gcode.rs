@@ -20,12 +20,13 @@
 
 use glam::DVec3;
 
+use super::grbl::GrblReader;
+use super::marlin::MarlinReader;
 use super::motion::Recorder;
 use super::{DeviceCode, DeviceMessage, SimReport, Step};
 use crate::device::{DeviceProfile, Dialect, PenLift, Placement};
-use crate::protocol::gcode::{self, Word};
-use crate::protocol::grbl::{self, alarm, error};
-use crate::protocol::marlin;
+use crate::protocol::gcode::Word;
+use crate::protocol::grbl::{alarm, error};
 
 /// The simulated G-code machine (Grbl or Marlin): executes one line at a
 /// time ([`GcodeMachine::line`]) or the bytes it is fed
@@ -33,6 +34,7 @@ use crate::protocol::marlin;
 #[derive(Debug)]
 pub struct GcodeMachine {
     state: Gcode,
+    reader: Reader,
     /// The line under way (fed without its newline yet).
     pending: Vec<u8>,
     /// Bytes fed, newlines fed, lines executed.
@@ -42,12 +44,13 @@ pub struct GcodeMachine {
     words: Vec<Word>,
 }
 
+/// The machine state Grbl and Marlin share.
 #[derive(Debug)]
-struct Gcode {
+pub(super) struct Gcode {
     profile: DeviceProfile,
     dialect: Dialect,
-    rec: Recorder,
-    messages: Vec<DeviceMessage>,
+    pub(super) rec: Recorder,
+    pub(super) messages: Vec<DeviceMessage>,
     /// Position in work coordinates = machine - offset.
     offset: DVec3,
     absolute: bool,
@@ -57,17 +60,20 @@ struct Gcode {
     spindle_on: bool,
     spindle_s: f64,
     servo_angle: Option<f64>,
-    alarm: bool,
-    last_n: Option<i64>,
 }
 
 impl GcodeMachine {
     /// A machine for `profile` on the paper of `placement`, just switched on.
     pub fn new(profile: &DeviceProfile, placement: Placement) -> Self {
+        let dialect = profile.dialect.unwrap_or(Dialect::Grbl);
         GcodeMachine {
+            reader: match dialect {
+                Dialect::Grbl => Reader::Grbl(GrblReader::default()),
+                Dialect::Marlin => Reader::Marlin(MarlinReader::default()),
+            },
             state: Gcode {
                 profile: profile.clone(),
-                dialect: profile.dialect.unwrap_or(Dialect::Grbl),
+                dialect,
                 rec: Recorder::new(profile, placement),
                 messages: Vec::new(),
                 offset: DVec3::ZERO,
@@ -78,8 +84,6 @@ impl GcodeMachine {
                 spindle_on: false,
                 spindle_s: 0.0,
                 servo_angle: None,
-                alarm: false,
-                last_n: None,
             },
             pending: Vec::new(),
             fed: 0,
@@ -149,9 +153,9 @@ impl GcodeMachine {
         let before = g.rec.planner.charged();
         let first = g.messages.len();
         self.commands += 1;
-        let result = match g.dialect {
-            Dialect::Grbl => g.grbl_line(raw, &mut self.words),
-            Dialect::Marlin => g.marlin_line(raw, &mut self.words),
+        let result = match &mut self.reader {
+            Reader::Grbl(r) => r.line(g, raw, &mut self.words),
+            Reader::Marlin(r) => r.line(g, raw, &mut self.words),
         };
         if let Err((code, text)) = result {
             g.messages.push(DeviceMessage {
@@ -191,139 +195,24 @@ impl GcodeMachine {
     }
 }
 
-type LineResult = Result<(), (DeviceCode, String)>;
+/// A line's outcome: the error the device reports for it, if any.
+pub(super) type LineResult = Result<(), (DeviceCode, String)>;
 
-fn grbl(code: u8, text: &str) -> (DeviceCode, String) {
+/// A Grbl `error:N` with `text`.
+pub(super) fn grbl(code: u8, text: &str) -> (DeviceCode, String) {
     (DeviceCode::Grbl(code), text.to_string())
 }
 
+/// The dialect's reader of lines, with the state only it keeps.
+#[derive(Debug)]
+enum Reader {
+    Grbl(GrblReader),
+    Marlin(MarlinReader),
+}
+
 impl Gcode {
-    fn grbl_line(&mut self, raw: &[u8], words: &mut Vec<Word>) -> LineResult {
-        // Keep what Grbl's line buffer keeps.
-        let mut line = Vec::with_capacity(raw.len());
-        gcode::compact(raw, &mut line);
-        if line.len() > grbl::LINE_MAX {
-            return Err(grbl(
-                error::OVERFLOW,
-                "line overflow: more than 79 characters",
-            ));
-        }
-        if line.is_empty() {
-            return Ok(());
-        }
-        if line[0] == b'$' {
-            return self.grbl_system(&line);
-        }
-        if self.alarm {
-            return Err(grbl(
-                error::ALARM_LOCK,
-                "G-code locked out during alarm; send $X to unlock",
-            ));
-        }
-        gcode::parse_words(&line, words)
-            .map_err(|e| (DeviceCode::Grbl(e.grbl_code()), e.to_string()))?;
-        self.execute(words)
-    }
-
-    fn grbl_system(&mut self, line: &[u8]) -> LineResult {
-        match line {
-            b"$X" => {
-                self.alarm = false;
-                self.messages.push(DeviceMessage {
-                    offset: 0,
-                    line: 0,
-                    code: DeviceCode::Note,
-                    text: grbl::UNLOCKED.into(),
-                });
-                Ok(())
-            }
-            b"$H" => {
-                self.alarm = false;
-                self.rec.stop();
-                self.rec.pos = DVec3::ZERO;
-                Ok(())
-            }
-            b"$" | b"$$" | b"$#" | b"$G" | b"$I" | b"$N" | b"$C" | b"$SLP" => Ok(()),
-            _ if line.starts_with(b"$J=")
-                || line.starts_with(b"$N")
-                || line.starts_with(b"$RST=") =>
-            {
-                Ok(())
-            }
-            _ if line.len() > 1 && line[1].is_ascii_digit() && line.contains(&b'=') => Ok(()),
-            _ => Err(grbl(error::INVALID_STATEMENT, "invalid $ statement")),
-        }
-    }
-
-    fn marlin_line(&mut self, raw: &[u8], words: &mut Vec<Word>) -> LineResult {
-        let marlin = |t: String| (DeviceCode::Marlin, t);
-        let mut line: &[u8] = raw;
-        if let Some(p) = line.iter().position(|&c| c == b';') {
-            line = &line[..p];
-        }
-        let mut note = None;
-        if line.len() > marlin::MAX_CMD {
-            note = Some("line longer than MAX_CMD_SIZE (96): truncated".to_string());
-            line = &line[..marlin::MAX_CMD];
-        }
-        let trimmed: Vec<u8> = line
-            .iter()
-            .copied()
-            .skip_while(|c| c.is_ascii_whitespace())
-            .collect();
-        let mut body: &[u8] = &trimmed;
-        if let Some(framed) = marlin::unframe(body) {
-            let f = framed.map_err(|why| marlin(why.into()))?;
-            let last = self.last_n.unwrap_or(0);
-            if !f.checksum_ok {
-                return Err(marlin(format!(
-                    "{}, Last Line: {last}",
-                    marlin::CHECKSUM_MISMATCH
-                )));
-            }
-            let is_m110 = gcode::words(f.command).iter().any(|w| w.is(b'M', 110.0));
-            if !is_m110 && self.last_n.is_some_and(|l| f.number != l + 1) {
-                return Err(marlin(format!(
-                    "{}, Last Line: {last}",
-                    marlin::LINE_NUMBER_MISMATCH
-                )));
-            }
-            self.last_n = Some(f.number);
-            body = f.command;
-        }
-        let upper: Vec<u8> = body
-            .iter()
-            .filter(|c| !c.is_ascii_whitespace())
-            .map(|c| c.to_ascii_uppercase())
-            .collect();
-        if let Some(t) = note {
-            self.messages.push(DeviceMessage {
-                offset: 0,
-                line: 0,
-                code: DeviceCode::Note,
-                text: t,
-            });
-        }
-        if upper.is_empty() {
-            return Ok(());
-        }
-        let unknown = || {
-            (
-                DeviceCode::MarlinUnknown,
-                format!(
-                    "Unknown command: \"{}\"",
-                    String::from_utf8_lossy(body).trim()
-                ),
-            )
-        };
-        if gcode::parse_words(&upper, words).is_err() {
-            return Err(unknown());
-        }
-        self.execute(words)
-    }
-
     /// Execute one parsed line (the parts Grbl and Marlin share).
-    fn execute(&mut self, words: &[Word]) -> LineResult {
+    pub(super) fn execute(&mut self, words: &[Word]) -> LineResult {
         let grbl_d = self.dialect == Dialect::Grbl;
         let unsupported = |w: &Word| -> (DeviceCode, String) {
             let text = format!("unsupported command {}{}", w.letter as char, w.value);
@@ -595,8 +484,8 @@ impl Gcode {
             if outside {
                 match self.dialect {
                     Dialect::Grbl => {
+                        // The Grbl reader raises the alarm.
                         self.rec.stop();
-                        self.alarm = true;
                         return Err((
                             DeviceCode::GrblAlarm(alarm::SOFT_LIMIT),
                             "soft limit: target exceeds machine travel".into(),

@@ -16,8 +16,10 @@
 //!   [`svg`] — the record drawn as SVG.
 
 pub mod gcode;
+mod grbl;
 pub mod hpgl;
 pub mod machine;
+mod marlin;
 pub mod motion;
 pub mod svg;
 pub mod time;
