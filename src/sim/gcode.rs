@@ -183,15 +183,8 @@ impl GcodeMachine {
 
     /// What it did, as a report over the bytes it was fed.
     pub fn report(self) -> SimReport {
-        let mut g = self.state;
-        let time_s = g.rec.planner.total();
-        SimReport {
-            record: g.rec.record,
-            messages: g.messages,
-            time_s,
-            bytes: self.fed,
-            commands: self.commands,
-        }
+        let g = self.state;
+        SimReport::of(g.rec, g.messages, self.fed, self.commands)
     }
 }
 

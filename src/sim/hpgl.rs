@@ -127,16 +127,8 @@ impl HpglMachine {
 
     /// What it did, as a report over the bytes it was fed.
     pub fn report(self) -> SimReport {
-        let bytes = self.lexer.position();
-        let mut h = self.state;
-        let time_s = h.rec.planner.total();
-        SimReport {
-            record: h.rec.record,
-            messages: h.messages,
-            time_s,
-            bytes,
-            commands: h.commands,
-        }
+        let h = self.state;
+        SimReport::of(h.rec, h.messages, self.lexer.position(), h.commands)
     }
 }
 

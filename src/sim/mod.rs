@@ -118,6 +118,23 @@ pub struct SimReport {
 }
 
 impl SimReport {
+    /// The report of a run: the record and the plot time of `rec`.
+    pub(crate) fn of(
+        mut rec: motion::Recorder,
+        messages: Vec<DeviceMessage>,
+        bytes: usize,
+        commands: usize,
+    ) -> Self {
+        let time_s = rec.planner.total();
+        SimReport {
+            record: rec.record,
+            messages,
+            time_s,
+            bytes,
+            commands,
+        }
+    }
+
     /// The messages the device reports as errors or alarms.
     pub fn errors(&self) -> impl Iterator<Item = &DeviceMessage> {
         self.messages.iter().filter(|m| m.code.is_error())
