@@ -53,9 +53,12 @@ pub const ACK: u8 = 0x06;
 /// The default label terminator (ETX).
 pub const ETX: u8 = 0x03;
 
-/// The largest parameter magnitude the plotter accepts (its coordinate
-/// range is ±32767 plotter units; fractions below the next integer pass).
-pub const MAX_PARAMETER: f64 = 32767.0 + 0.9999;
+/// The plotter's coordinate range: ±32767 plotter units.
+pub const MAX_COORDINATE: f64 = 32767.0;
+
+/// The largest parameter magnitude the plotter accepts (the coordinate
+/// range; fractions below the next integer pass).
+pub const MAX_PARAMETER: f64 = MAX_COORDINATE + 0.9999;
 
 /// The device-control letters that take parameters terminated by `:`.
 pub const DEVICE_CONTROL_WITH_PARAMETERS: &[u8] = b"@HIMNPST";

@@ -13,9 +13,8 @@ use glam::{DVec2, DVec3};
 
 use super::motion::Recorder;
 use super::{DeviceCode, DeviceMessage, SimReport, Step};
-use crate::device::profile::HPGL_MAX;
 use crate::device::{DeviceProfile, PenLift, Placement};
-use crate::protocol::hpgl::{At, Instruction, Lexer, Token};
+use crate::protocol::hpgl::{At, Instruction, Lexer, MAX_COORDINATE, Token};
 
 /// Instructions the simulator accepts but does not draw.
 const NOT_DRAWN: &[&[u8; 2]] = &[
@@ -336,7 +335,7 @@ impl Hpgl {
         for k in 0..pairs {
             let (x, y) = (params[2 * k], params[2 * k + 1]);
             let target = self.target(x, y);
-            if target.x.abs() > HPGL_MAX || target.y.abs() > HPGL_MAX {
+            if target.x.abs() > MAX_COORDINATE || target.y.abs() > MAX_COORDINATE {
                 self.msg(
                     at,
                     line,
