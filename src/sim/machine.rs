@@ -7,10 +7,22 @@
 //! link's progress estimate ([`time_before`]) charges a job's commands with
 //! it.
 
+use std::ops::Range;
+
 use super::gcode::GcodeMachine;
 use super::hpgl::HpglMachine;
 use super::{DeviceMessage, SimReport};
 use crate::device::{DeviceProfile, Job, Placement, Protocol};
+
+/// What executing one command did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    /// Seconds it takes, charged by the time model's rule (see
+    /// [`super::time::Planner::charged`]).
+    pub seconds: f64,
+    /// The messages it raised, as indices into the machine's messages.
+    pub messages: Range<usize>,
+}
 
 /// A simulated device, HP-GL or G-code.
 #[derive(Debug)]

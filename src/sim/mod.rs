@@ -25,10 +25,9 @@ pub mod svg;
 pub mod time;
 
 use std::fmt;
-use std::ops::Range;
 
 use crate::device::{DeviceError, DeviceProfile, PaperSpec, Placement};
-pub use machine::{Machine, time_before};
+pub use machine::{Machine, Step, time_before};
 pub use motion::{MotionRecord, Stroke, Travel};
 
 /// What a device said about one place in its input.
@@ -90,16 +89,6 @@ impl fmt::Display for DeviceMessage {
             self.line, self.offset, self.text
         )
     }
-}
-
-/// What executing one command did.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Step {
-    /// Seconds it takes, charged by the time model's rule (see
-    /// [`time::Planner::charged`]).
-    pub seconds: f64,
-    /// The messages it raised, as indices into the machine's messages.
-    pub messages: Range<usize>,
 }
 
 /// The outcome of a simulated run.
