@@ -220,3 +220,44 @@ impl Firmware for Hpgl {
         (owed, report)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::device::DeviceRegistry;
+    use crate::simdev::SimOptions;
+
+    #[test]
+    fn device_control_is_answered_on_arrival_output_on_execution() {
+        let p = DeviceRegistry::builtin()
+            .unwrap()
+            .get("hp7475a")
+            .unwrap()
+            .clone();
+        let mut w = Wire::new(SimOptions::default(), p.serial.buffer_bytes, p.serial.baud);
+        let mut h = Box::new(Hpgl::new(&p));
+        let bytes = b"IN;SP1;\x1b.BPU100,100;PD200,200;OA;OE;";
+        for (i, &b) in bytes.iter().enumerate() {
+            let t = i as f64 * w.byte_time;
+            if w.arrive(t) {
+                h.receive(&mut w, b, t);
+            }
+            h.after_receive(&mut w, t);
+        }
+        // ESC.B came before anything was parsed: the buffer held "IN;SP1;".
+        let free = format!("{}\r", p.serial.buffer_bytes - 7);
+        assert_eq!(w.out.len(), 1);
+        assert_eq!(w.out[0].1, free.as_bytes());
+        h.execute(&mut w, f64::INFINITY);
+        let replies: Vec<&[u8]> = w.out.iter().map(|o| &o.1[..]).collect();
+        assert_eq!(replies, [free.as_bytes(), b"0,0,0\r", b"0\r"]);
+        // The OA reply comes after the moves before it.
+        assert!(w.out[1].0 >= w.exec_free && w.exec_free > 0.0);
+        assert_eq!(w.executed, b"IN;SP1;PU100,100;PD200,200;");
+        assert_eq!(w.commands, 6);
+        let (_, report) = h.finish(&w);
+        assert_eq!(report.record.strokes.len(), 1);
+        assert_eq!(report.bytes, w.executed.len());
+        assert_eq!(report.commands, 4);
+    }
+}
