@@ -40,7 +40,10 @@ pub enum HpglHandshake {
 
 /// The sync point (see [`crate::protocol::hpgl::LINK_SYNC`]).
 pub use crate::protocol::hpgl::LINK_SYNC as SYNC;
-use crate::protocol::hpgl::{ACK, ENQ};
+use crate::protocol::hpgl::{
+    ABORT_GRAPHICS, ACK, ENQ, QUERY_FREE, QUERY_IO_ERROR, RESET_HANDSHAKE, set_enq_ack,
+    set_hardwire, set_xon_xoff,
+};
 pub use crate::protocol::hpgl::{error_meaning, io_error_meaning};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -90,16 +93,12 @@ impl Hpgl {
 
     /// The configuration sent at start for the handshake.
     pub fn setup_bytes(&self) -> Vec<u8> {
-        let mut v = b"\x1b.R".to_vec();
+        let mut v = RESET_HANDSHAKE.to_vec();
         match self.mode {
-            HpglHandshake::Query => v.extend_from_slice(b"\x1b.@;0:"),
-            HpglHandshake::XonXoff => {
-                v.extend_from_slice(format!("\x1b.I{};;17:\x1b.N;19:", self.block).as_bytes())
-            }
-            HpglHandshake::EnqAck => {
-                v.extend_from_slice(format!("\x1b.H{};5;6:", self.block).as_bytes())
-            }
-            HpglHandshake::Hardwire => v.extend_from_slice(b"\x1b.@;1:"),
+            HpglHandshake::Query => v.extend_from_slice(set_hardwire(false)),
+            HpglHandshake::XonXoff => v.extend_from_slice(&set_xon_xoff(self.block)),
+            HpglHandshake::EnqAck => v.extend_from_slice(&set_enq_ack(self.block)),
+            HpglHandshake::Hardwire => v.extend_from_slice(set_hardwire(true)),
         }
         v
     }
@@ -168,8 +167,8 @@ impl Hpgl {
             self.poll_once(io)?;
         }
         io.write_all(match q {
-            Immediate::Space => b"\x1b.B",
-            Immediate::IoError => b"\x1b.E",
+            Immediate::Space => QUERY_FREE,
+            Immediate::IoError => QUERY_IO_ERROR,
         })?;
         if self.syncs.is_empty() {
             io.expect_reply();
@@ -278,7 +277,7 @@ impl Driver for Hpgl {
 
     fn abort(&mut self, io: &mut Io, _pen_up: &[u8]) {
         // Abort graphics (discard the buffer), then lift and store the pen.
-        let _ = io.write_all(b"\x1b.K");
+        let _ = io.write_all(ABORT_GRAPHICS);
         let _ = io.write_all(b"PU;SP0;");
         let _ = io.drain();
     }

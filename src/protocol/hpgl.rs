@@ -50,6 +50,31 @@ pub const ENQ: u8 = 0x05;
 /// ENQ/ACK handshake: the plotter has room for a block.
 pub const ACK: u8 = 0x06;
 
+/// `ESC.B`: how many bytes the buffer has free (answered on receipt).
+pub const QUERY_FREE: &[u8] = b"\x1b.B";
+/// `ESC.E`: the last I/O error, cleared by the query.
+pub const QUERY_IO_ERROR: &[u8] = b"\x1b.E";
+/// `ESC.K`: abort graphics (discard the buffer).
+pub const ABORT_GRAPHICS: &[u8] = b"\x1b.K";
+/// `ESC.R`: reset the handshake configuration.
+pub const RESET_HANDSHAKE: &[u8] = b"\x1b.R";
+
+/// `ESC.@;h:`: the hardwire handshake on (`true`) or off.
+pub fn set_hardwire(on: bool) -> &'static [u8] {
+    if on { b"\x1b.@;1:" } else { b"\x1b.@;0:" }
+}
+
+/// `ESC.I` and `ESC.N`: Xon/Xoff, XOFF sent when fewer than `threshold`
+/// bytes are free.
+pub fn set_xon_xoff(threshold: usize) -> Vec<u8> {
+    format!("\x1b.I{threshold};;{XON}:\x1b.N;{XOFF}:").into_bytes()
+}
+
+/// `ESC.H`: ENQ/ACK with blocks of `block` bytes.
+pub fn set_enq_ack(block: usize) -> Vec<u8> {
+    format!("\x1b.H{block};{ENQ};{ACK}:").into_bytes()
+}
+
 /// The default label terminator (ETX).
 pub const ETX: u8 = 0x03;
 
@@ -808,6 +833,24 @@ mod tests {
         assert_eq!(show(b"IN;\x1b"), ["IN@0[];", "E(true, 11)@3:1"]);
         // A label's text is not scanned for ESC.
         assert_eq!(show(b"LB\x1b.B\x03"), ["LB@0'\x1b.B'"]);
+    }
+
+    #[test]
+    fn handshake_setups_lex_as_the_plotter_reads_them() {
+        let mut v = RESET_HANDSHAKE.to_vec();
+        v.extend_from_slice(&set_xon_xoff(80));
+        v.extend_from_slice(&set_enq_ack(128));
+        v.extend_from_slice(set_hardwire(true));
+        assert_eq!(
+            show(&v),
+            [
+                "ESC.R@0''",
+                "ESC.I@3'80;;17'",
+                "ESC.N@13';19'",
+                "ESC.H@20'128;5;6'",
+                "ESC.@@31';1'"
+            ]
+        );
     }
 
     #[test]
