@@ -48,6 +48,8 @@
 //!   journal ([`link::Session`]).
 //! * [`simdev`] is a simulated plotter on a pseudo-terminal, for the link.
 //! * [`geom`] holds the small geometry shared by the stages.
+//! * [`protocol`] owns each device language's lexing, framing, error tables
+//!   and sync commands, for the writers, the simulator and the link.
 //!
 //! From a deck to a plotter's bytes and what the plotter would draw:
 //!
@@ -80,6 +82,7 @@ pub mod link;
 pub mod optimize;
 pub mod output;
 pub mod page;
+pub mod protocol;
 pub mod render;
 pub mod script;
 pub mod sim;

@@ -16,6 +16,7 @@ use super::mapping::DeviceSheet;
 use super::profile::{
     DeviceProfile, Dialect, GcodePen, GcodeSpec, Protocol, ServoPen, SpindlePen, ZPen,
 };
+use crate::protocol::{grbl, marlin};
 
 /// Write the G-code job for sheets already mapped to `profile`, whose
 /// G-code machine is `gcode` ([`DeviceProfile::gcode`]).
@@ -31,8 +32,8 @@ pub fn write_gcode(
         pen,
     } = gcode;
     let sync: &[u8] = match dialect {
-        Dialect::Grbl => b"G4 P0.01\n",
-        Dialect::Marlin => b"M400\n",
+        Dialect::Grbl => grbl::JOB_SYNC,
+        Dialect::Marlin => marlin::SYNC,
     };
     let mut w = Writer {
         job: Job::new(Protocol::Gcode, profile.sheet_feeder),

@@ -20,7 +20,7 @@
 use std::collections::VecDeque;
 use std::time::Duration;
 
-use super::driver::{Driver, read_replies};
+use super::driver::{Driver, Wait, read_replies};
 use super::error::LinkError;
 use super::stream::CancelToken;
 use super::transport::Io;
@@ -38,36 +38,13 @@ pub enum HpglHandshake {
     Hardwire,
 }
 
-/// The sync point.
-pub const SYNC: &[u8] = b"OA;OE;";
-
-/// What an HP-GL `OE` error number means (7470A list).
-pub fn error_meaning(n: u32) -> &'static str {
-    match n {
-        1 => "instruction not recognized",
-        2 => "wrong number of parameters",
-        3 => "out-of-range parameter or illegal character",
-        5 => "unknown character set",
-        6 => "position overflow",
-        7 => "buffer overflow (polygon buffer)",
-        8 => "vector received while the pinch wheels were raised",
-        _ => "unknown HP-GL error",
-    }
-}
-
-/// What an HP-GL I/O error (`ESC.E`) means.
-pub fn io_error_meaning(n: u32) -> &'static str {
-    match n {
-        10 => "output request received while a previous one was still being processed",
-        11 => "invalid byte after ESC.",
-        12 => "invalid byte in a device-control instruction",
-        13 => "device-control parameter out of range",
-        14 => "too many device-control parameters",
-        15 => "framing, parity or overrun error on the serial line",
-        16 => "input buffer overflow: bytes were lost (flow control failed)",
-        _ => "unknown I/O error",
-    }
-}
+/// The sync point (see [`crate::protocol::hpgl::LINK_SYNC`]).
+pub use crate::protocol::hpgl::LINK_SYNC as SYNC;
+use crate::protocol::hpgl::{
+    ABORT_GRAPHICS, ACK, ENQ, QUERY_FREE, QUERY_IO_ERROR, RESET_HANDSHAKE, set_enq_ack,
+    set_hardwire, set_xon_xoff,
+};
+pub use crate::protocol::hpgl::{error_meaning, io_error_meaning};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Immediate {
@@ -116,16 +93,12 @@ impl Hpgl {
 
     /// The configuration sent at start for the handshake.
     pub fn setup_bytes(&self) -> Vec<u8> {
-        let mut v = b"\x1b.R".to_vec();
+        let mut v = RESET_HANDSHAKE.to_vec();
         match self.mode {
-            HpglHandshake::Query => v.extend_from_slice(b"\x1b.@;0:"),
-            HpglHandshake::XonXoff => {
-                v.extend_from_slice(format!("\x1b.I{};;17:\x1b.N;19:", self.block).as_bytes())
-            }
-            HpglHandshake::EnqAck => {
-                v.extend_from_slice(format!("\x1b.H{};5;6:", self.block).as_bytes())
-            }
-            HpglHandshake::Hardwire => v.extend_from_slice(b"\x1b.@;1:"),
+            HpglHandshake::Query => v.extend_from_slice(set_hardwire(false)),
+            HpglHandshake::XonXoff => v.extend_from_slice(&set_xon_xoff(self.block)),
+            HpglHandshake::EnqAck => v.extend_from_slice(&set_enq_ack(self.block)),
+            HpglHandshake::Hardwire => v.extend_from_slice(set_hardwire(true)),
         }
         v
     }
@@ -169,13 +142,13 @@ impl Hpgl {
     }
 
     fn poll_once(&mut self, io: &mut Io) -> Result<(), LinkError> {
-        self.poll_with(io, true)
+        self.poll_with(io, Wait::ForReply)
     }
 
-    fn poll_with(&mut self, io: &mut Io, wait: bool) -> Result<(), LinkError> {
+    fn poll_with(&mut self, io: &mut Io, wait: Wait) -> Result<(), LinkError> {
         read_replies(io, &self.cancel, wait)?;
         if self.mode == HpglHandshake::EnqAck {
-            while io.take_byte(0x06) {
+            while io.take_byte(ACK) {
                 self.credit = 0;
                 self.acked = true;
             }
@@ -194,8 +167,8 @@ impl Hpgl {
             self.poll_once(io)?;
         }
         io.write_all(match q {
-            Immediate::Space => b"\x1b.B",
-            Immediate::IoError => b"\x1b.E",
+            Immediate::Space => QUERY_FREE,
+            Immediate::IoError => QUERY_IO_ERROR,
         })?;
         if self.syncs.is_empty() {
             io.expect_reply();
@@ -238,7 +211,7 @@ impl Hpgl {
                 if self.credit + chunk.len() > self.block {
                     self.acked = false;
                     self.waiting_ack = true;
-                    io.write_all(&[0x05])?;
+                    io.write_all(&[ENQ])?;
                     io.expect_reply();
                     while !self.acked {
                         self.poll_once(io)?;
@@ -273,7 +246,7 @@ impl Driver for Hpgl {
         for chunk in bytes.chunks(step) {
             self.write_block(io, chunk)?;
         }
-        self.poll_with(io, false)
+        self.poll_with(io, Wait::ArrivedOnly)
     }
 
     fn sync(&mut self, io: &mut Io, tag: usize) -> Result<(), LinkError> {
@@ -285,7 +258,7 @@ impl Driver for Hpgl {
         self.send(io, SYNC)
     }
 
-    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: bool) -> Result<(), LinkError> {
+    fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: Wait) -> Result<(), LinkError> {
         let r = self.poll_with(io, wait);
         done.append(&mut self.done);
         r
@@ -304,7 +277,7 @@ impl Driver for Hpgl {
 
     fn abort(&mut self, io: &mut Io, _pen_up: &[u8]) {
         // Abort graphics (discard the buffer), then lift and store the pen.
-        let _ = io.write_all(b"\x1b.K");
+        let _ = io.write_all(ABORT_GRAPHICS);
         let _ = io.write_all(b"PU;SP0;");
         let _ = io.drain();
     }

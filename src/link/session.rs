@@ -19,7 +19,7 @@ use super::stream::{
 };
 use super::transport::{Io, OpenOptions, open};
 use crate::device::{DeviceProfile, FlowControl, Job, Protocol, Serial};
-use crate::simdev::exec::Executor;
+use crate::sim::time_before;
 
 /// How to reach the device and stream to it.
 #[derive(Debug, Clone, PartialEq)]
@@ -209,17 +209,4 @@ pub fn serial_for(profile: &DeviceProfile, handshake: HpglHandshake) -> Serial {
         };
     }
     serial
-}
-
-/// Estimated plot seconds before each command, and the total at the end.
-pub fn time_before(job: &Job, profile: &DeviceProfile) -> Vec<f64> {
-    let mut ex = Executor::new(profile);
-    let mut t = 0.0;
-    let mut v = Vec::with_capacity(job.commands.len() + 1);
-    for c in &job.commands {
-        v.push(t);
-        t += ex.exec(job.command_bytes(c));
-    }
-    v.push(t + ex.finish());
-    v
 }

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use super::driver::Driver;
+use super::driver::{Driver, Wait};
 use super::error::LinkError;
 use super::grbl::Grbl;
 use super::hpgl::{Hpgl, HpglHandshake};
@@ -16,7 +16,7 @@ use super::journal::Journal;
 use super::marlin::Marlin;
 use super::resume::Plan;
 use super::transport::Io;
-use crate::device::{CommandKind, DeviceProfile, Job, Machine, Protocol};
+use crate::device::{CommandKind, DeviceProfile, Job, Machine};
 
 /// Interrupt requests: the first asks for a clean stop at the next stroke
 /// boundary, the second for an immediate stop. The library never installs
@@ -344,7 +344,7 @@ impl Sender<'_> {
 
     /// Read replies (waiting a little for one with `wait`) and apply the
     /// confirmed sync points to the journal.
-    fn poll(&mut self, wait: bool) -> Result<(), LinkError> {
+    fn poll(&mut self, wait: Wait) -> Result<(), LinkError> {
         self.driver.poll(self.io, &mut self.done, wait)?;
         if confirm(&mut self.done, &mut self.journal, &self.before) {
             self.save()?;
@@ -355,7 +355,7 @@ impl Sender<'_> {
     /// Wait until every sync point sent is confirmed.
     fn drain(&mut self) -> Result<(), LinkError> {
         loop {
-            self.poll(true)?;
+            self.poll(Wait::ForReply)?;
             if self.driver.pending() == 0 && self.done.is_empty() {
                 return Ok(());
             }
@@ -392,7 +392,7 @@ impl Sender<'_> {
                 // Lower the pen for stroke s only once all but `lookahead`
                 // of the strokes before it are confirmed drawn.
                 while s > self.journal.strokes_done + self.opts.lookahead {
-                    self.poll(true)?;
+                    self.poll(Wait::ForReply)?;
                 }
             }
             match c.kind {
@@ -409,7 +409,7 @@ impl Sender<'_> {
                     self.sent_bytes += c.len as u64;
                 }
             }
-            self.poll(false)?;
+            self.poll(Wait::ArrivedOnly)?;
             if self.journal.next_command != reported {
                 reported = self.journal.next_command;
                 progress.update(&ProgressInfo {
@@ -444,9 +444,9 @@ impl Sender<'_> {
         let mut tag = None;
         // The pending syncs first, so the journal is as late as can be.
         self.drain()?;
-        if job.protocol == Protocol::Hpgl {
-            // Lift, and absolute coordinates for the park move.
-            self.driver.send(self.io, b"PU;PA;")?;
+        let lift = crate::protocol::before_park(job.protocol);
+        if !lift.is_empty() {
+            self.driver.send(self.io, lift)?;
         }
         for &k in tail.iter().rev() {
             self.driver
@@ -456,7 +456,7 @@ impl Sender<'_> {
         if tag.is_some() {
             self.driver.sync(self.io, usize::MAX)?;
             while self.driver.pending() > 0 {
-                self.driver.poll(self.io, &mut self.done, true)?;
+                self.driver.poll(self.io, &mut self.done, Wait::ForReply)?;
                 self.done.retain(|&t| t != usize::MAX);
             }
         }

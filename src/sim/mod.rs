@@ -9,12 +9,18 @@
 //!   pen-down motion clipped at the paper's hard-clip limits.
 //! * [`gcode`] — Grbl 1.1 and Marlin readers: `ok`/`error:N`/`ALARM:N` for
 //!   Grbl, `echo:Unknown command` and checksum errors for Marlin.
+//! * [`plotter`] — either of them behind one type, executing one command
+//!   at a time as bytes are fed and reporting each command's duration and
+//!   messages; [`simulate`] is a loop over it.
 //! * [`motion`] — the record; [`time`] — the trapezoid time model;
 //!   [`svg`] — the record drawn as SVG.
 
 pub mod gcode;
+mod grbl;
 pub mod hpgl;
+mod marlin;
 pub mod motion;
+pub mod plotter;
 pub mod svg;
 pub mod time;
 
@@ -22,6 +28,7 @@ use std::fmt;
 
 use crate::device::{DeviceError, DeviceProfile, PaperSpec, Placement, Rotation};
 pub use motion::{MotionRecord, Stroke, Travel};
+pub use plotter::{Plotter, Step, time_before};
 
 /// What a device said about one place in its input.
 #[derive(Debug, Clone, PartialEq)]
@@ -100,6 +107,23 @@ pub struct SimReport {
 }
 
 impl SimReport {
+    /// The report of a run: the record and the plot time of `rec`.
+    pub(crate) fn of(
+        mut rec: motion::Recorder,
+        messages: Vec<DeviceMessage>,
+        bytes: usize,
+        commands: usize,
+    ) -> Self {
+        let time_s = rec.planner.total();
+        SimReport {
+            record: rec.record,
+            messages,
+            time_s,
+            bytes,
+            commands,
+        }
+    }
+
     /// The messages the device reports as errors or alarms.
     pub fn errors(&self) -> impl Iterator<Item = &DeviceMessage> {
         self.messages.iter().filter(|m| m.code.is_error())
@@ -114,6 +138,19 @@ pub fn simulate(bytes: &[u8], profile: &DeviceProfile) -> SimReport {
         Some(p) => simulate_paper(bytes, profile, p),
         None => simulate_paper(bytes, profile, &unbounded_paper(profile)),
     }
+}
+
+/// The paper [`simulate`] uses.
+fn default_paper(profile: &DeviceProfile) -> PaperSpec {
+    match profile.papers.first() {
+        Some(p) => p.clone(),
+        None => unbounded_paper(profile),
+    }
+}
+
+/// The placement [`simulate`] uses: `profile`'s default paper as is.
+pub fn default_placement(profile: &DeviceProfile) -> Placement {
+    Placement::identity(profile, &default_paper(profile))
 }
 
 fn unbounded_paper(profile: &DeviceProfile) -> PaperSpec {
@@ -148,29 +185,8 @@ pub fn simulate_on(
 
 /// Run `bytes` through the simulated `profile` on `paper`.
 pub fn simulate_paper(bytes: &[u8], profile: &DeviceProfile, paper: &PaperSpec) -> SimReport {
-    let placement = Placement::identity(profile, paper);
-    match profile.gcode() {
-        None => hpgl::run(bytes, profile, placement),
-        Some(spec) => gcode::run(bytes, profile, spec, placement),
-    }
-}
-
-/// 1-based line of byte `offset`, counted incrementally.
-#[derive(Debug, Default)]
-pub(crate) struct LineCounter {
-    at: usize,
-    line: usize,
-}
-
-impl LineCounter {
-    pub(crate) fn line_of(&mut self, bytes: &[u8], offset: usize) -> usize {
-        if offset < self.at {
-            self.at = 0;
-            self.line = 0;
-        }
-        let end = offset.min(bytes.len());
-        self.line += bytes[self.at..end].iter().filter(|&&b| b == b'\n').count();
-        self.at = end;
-        self.line + 1
-    }
+    let mut m = Plotter::new(profile, Placement::identity(profile, paper));
+    m.feed(bytes);
+    m.finish();
+    m.report()
 }

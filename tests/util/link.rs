@@ -8,8 +8,8 @@ use std::time::Duration;
 use glam::DVec2;
 use ovoid::device::{DeviceProfile, Job};
 use ovoid::link::{
-    CancelToken, HpglHandshake, Io, JobRun, Journal, OpenOptions, Operator, Plan, Progress, ProgressInfo, Silent,
-    Stopped, StreamOptions, StreamReport, open, stream_job,
+    CancelToken, HpglHandshake, Io, JobRun, Journal, OpenOptions, Operator, Plan, Progress,
+    ProgressInfo, Silent, Stopped, StreamOptions, StreamReport, open, stream_job,
 };
 use ovoid::render::{self, Layout, RenderOptions};
 use ovoid::simdev::{Faults, SimDevice, SimOptions, SimResult};
