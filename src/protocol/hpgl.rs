@@ -489,6 +489,17 @@ impl Lexer {
         }
     }
 
+    /// Drop the instruction being read, as `ESC.K` (abort graphics) does:
+    /// the next byte starts a new instruction. Positions keep counting.
+    pub fn discard_partial(&mut self) {
+        self.state = State::Top;
+        self.esc = EscLexer::new();
+        self.params.clear();
+        self.bad = false;
+        self.number.clear();
+        self.text.clear();
+    }
+
     /// The current label terminator.
     pub fn label_terminator(&self) -> u8 {
         self.label_term
@@ -744,6 +755,28 @@ mod tests {
                 format!("E{:?}@{}:{}", error.number(), at.offset, at.line)
             }
         }
+    }
+
+    #[test]
+    fn a_discarded_partial_instruction_is_never_completed() {
+        // ESC.K arrives while `PD100,20` is half read: what follows starts
+        // afresh, so the plotter never draws to (100, 20).
+        let mut lexer = Lexer::new();
+        let mut v = Vec::new();
+        lexer.feed_all(b"PU0,0;PD100,20", &mut |t| v.push(describe(&t)));
+        lexer.discard_partial();
+        lexer.feed_all(b"PU;SP0;", &mut |t| v.push(describe(&t)));
+        assert!(v.iter().all(|t| !t.starts_with("PD")), "{v:?}");
+        assert!(v.iter().any(|t| t.starts_with("SP")), "{v:?}");
+        // Positions go on counting through the discarded bytes.
+        assert_eq!(lexer.position(), 21);
+        // And a label being read is dropped the same way.
+        let mut v = Vec::new();
+        let mut lexer = Lexer::new();
+        lexer.feed_all(b"LBhalf a lab", &mut |t| v.push(describe(&t)));
+        lexer.discard_partial();
+        lexer.feed_all(b"PU;", &mut |t| v.push(describe(&t)));
+        assert!(v.iter().all(|t| !t.starts_with("LB")), "{v:?}");
     }
 
     /// Byte by byte and all at once give the same tokens.

@@ -76,7 +76,14 @@ impl Hpgl {
                 w.reply(t, f.as_bytes());
             }
             b'L' => w.reply(t, format!("{}\r", w.cap).as_bytes()),
-            b'K' => w.input.clear(),
+            b'K' => {
+                // Abort graphics: the buffer and the instruction being
+                // parsed are discarded (a half-read `PD` must not draw).
+                w.input.clear();
+                self.lexer.discard_partial();
+                self.exec.raw_start += self.exec.raw.len();
+                self.exec.raw.clear();
+            }
             b'R' => {
                 self.xon_xoff = None;
                 self.enq_block = None;
