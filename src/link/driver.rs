@@ -27,6 +27,11 @@ pub trait Driver {
     fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: Wait) -> Result<(), LinkError>;
     /// Sync points sent and not yet confirmed.
     fn pending(&self) -> usize;
+    /// What the operator should be told since the last call (the device
+    /// holding the job up, and going on again).
+    fn take_notes(&mut self) -> Vec<String> {
+        Vec::new()
+    }
     /// After the last sync point: wait until the device is idle.
     fn finish(&mut self, io: &mut Io) -> Result<(), LinkError>;
     /// Stop at once: discard what the device holds, then send `pen_up`.

@@ -8,6 +8,13 @@
 //! only after the planner has emptied. A start-up banner mid-job means the
 //! controller reset (its position is lost); `ALARM:N` locks it until `$X`,
 //! which the link sends only when the user allows it.
+//!
+//! Liveness: `ok` can be many seconds away (a full planner, a dwell behind
+//! a long move, a feed hold), but Grbl answers `?` at once in every state.
+//! While an answer is due and Grbl is quiet, the driver asks for a status
+//! report every [`STATUS_EVERY`], never with one already outstanding, and
+//! times out only when status reports stop. The state is told in words when
+//! it is one that holds the job up (Hold, Door, Sleep, …).
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -22,6 +29,10 @@ pub use crate::protocol::grbl::LINK_SYNC as SYNC;
 use crate::protocol::grbl::{FEED_HOLD, SOFT_RESET, STATUS};
 pub use crate::protocol::grbl::{alarm_meaning, error_meaning};
 
+/// How long Grbl may be quiet, with an answer due, before the driver asks
+/// for its status.
+pub const STATUS_EVERY: Duration = Duration::from_millis(250);
+
 /// A Grbl driver.
 #[derive(Debug)]
 pub struct Grbl {
@@ -33,6 +44,49 @@ pub struct Grbl {
     unlock: bool,
     cancel: CancelToken,
     pending_done: Vec<usize>,
+    /// When the `?` now outstanding was sent (never more than one).
+    status_sent: Option<Instant>,
+    /// The state last told to the operator.
+    told: String,
+    /// What to tell the operator.
+    notes: Vec<String>,
+    /// Getting in step ([`LINE_FLUSH`], [`IN_STEP`]): whatever answers
+    /// come until the build info and its `ok` are an earlier connection's
+    /// or the flush's.
+    flushing: bool,
+    /// The build info (`[VER:…]`) came: the next `ok` is `$I`'s.
+    version_seen: bool,
+    /// Before this connection's first line: answers are an earlier one's.
+    stale: bool,
+}
+
+/// Sent first on every connection: ends any line an earlier connection left
+/// half-sent (a pulled cable) with a byte no G-code line may hold, so that
+/// Grbl refuses that line (`error:1`) instead of running it joined to the
+/// first line of this one; alone, `$` prints Grbl's help. Either way one
+/// answer comes, and it is no error of this job.
+pub const LINE_FLUSH: &[u8] = b"$\n";
+
+/// Sent after [`LINE_FLUSH`]: `$I` answers `[VER:…]` and `ok`, which no
+/// earlier line can, so the answers before it (an earlier connection's, a
+/// dwell's `ok` that comes after an Idle report, the flush's) are known for
+/// what they are, and counting starts in step.
+pub const IN_STEP: &[u8] = b"$I\n";
+
+/// What the operator is told when Grbl enters `state` (its first word), if
+/// anything: the states that hold a job up.
+fn state_note(state: &str) -> Option<String> {
+    let why = match state {
+        "Hold" => "feed hold: the job waits until cycle start (~ or the machine's button)",
+        "Door" => "the safety door is open: close it, then cycle start",
+        "Sleep" => "asleep: it needs a reset, the job cannot go on",
+        "Check" => "in check mode ($C): lines are checked, nothing moves",
+        "Jog" => "jogging: the job waits until the jog ends",
+        "Home" => "homing: the job waits until homing ends",
+        "Tool" => "waiting for a tool change",
+        _ => return None,
+    };
+    Some(format!("Grbl is in {state} — {why}"))
 }
 
 impl Grbl {
@@ -47,10 +101,67 @@ impl Grbl {
             unlock,
             cancel,
             pending_done: Vec::new(),
+            status_sent: None,
+            told: String::new(),
+            notes: Vec::new(),
+            flushing: false,
+            version_seen: false,
+            stale: false,
+        }
+    }
+
+    /// A status report arrived with state word `state`.
+    fn observe(&mut self, state: &str) {
+        self.status_sent = None;
+        if state == self.told {
+            return;
+        }
+        if let Some(n) = state_note(state) {
+            self.notes.push(n);
+        } else if state_note(&self.told).is_some() {
+            self.notes
+                .push(format!("Grbl is in {state} again — the job goes on"));
+        }
+        self.told = state.to_string();
+    }
+
+    /// With an answer due: ask for the status when Grbl has been quiet for
+    /// [`STATUS_EVERY`]; fail when a status report asked for does not come
+    /// within the timeout.
+    fn keep_alive(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        match self.status_sent {
+            Some(t) if t.elapsed() > io.timeout => Err(LinkError::Timeout {
+                seconds: t.elapsed().as_secs_f64(),
+                waiting: "a status report from Grbl (it answers '?' at once in every state)".into(),
+            }),
+            Some(_) => Ok(()),
+            None if io.quiet_for() >= STATUS_EVERY => {
+                io.write_all(&[STATUS])?;
+                self.status_sent = Some(Instant::now());
+                Ok(())
+            }
+            None => Ok(()),
         }
     }
 
     fn handle(&mut self, line: &str, done: &mut Vec<usize>) -> Result<(), LinkError> {
+        if self.stale && self.inflight.is_empty() && (line == "ok" || line.starts_with("error:")) {
+            log::info!("grbl: {line} (for a line of an earlier connection)");
+            return Ok(());
+        }
+        if self.flushing && (line == "ok" || line.starts_with("error:") || line.starts_with('[')) {
+            if line.starts_with("[VER:") {
+                self.version_seen = true;
+            } else if line == "ok" && self.version_seen {
+                // In step: nothing of ours is left outstanding.
+                self.flushing = false;
+                self.inflight.clear();
+                self.inflight_bytes = 0;
+            } else {
+                log::info!("grbl: {line} (before this connection's first line)");
+            }
+            return Ok(());
+        }
         if line == "ok" {
             let Some((len, tag)) = self.inflight.pop_front() else {
                 return Err(LinkError::Garbage(format!(
@@ -80,6 +191,10 @@ impl Grbl {
             });
         } else if let Some(s) = line.strip_prefix('<') {
             let state = s.split(['|', '>', ':']).next().unwrap_or("").to_string();
+            self.observe(&state);
+            if state == "Alarm" && !self.inflight.is_empty() {
+                return Err(LinkError::Locked { state });
+            }
             self.state = Some(state);
         } else if line.starts_with('[') {
             log::info!("grbl: {line}");
@@ -104,7 +219,7 @@ impl Grbl {
             self.handle(&line, done)?;
         }
         if !self.inflight.is_empty() {
-            io.check_silence("an 'ok' from Grbl")?;
+            self.keep_alive(io)?;
         }
         Ok(())
     }
@@ -112,17 +227,21 @@ impl Grbl {
     /// Ask for the status until it comes; returns the state word.
     fn status(&mut self, io: &mut Io, done: &mut Vec<usize>) -> Result<String, LinkError> {
         self.state = None;
-        io.write_all(&[STATUS])?;
+        if self.status_sent.is_none() {
+            io.write_all(&[STATUS])?;
+            self.status_sent = Some(Instant::now());
+        }
         io.expect_reply();
-        let t0 = Instant::now();
         loop {
             self.poll_once(io, done)?;
             if let Some(s) = self.state.take() {
                 return Ok(s);
             }
-            if t0.elapsed() > io.timeout {
+            if let Some(t) = self.status_sent
+                && t.elapsed() > io.timeout
+            {
                 return Err(LinkError::Timeout {
-                    seconds: t0.elapsed().as_secs_f64(),
+                    seconds: t.elapsed().as_secs_f64(),
                     waiting: "a status report from Grbl".into(),
                 });
             }
@@ -135,12 +254,35 @@ impl Driver for Grbl {
         let mut done = Vec::new();
         // A banner at this point is the reset caused by opening the port;
         // nothing was drawn yet, so it is not an error.
+        //
+        // Grbl may still be running lines an earlier connection sent (the
+        // cable was pulled): their answers come here, and are not this
+        // job's. Wait until it is idle, letting them go by.
+        self.stale = true;
+        let mut told = false;
         let state = loop {
             match self.status(io, &mut done) {
                 Err(LinkError::Reset { .. }) => continue,
+                Ok(s) if matches!(s.as_str(), "Run" | "Hold" | "Jog" | "Home") => {
+                    if !told {
+                        told = true;
+                        self.notes.push(format!(
+                            "Grbl is in {s} with lines of an earlier connection: waiting for them to end"
+                        ));
+                    }
+                    std::thread::sleep(STATUS_EVERY);
+                }
                 other => break other?,
             }
         };
+        self.stale = false;
+        self.send(io, LINE_FLUSH)?;
+        self.send(io, IN_STEP)?;
+        self.flushing = true;
+        self.version_seen = false;
+        while !self.inflight.is_empty() {
+            self.poll_once(io, &mut done)?;
+        }
         if state.starts_with("Alarm") {
             if !self.unlock {
                 return Err(LinkError::Locked { state });
@@ -191,6 +333,10 @@ impl Driver for Grbl {
 
     fn pending(&self) -> usize {
         self.syncs
+    }
+
+    fn take_notes(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.notes)
     }
 
     fn finish(&mut self, io: &mut Io) -> Result<(), LinkError> {

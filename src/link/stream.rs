@@ -13,6 +13,7 @@ use super::error::LinkError;
 use super::grbl::Grbl;
 use super::hpgl::{Hpgl, HpglHandshake};
 use super::journal::Journal;
+use super::journal_writer::JournalWriter;
 use super::marlin::Marlin;
 use super::resume::Plan;
 use super::transport::Io;
@@ -227,15 +228,19 @@ pub fn stream_job(
         opts,
         sent_bytes: 0,
         total_bytes,
+        progress,
+        writer: None,
     };
-    // The journal must be writable before anything moves.
-    if let Err(e) = s.save() {
+    // The journal must be writable before anything moves; after that it is
+    // written off the streaming path.
+    if let Err(e) = s.save_now() {
         return Err(Box::new(Stopped {
             error: e,
             journal: s.journal,
             saved: false,
         }));
     }
+    s.writer = opts.journal.as_deref().map(JournalWriter::to_file);
     let pen_up: Vec<u8> = job
         .commands
         .iter()
@@ -244,15 +249,16 @@ pub fn stream_job(
         .take(3)
         .flat_map(|c| job.command_bytes(c).to_vec())
         .collect();
-    match s.run(plan, progress, cancel) {
+    match s.run(plan, cancel) {
         Ok(()) => {
             s.journal.next_command = job.commands.len();
             s.journal.strokes_done = job.strokes;
             s.journal.complete = true;
-            if let Err(e) = s.save() {
+            s.journal.stopped.clear();
+            if let Err(e) = s.close_writer().and_then(|()| s.save_now().map(|_| ())) {
                 return Err(s.stop(e));
             }
-            progress.update(&ProgressInfo {
+            s.progress.update(&ProgressInfo {
                 strokes_done: job.strokes,
                 strokes: job.strokes,
                 bytes_sent: s.sent_bytes,
@@ -308,19 +314,42 @@ struct Sender<'a> {
     opts: &'a StreamOptions,
     sent_bytes: u64,
     total_bytes: u64,
+    /// Receives progress and notes, decides pauses.
+    progress: &'a mut dyn Progress,
+    /// Writes the journal while the job streams.
+    writer: Option<JournalWriter>,
 }
 
 impl Sender<'_> {
-    /// Write the journal where the options say; whether there is one.
-    fn save(&self) -> Result<bool, LinkError> {
+    /// Write the journal where the options say, now; whether there is one.
+    fn save_now(&self) -> Result<bool, LinkError> {
         match &self.opts.journal {
             Some(p) => self.journal.save(p).map(|_| true),
             None => Ok(false),
         }
     }
 
+    /// Hand the progress to the journal writer (it never waits for the
+    /// disk); fails when an earlier write failed.
+    fn save(&self) -> Result<(), LinkError> {
+        match &self.writer {
+            Some(w) => w.submit(&self.journal),
+            None => self.save_now().map(|_| ()),
+        }
+    }
+
+    /// Let the writer finish what it holds and end it.
+    fn close_writer(&mut self) -> Result<(), LinkError> {
+        match self.writer.take() {
+            Some(w) => w.close(),
+            None => Ok(()),
+        }
+    }
+
     /// The run stopped with `error`: record why, save what is known drawn.
     fn stop(mut self, error: LinkError) -> Box<Stopped> {
+        // The writer first, so that nothing older lands after this.
+        let _ = self.close_writer();
         self.journal.stopped = error.to_string();
         let saved = match &self.opts.journal {
             Some(p) => self.journal.save(p).is_ok(),
@@ -345,7 +374,11 @@ impl Sender<'_> {
     /// Read replies (waiting a little for one with `wait`) and apply the
     /// confirmed sync points to the journal.
     fn poll(&mut self, wait: Wait) -> Result<(), LinkError> {
-        self.driver.poll(self.io, &mut self.done, wait)?;
+        let polled = self.driver.poll(self.io, &mut self.done, wait);
+        for note in self.driver.take_notes() {
+            self.progress.note(&note);
+        }
+        polled?;
         if confirm(&mut self.done, &mut self.journal, &self.before) {
             self.save()?;
         }
@@ -364,12 +397,7 @@ impl Sender<'_> {
 
     /// The whole run from `plan`: preamble, every command with a sync point
     /// before each stroke, pauses, and the final sync.
-    fn run(
-        &mut self,
-        plan: &Plan,
-        progress: &mut dyn Progress,
-        cancel: &CancelToken,
-    ) -> Result<(), LinkError> {
+    fn run(&mut self, plan: &Plan, cancel: &CancelToken) -> Result<(), LinkError> {
         let job = self.job;
         self.driver.start(self.io)?;
         for p in &plan.preamble {
@@ -400,7 +428,10 @@ impl Sender<'_> {
                 CommandKind::Pause => {
                     self.driver.sync(self.io, i + 1)?;
                     self.drain()?;
-                    if !progress.pause("change the paper (or pen), then continue") {
+                    if !self
+                        .progress
+                        .pause("change the paper (or pen), then continue")
+                    {
                         return Err(LinkError::Cancelled { immediate: false });
                     }
                 }
@@ -412,7 +443,7 @@ impl Sender<'_> {
             self.poll(Wait::ArrivedOnly)?;
             if self.journal.next_command != reported {
                 reported = self.journal.next_command;
-                progress.update(&ProgressInfo {
+                self.progress.update(&ProgressInfo {
                     strokes_done: self.journal.strokes_done,
                     strokes: job.strokes,
                     bytes_sent: self.sent_bytes,

@@ -222,6 +222,12 @@ impl Io {
         Ok(())
     }
 
+    /// How long since the device was last heard (or a reply last became
+    /// due).
+    pub fn quiet_for(&self) -> Duration {
+        self.last_heard.elapsed()
+    }
+
     /// Restart the silence clock (a reply became due now).
     pub fn expect_reply(&mut self) {
         self.last_heard = Instant::now();

@@ -61,6 +61,12 @@ pub const BANNER: &[u8] = b"\r\nGrbl 1.1h ['$' for help]\r\n";
 /// The message after `$X`.
 pub const UNLOCKED: &str = "[MSG:Caution: Unlocked]";
 
+/// Grbl 1.1h's answer to `$` (before its `ok`).
+pub const HELP: &str = "[HLP:$$ $# $G $I $N $x=val $Nx=line $J=line $SLP $C $X $H ~ ! ? ctrl-x]";
+
+/// Grbl 1.1h's answer to `$I` (before its `ok`): version and build options.
+pub const BUILD_INFO: &str = "[VER:1.1h.20190825:]\r\n[OPT:V,15,128]";
+
 /// Most characters Grbl keeps of a line (its buffer holds 80 with the end).
 pub const LINE_MAX: usize = 79;
 

@@ -62,6 +62,10 @@ impl Firmware for Grbl {
                 if line.text == "$X" {
                     self.alarm = false;
                     w.reply(at, format!("{}\r\nok\r\n", grbl::UNLOCKED).as_bytes());
+                } else if line.text == "$" {
+                    w.reply(at, format!("{}\r\nok\r\n", grbl::HELP).as_bytes());
+                } else if line.text == "$I" {
+                    w.reply(at, format!("{}\r\nok\r\n", grbl::BUILD_INFO).as_bytes());
                 } else {
                     w.reply(at, b"ok\r\n");
                 }
