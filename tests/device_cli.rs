@@ -65,3 +65,68 @@ fn sim_reports_figures_and_errors_and_draws_svg() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stdout(&o).contains("HP-GL error 1"), "{}", stdout(&o));
 }
+
+#[test]
+fn a_file_in_another_language_is_refused_by_sim_and_send_before_anything_is_sent() {
+    let dir = tempfile::tempdir().unwrap();
+    let gcode = dir.path().join("drawing.gcode");
+    std::fs::write(
+        &gcode,
+        "G21\nG90\nM5\nG0 X10 Y10\nM3 S1000\nG1 X20 Y10 F600\nM5\n",
+    )
+    .unwrap();
+    let hpgl = dir.path().join("drawing.hpgl");
+    std::fs::write(&hpgl, "IN;SP1;PU400,400;PD2000,400;PU;SP0;").unwrap();
+    let (g, h) = (gcode.to_str().unwrap(), hpgl.to_str().unwrap());
+    let said = |o: &Output| String::from_utf8_lossy(&o.stderr).into_owned();
+    // sim: one message, not an error a character.
+    let o = ovoid(&["sim", g, "--device", "hp7475a"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = said(&o);
+    assert!(
+        err.contains("looks like G-code, but the device speaks HP-GL (line 1: `G21`)"),
+        "{err}"
+    );
+    assert!(
+        err.contains("grbl-servo") && err.contains("marlin-servo"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("hp7470a"),
+        "only devices that take G-code: {err}"
+    );
+    assert!(stdout(&o).is_empty(), "{}", stdout(&o));
+    let o = ovoid(&["sim", h, "--device", "grbl-servo"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        said(&o).contains("looks like HP-GL, but the device speaks G-code"),
+        "{}",
+        said(&o)
+    );
+    // send: refused before the port is even opened (this one does not exist).
+    let o = ovoid(&[
+        "send",
+        g,
+        "--device",
+        "hp7475a",
+        "--port",
+        "/dev/ovoid-no-such-port",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = said(&o);
+    assert!(err.contains("looks like G-code"), "{err}");
+    assert!(
+        !err.contains("no-such-port"),
+        "refused before opening the port: {err}"
+    );
+    // The right language goes on to the port (and fails there, as it must).
+    let o = ovoid(&[
+        "send",
+        h,
+        "--device",
+        "hp7475a",
+        "--port",
+        "/dev/ovoid-no-such-port",
+    ]);
+    assert!(said(&o).contains("no-such-port"), "{}", said(&o));
+}

@@ -69,6 +69,9 @@ fn fault_then_resume(
     assert_eq!(d2.overflows, 0);
     let done = Journal::load(&jpath).expect("journal");
     assert!(done.complete);
+    // A finished job's journal does not still say why it once stopped.
+    assert!(done.stopped.is_empty(), "{what}: {:?}", done.stopped);
+    assert_eq!(done.strokes_done, job.strokes);
     let s1 = strokes(&d1.report.record);
     let s2 = strokes(&d2.report.record);
     let device_error = matches!(stopped.error, LinkError::Device { .. });

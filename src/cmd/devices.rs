@@ -39,6 +39,39 @@ pub fn registry(dir: Option<&std::path::Path>) -> anyhow::Result<DeviceRegistry>
     })
 }
 
+/// Refuse a file whose bytes are not in `profile`'s language, before
+/// anything is sent or simulated, naming the devices that would take it.
+pub fn check_language(
+    bytes: &[u8],
+    file: &std::path::Path,
+    profile: &ovoid::device::DeviceProfile,
+    registry: &DeviceRegistry,
+) -> anyhow::Result<()> {
+    use ovoid::protocol::sniff::{self, Looks};
+    let Err(e) = sniff::check(bytes, profile.protocol()) else {
+        return Ok(());
+    };
+    let takers: Vec<String> = match e.found.looks {
+        Looks::Like(p) => registry
+            .iter()
+            .filter(|d| d.protocol() == p)
+            .map(|d| d.name.clone())
+            .collect(),
+        Looks::Unknown => Vec::new(),
+    };
+    let who = if takers.is_empty() {
+        "no device takes it: render a deck with --format hpgl or gcode".to_string()
+    } else {
+        format!("the devices that take it: {}", takers.join(", "))
+    };
+    anyhow::bail!(
+        "{}: {e}; {} is {}; {who}",
+        file.display(),
+        profile.name,
+        profile.model
+    )
+}
+
 /// Run `ovoid devices`, printing to stdout.
 pub fn run(args: &DevicesArgs) -> anyhow::Result<()> {
     let stdout = std::io::stdout();

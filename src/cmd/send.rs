@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::devices::registry;
+use super::devices::{check_language, registry};
 use super::plot::{LinkArgs, run_link};
 use ovoid::link::file::file_job;
 
@@ -27,6 +27,7 @@ pub fn run(args: &SendArgs, quiet: bool) -> Result<()> {
     let profile = reg.get(&args.link.device)?.clone();
     let bytes = std::fs::read(&args.file)
         .with_context(|| format!("cannot read {}", args.file.display()))?;
+    check_language(&bytes, &args.file, &profile, &reg)?;
     let job = file_job(&bytes, profile.protocol());
     run_link(&job, &profile, &args.link, &args.file, quiet)
 }

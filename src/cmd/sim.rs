@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 
 use super::UsageError;
-use super::devices::registry;
+use super::devices::{check_language, registry};
 use super::render::{DeviceArgs, DrawArgs, deck_job};
 use ovoid::device::Placement;
 use ovoid::output::files::{self, OutputFile};
@@ -71,6 +71,7 @@ pub fn run_to(args: &SimArgs, out: &mut dyn Write) -> anyhow::Result<()> {
     } else {
         let bytes = std::fs::read(&args.input)
             .with_context(|| format!("reading {}", args.input.display()))?;
+        check_language(&bytes, &args.input, profile, &reg)?;
         // The paper named by --paper when the device has it, else its first.
         let paper = match profile.paper(&args.draw.paper.name) {
             Ok(p) => p.name.clone(),

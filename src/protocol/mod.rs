@@ -10,6 +10,8 @@
 //!   real-time bytes, the sync line, the banner.
 //! * [`marlin`] — Marlin: the checksum, `N… *cs` framing and its checks,
 //!   the sync line, the refusal texts.
+//! * [`sniff`] — which language a file's bytes look like, checked before a
+//!   file is sent to (or simulated on) a device.
 //!
 //! The users: the device writers ([`crate::device`]), the simulator
 //! ([`crate::sim`]), the simulated device ([`crate::simdev`]) and the serial
@@ -20,6 +22,7 @@ pub mod gcode;
 pub mod grbl;
 pub mod hpgl;
 pub mod marlin;
+pub mod sniff;
 
 use crate::device::Protocol;
 
