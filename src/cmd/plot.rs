@@ -169,10 +169,19 @@ impl Progress for Bar {
     }
 }
 
-/// The command line to resume: this one with `--resume JOURNAL`.
-fn resume_command(journal: &Path) -> String {
+/// The command line to resume: this one with `--resume JOURNAL`, and with
+/// `--unlock` when the device is locked in alarm (the resume would stop at
+/// once without it).
+fn resume_command(journal: &Path, unlock: bool) -> String {
+    resume_words(std::env::args().skip(1), journal, unlock).join(" ")
+}
+
+fn resume_words(
+    mut args: impl Iterator<Item = String>,
+    journal: &Path,
+    unlock: bool,
+) -> Vec<String> {
     let mut out = vec!["ovoid".to_string()];
-    let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         if a == "--resume" || a == "--journal" {
             args.next();
@@ -183,9 +192,12 @@ fn resume_command(journal: &Path) -> String {
         }
         out.push(if a.contains(' ') { format!("'{a}'") } else { a });
     }
+    if unlock && !out.iter().any(|a| a == "--unlock") {
+        out.push("--unlock".into());
+    }
     out.push("--resume".into());
     out.push(journal.display().to_string());
-    out.join(" ")
+    out
 }
 
 /// Stream `job` as the link arguments say; `input` names the journal.
@@ -267,7 +279,10 @@ pub fn run_link(
                 msg.push_str(&format!(
                     "; journal written to {}\n  to resume: {}",
                     journal_path.display(),
-                    resume_command(&journal_path)
+                    resume_command(
+                        &journal_path,
+                        matches!(s.error, ovoid::link::LinkError::Locked { .. })
+                    )
                 ));
             } else if !s.saved {
                 msg.push_str("; the journal could not be written");
@@ -278,5 +293,37 @@ pub fn run_link(
             };
             Err(Exit { code, message: msg }.into())
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn words(line: &str) -> impl Iterator<Item = String> {
+        line.split(' ')
+            .map(str::to_string)
+            .collect::<Vec<_>>()
+            .into_iter()
+    }
+
+    #[test]
+    fn the_resume_command_replaces_the_journal_and_unlocks_a_locked_device() {
+        let j = Path::new("x.journal");
+        let line = "send f.gcode --device grbl-servo --port /dev/ttyUSB0 --resume old.journal";
+        assert_eq!(
+            resume_words(words(line), j, false).join(" "),
+            "ovoid send f.gcode --device grbl-servo --port /dev/ttyUSB0 --resume x.journal"
+        );
+        assert_eq!(
+            resume_words(words(line), j, true).join(" "),
+            "ovoid send f.gcode --device grbl-servo --port /dev/ttyUSB0 --unlock --resume x.journal"
+        );
+        // Already there: not twice.
+        let line = "send f.gcode --unlock --journal=a.journal";
+        assert_eq!(
+            resume_words(words(line), j, true).join(" "),
+            "ovoid send f.gcode --unlock --resume x.journal"
+        );
     }
 }
