@@ -22,6 +22,7 @@ mod device_roundtrip;
 mod device_snapshots;
 mod exact;
 mod exact_decks;
+mod grbl_firmware;
 mod hidden;
 mod link_cli;
 mod link_faults;
