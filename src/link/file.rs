@@ -22,9 +22,41 @@ pub fn file_job(bytes: &[u8], protocol: Protocol) -> Job {
         Protocol::Hpgl => hpgl(bytes, &mut job),
         Protocol::Gcode => gcode(bytes, &mut job),
     }
+    number_strokes(&mut job);
     let n = job.commands.len();
     job.sheets.push(0..n);
     job
+}
+
+/// Number the strokes as the writers do: a stroke is a travel followed by
+/// drawing. A travel with nothing drawn before the next one (the park move
+/// at the end, or a travel that leads to another) starts no stroke, so
+/// `render`, `sim` and `send` count the same strokes in the same file.
+fn number_strokes(job: &mut Job) {
+    // HP-GL's first `PD` draws; G-code's lowering lines (`M3`, a dwell) do
+    // not, its `G1` lines do.
+    let hpgl = job.protocol == Protocol::Hpgl;
+    let draws = |k: CommandKind| k == CommandKind::Draw || (hpgl && k == CommandKind::PenDown);
+    let marks = |k: CommandKind| matches!(k, CommandKind::PenDown | CommandKind::Draw);
+    let mut next = 0u32;
+    let mut current: Option<u32> = None;
+    for i in 0..job.commands.len() {
+        let kind = job.commands[i].kind;
+        if kind == CommandKind::Travel {
+            let leads_to_drawing = job.commands[i + 1..]
+                .iter()
+                .take_while(|c| c.kind != CommandKind::Travel)
+                .any(|c| draws(c.kind));
+            current = leads_to_drawing.then(|| {
+                next += 1;
+                next - 1
+            });
+            job.commands[i].stroke = current;
+        } else if marks(kind) {
+            job.commands[i].stroke = current;
+        }
+    }
+    job.strokes = next;
 }
 
 fn hpgl(bytes: &[u8], job: &mut Job) {
@@ -94,7 +126,6 @@ fn hpgl(bytes: &[u8], job: &mut Job) {
     if start < bytes.len() && !bytes[start..].iter().all(u8::is_ascii_whitespace) {
         job.push(CommandKind::End, &bytes[start..], None);
     }
-    job.strokes = stroke.map_or(0, |s| s + 1);
 }
 
 fn gcode(bytes: &[u8], job: &mut Job) {
@@ -137,7 +168,6 @@ fn gcode(bytes: &[u8], job: &mut Job) {
     for (i, l) in lines.iter().enumerate() {
         job.push(kinds[i], l, strokes[i]);
     }
-    job.strokes = stroke.map_or(0, |s| s + 1);
 }
 
 #[cfg(test)]
@@ -168,6 +198,51 @@ mod tests {
         );
         assert_eq!(job.strokes, 2);
         assert_eq!(job.commands[7].stroke, Some(1));
+    }
+
+    #[test]
+    fn a_travel_that_draws_nothing_starts_no_stroke() {
+        // The park move at the end, and a travel straight to another.
+        let g = b"G21\nG0 X1 Y1\nM3\nG1 X2 Y2\nM5\nG0 X5 Y5\nG0 X3 Y3\nM3\nG1 X4 Y4\nM5\nG0 X0 Y0\nM2\n";
+        let job = file_job(g, Protocol::Gcode);
+        assert_eq!(job.strokes, 2);
+        let travels: Vec<Option<u32>> = job
+            .commands
+            .iter()
+            .filter(|c| c.kind == CommandKind::Travel)
+            .map(|c| c.stroke)
+            .collect();
+        assert_eq!(travels, vec![Some(0), None, Some(1), None]);
+        let h = b"IN;SP1;PU10,10;PD20,20;PU;PU40,40;PD50,50;PU;PU0,0;SP0;";
+        let job = file_job(h, Protocol::Hpgl);
+        assert_eq!(job.strokes, 2);
+        assert_eq!(job.commands.last().map(|c| c.stroke), Some(None));
+    }
+
+    #[test]
+    fn a_written_job_read_back_has_the_writers_strokes() {
+        use crate::device::{DeviceRegistry, JobOptions};
+        use crate::render::{RenderOptions, device_job};
+        let deck = crate::deck::parse_str(
+            "ellipsoid a 20 30 10\nellipsoid b 10 10 10\njoint j a 0 30 0 b 0 -10 0\n\
+             view 0 20 300\nshift 0 0 300\ndraw\n",
+            "t.deck",
+            &crate::deck::MemoryLoader::new(),
+        )
+        .unwrap();
+        let registry = DeviceRegistry::builtin().unwrap();
+        for profile in registry.iter() {
+            let made = device_job(
+                &deck,
+                &RenderOptions::default(),
+                profile,
+                &JobOptions::default(),
+            )
+            .unwrap();
+            let back = file_job(made.job.stream_bytes(), profile.protocol());
+            assert!(made.job.strokes > 0, "{}", profile.name);
+            assert_eq!(back.strokes, made.job.strokes, "{}", profile.name);
+        }
     }
 
     #[test]
