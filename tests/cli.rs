@@ -419,3 +419,27 @@ fn render_optimizes_pen_travel_by_default() {
     );
     assert!(lifts <= raw_lifts, "{lifts} lifts vs {raw_lifts}");
 }
+
+#[test]
+fn every_documented_frames_form_can_be_typed_as_two_words() {
+    // `-B` as its own word used to be taken for a flag.
+    for (range, want) in [("-2", 2), ("2", 1), ("2-3", 2), ("46-", 3)] {
+        let out = ovoid(&[
+            "render",
+            "decks/walk.deck",
+            "--frames",
+            range,
+            "--format",
+            "json",
+            "-o",
+            "-",
+        ]);
+        assert!(out.status.success(), "{range}: {}", text(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(
+            v["frames"].as_array().map(Vec::len),
+            Some(want),
+            "--frames {range}"
+        );
+    }
+}

@@ -56,7 +56,7 @@ impl From<MethodArg> for Method {
 #[derive(Debug, Args)]
 pub struct DrawArgs {
     /// Only these frames (1-based): A-B, A-, -B or A.
-    #[arg(long, value_name = "A-B")]
+    #[arg(long, value_name = "A-B", allow_hyphen_values = true)]
     pub frames: Option<FrameRange>,
     /// Hidden-line method.
     #[arg(long, value_enum, default_value = "exact")]
