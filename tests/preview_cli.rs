@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use crate::util::{ovoid_in, repo, text};
+use crate::util::{ovoid, ovoid_in, repo, text};
 
 fn deck(name: &str) -> String {
     repo().join("decks").join(name).display().to_string()
@@ -479,4 +479,30 @@ fn errors_end_with_a_next_step() {
         let last = err.trim_end().lines().last().unwrap_or_default();
         assert!(last.trim_start().starts_with(hint), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn an_existing_special_file_is_written_as_given() {
+    let null = Path::new("/dev/null");
+    if !std::fs::metadata(null).is_ok_and(|m| !m.is_file()) {
+        eprintln!("skipped: no /dev/null device here");
+        return;
+    }
+    let before = std::fs::metadata("/dev/null.png").is_ok();
+    let out = ovoid(&["preview", &deck("bow.deck"), "-o", "/dev/null"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("→ /dev/null "),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(
+        std::fs::metadata(null).is_ok_and(|m| !m.is_file()),
+        "still a device"
+    );
+    assert_eq!(
+        std::fs::metadata("/dev/null.png").is_ok(),
+        before,
+        "no /dev/null.png"
+    );
 }

@@ -112,11 +112,18 @@ impl PreviewArgs {
     }
 
     /// The output path: as given (with .png or .apng added when it has no
-    /// extension), or the input's name.
+    /// extension and names nothing yet: `/dev/null` stays itself), or the
+    /// input's name.
     fn output(&self, animate: bool) -> PathBuf {
         let ext = if animate { "apng" } else { "png" };
         match &self.output {
-            Some(o) if o.as_os_str() == "-" || o.extension().is_some() => o.clone(),
+            Some(o)
+                if o.as_os_str() == "-"
+                    || o.extension().is_some()
+                    || (o.exists() && !o.is_dir()) =>
+            {
+                o.clone()
+            }
             Some(o) => {
                 let mut s = o.as_os_str().to_owned();
                 s.push(format!(".{ext}"));

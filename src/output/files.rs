@@ -3,7 +3,9 @@
 //! Every file is first written in full to a temporary file beside its target;
 //! only when all of them are written are they renamed into place. A failure
 //! part-way removes the temporary files and leaves every existing file as it
-//! was.
+//! was. A target that exists and is not a regular file (`/dev/null`, a
+//! FIFO, a terminal) is written to as it is, after the files, since renaming
+//! over it would replace it.
 
 use std::fs;
 use std::io::{self, Write};
@@ -37,9 +39,15 @@ fn temp_path(target: &Path, n: usize) -> PathBuf {
     target.with_file_name(format!(".{name}.{}-{n}.partial", std::process::id()))
 }
 
+/// Whether `path` names something that exists and is not a regular file.
+fn is_special(path: &Path) -> bool {
+    fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
+}
+
 /// Write every file, or none: see the module docs. Parent directories are
-/// created as needed. A path of `-` goes to standard output (after every
-/// real file has been renamed into place).
+/// created as needed. A path of `-` goes to standard output, and an
+/// existing special file is written as it is (both after every real file
+/// has been renamed into place).
 pub fn write_all(files: &[OutputFile]) -> Result<(), WriteError> {
     let mut staged: Vec<(PathBuf, &Path)> = Vec::new();
     let fail = |staged: &[(PathBuf, &Path)], path: &Path, source: io::Error| {
@@ -52,7 +60,7 @@ pub fn write_all(files: &[OutputFile]) -> Result<(), WriteError> {
         }
     };
     for (n, f) in files.iter().enumerate() {
-        if f.path.as_os_str() == "-" {
+        if f.path.as_os_str() == "-" || is_special(&f.path) {
             continue;
         }
         if let Some(dir) = f.path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -74,6 +82,19 @@ pub fn write_all(files: &[OutputFile]) -> Result<(), WriteError> {
             return Err(fail(&staged[i..], target, e));
         }
     }
+    for f in files
+        .iter()
+        .filter(|f| f.path.as_os_str() != "-" && is_special(&f.path))
+    {
+        fs::OpenOptions::new()
+            .write(true)
+            .open(&f.path)
+            .and_then(|mut d| d.write_all(&f.bytes))
+            .map_err(|e| WriteError {
+                path: f.path.clone(),
+                source: e,
+            })?;
+    }
     let mut out = io::stdout().lock();
     for f in files.iter().filter(|f| f.path.as_os_str() == "-") {
         out.write_all(&f.bytes)
@@ -89,6 +110,36 @@ pub fn write_all(files: &[OutputFile]) -> Result<(), WriteError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_special_file_is_written_as_it_is_not_replaced() {
+        let null = Path::new("/dev/null");
+        if !is_special(null) {
+            eprintln!("skipped: no /dev/null device here");
+            return;
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a.svg");
+        write_all(&[
+            OutputFile {
+                path: a.clone(),
+                bytes: b"a".to_vec(),
+            },
+            OutputFile {
+                path: null.to_path_buf(),
+                bytes: b"gone".to_vec(),
+            },
+        ])
+        .unwrap();
+        assert_eq!(fs::read(&a).unwrap(), b"a");
+        // Still the device, and nothing left beside it.
+        assert!(is_special(null));
+        let partial = fs::read_dir("/dev")
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .any(|e| e.file_name().to_string_lossy().starts_with(".null."));
+        assert!(!partial);
+    }
 
     #[test]
     fn writes_every_file_and_creates_directories() {
