@@ -443,3 +443,28 @@ fn every_documented_frames_form_can_be_typed_as_two_words() {
         );
     }
 }
+
+#[test]
+fn points_out_of_the_engines_range_are_refused_at_the_flag() {
+    let out = ovoid(&["render", "decks/bow.deck", "--points", "1000000", "-o", "-"]);
+    assert_eq!(out.status.code(), Some(2), "a usage error");
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("--points") && err.contains("3..=100000"),
+        "{err}"
+    );
+    assert!(!err.contains("bow.deck:"), "not blamed on a card: {err}");
+    let out = ovoid(&[
+        "render",
+        "decks/bow.deck",
+        "--points",
+        "100000",
+        "--frames",
+        "1",
+        "--format",
+        "json",
+        "-o",
+        "-",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+}

@@ -62,7 +62,7 @@ pub struct DrawArgs {
     #[arg(long, value_enum, default_value = "exact")]
     pub method: MethodArg,
     /// Points on every outline (instead of --tolerance).
-    #[arg(long, value_name = "N", conflicts_with = "tolerance", value_parser = clap::value_parser!(u32).range(3..=1_000_000))]
+    #[arg(long, value_name = "N", conflicts_with = "tolerance", value_parser = clap::value_parser!(u32).range(3..=ovoid::hidden::MAX_POINTS as i64))]
     pub points: Option<u32>,
     /// Largest chord error of an outline on the page, in mm.
     #[arg(long, value_name = "MM", default_value_t = 0.05)]
