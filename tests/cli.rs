@@ -468,3 +468,12 @@ fn points_out_of_the_engines_range_are_refused_at_the_flag() {
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
 }
+
+#[test]
+fn a_negative_margin_is_refused_at_the_flag() {
+    let out = ovoid(&["render", "decks/bow.deck", "--margin=-5", "-o", "-"]);
+    assert_eq!(out.status.code(), Some(2), "a usage error");
+    let err = text(&out.stderr);
+    assert!(err.contains("a margin is 0 mm or more, not -5"), "{err}");
+    assert!(!err.contains("use a smaller --margin"), "{err}");
+}

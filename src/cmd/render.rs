@@ -71,7 +71,7 @@ pub struct DrawArgs {
     #[arg(long, default_value = "a4")]
     pub paper: Paper,
     /// Margin around the drawing (and each tile), mm.
-    #[arg(long, value_name = "MM", default_value_t = 10.0)]
+    #[arg(long, value_name = "MM", default_value_t = 10.0, value_parser = non_negative_mm)]
     pub margin: f64,
     /// Fixed scale in mm per model unit, the line of sight at the page centre
     /// (default: fit all frames to the page).
@@ -426,6 +426,19 @@ fn device_files(args: &RenderArgs, out: &Path) -> Result<Option<Vec<OutputFile>>
             })
             .collect(),
     ))
+}
+
+/// A length in mm that may be zero but not negative (nor NaN or infinite).
+fn non_negative_mm(text: &str) -> Result<f64, String> {
+    let v: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number of millimetres"))?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("a margin is 0 mm or more, not {text}"))
+    }
 }
 
 #[cfg(test)]
