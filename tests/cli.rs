@@ -42,6 +42,17 @@ fn the_bundled_decks_are_there() {
 fn every_deck_checks() {
     for deck in all_decks() {
         let out = ovoid(&["check", deck.to_str().unwrap()]);
+        if deck.parent().is_some_and(|d| d.ends_with("figures")) {
+            // A figure to include draws nothing: `check` refuses it as
+            // `render` does (the decks that include it check below).
+            assert_eq!(out.status.code(), Some(1), "{}", deck.display());
+            assert!(
+                text(&out.stderr).contains("no `draw` card"),
+                "{}",
+                text(&out.stderr)
+            );
+            continue;
+        }
         assert!(
             out.status.success(),
             "{}: {}",
@@ -476,4 +487,24 @@ fn a_negative_margin_is_refused_at_the_flag() {
     let err = text(&out.stderr);
     assert!(err.contains("a margin is 0 mm or more, not -5"), "{err}");
     assert!(!err.contains("use a smaller --margin"), "{err}");
+}
+
+#[test]
+fn check_refuses_what_render_refuses() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text_of) in [
+        ("empty.deck", ""),
+        ("nodraw.deck", "ellipsoid a 10 10 10\n"),
+    ] {
+        let path = dir.path().join(name);
+        fs::write(&path, text_of).unwrap();
+        let p = path.to_str().unwrap();
+        let check = ovoid(&["check", p]);
+        let render = ovoid(&["render", p, "-o", "-"]);
+        assert_eq!(check.status.code(), Some(1), "{name}");
+        assert_eq!(render.status.code(), Some(1), "{name}");
+        let (c, r) = (text(&check.stderr), text(&render.stderr));
+        assert!(c.contains("no `draw` card"), "{name}: {c}");
+        assert_eq!(c, r, "{name}: the same message");
+    }
 }

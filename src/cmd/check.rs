@@ -30,11 +30,9 @@ pub fn run(args: &CheckArgs) -> Result<()> {
         detail: Detail::Points(16),
         ..RenderOptions::default()
     };
-    let frames = if count == 0 {
-        Vec::new()
-    } else {
-        render::render_frames(&deck, &opts)?
-    };
+    // A deck `render` refuses (no `draw`, an empty file) is refused here
+    // too, with the same message.
+    let frames = render::render_frames(&deck, &opts)?;
     let warnings: usize = frames.iter().map(|f| f.warnings.len()).sum();
     let mut out = String::new();
     let _ = writeln!(out, "{}: ok", args.deck.display());
