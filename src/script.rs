@@ -54,13 +54,15 @@ pub enum ScriptError {
         /// The window centre it gave.
         view: DVec3,
     },
-    /// An action card failed.
-    #[error("{span}: error: {source}")]
+    /// An action card failed. (Its message holds the action's: the error
+    /// is not also given as a source, which a chain printer such as
+    /// `anyhow`'s `{:#}` would print a second time.)
+    #[error("{span}: error: {error}")]
     Action {
         /// The action card.
         span: Span,
         /// What went wrong.
-        source: ActionError,
+        error: ActionError,
     },
 }
 
@@ -303,9 +305,9 @@ impl<'a> Script<'a> {
                 axis,
             } => fig.bend(*joint, *ellipsoid, *angle, *axis),
         };
-        result.map_err(|source| ScriptError::Action {
+        result.map_err(|error| ScriptError::Action {
             span: card.span.clone(),
-            source,
+            error,
         })
     }
 }

@@ -508,3 +508,23 @@ fn check_refuses_what_render_refuses() {
         assert_eq!(c, r, "{name}: the same message");
     }
 }
+
+#[test]
+fn an_action_error_is_said_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let deck = dir.path().join("grow.deck");
+    fs::write(
+        &deck,
+        "ellipsoid a 10 10 10\nview 0 0 300\nshift 0 0 300\ngrow 1e308\ndraw\n",
+    )
+    .unwrap();
+    let out = ovoid(&["render", deck.to_str().unwrap(), "-o", "-"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert_eq!(
+        err.matches("gives non-finite coordinates").count(),
+        1,
+        "{err}"
+    );
+    assert!(err.contains("grow.deck:4:1: error: `grow`"), "{err}");
+}
