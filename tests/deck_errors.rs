@@ -736,3 +736,43 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_number_with_a_unit_a_typographic_minus_or_a_comma_gets_a_hint() {
+    let base = "ellipsoid a 10 10 10\nview 0 0 300\n";
+    for (card, kind, hint) in [
+        (
+            "shift 0 0 \u{2212}100",
+            ErrorKind::ExpectedNumber,
+            "type `-100`",
+        ),
+        ("shift 0 0 \u{2013}5", ErrorKind::ExpectedNumber, "U+2013"),
+        (
+            "rotate 10° y a",
+            ErrorKind::MalformedNumber,
+            "write `10`, without a unit",
+        ),
+        (
+            "rotate 10deg y a",
+            ErrorKind::MalformedNumber,
+            "plain numbers of degrees",
+        ),
+        (
+            "shift 5mm 0 0",
+            ErrorKind::MalformedNumber,
+            "in the figure's units",
+        ),
+    ] {
+        let d = errors(&format!("{base}{card}\ndraw\n"));
+        let d = d.first().unwrap_or_else(|| panic!("{card}: no error"));
+        assert_eq!(d.kind, kind, "{card}");
+        let help = d
+            .help
+            .as_deref()
+            .unwrap_or_else(|| panic!("{card}: no help"));
+        assert!(help.contains(hint), "{card}: {help}");
+    }
+    // A plain typo gets no made-up hint.
+    let d = errors(&format!("{base}shift 0 0 1x\ndraw\n"));
+    assert_eq!(d[0].help, None);
+}

@@ -168,20 +168,22 @@ impl CardReader<'_> {
         }
         let looks_numeric = tok.text.starts_with(starts_number) || spells_non_finite(tok.text);
         if !looks_numeric {
-            self.error(
+            self.error_help(
                 tok,
                 ErrorKind::ExpectedNumber,
                 format!("expected a number for {what} in '{kw}', found '{text}'"),
+                number_hint(tok.text),
             );
             return None;
         }
         match parse_number(tok.text) {
             Ok(v) => Some(v),
             Err(NumberError::Malformed) => {
-                self.error(
+                self.error_help(
                     tok,
                     ErrorKind::MalformedNumber,
                     format!("malformed number '{text}' for {what} in '{kw}'"),
+                    number_hint(tok.text),
                 );
                 None
             }
@@ -302,6 +304,43 @@ impl CardReader<'_> {
         }
         axis
     }
+}
+
+/// What to type instead, for the slips a number most often has: a unit
+/// (`10°`, `10deg`, `5mm`) or a typographic minus (`−100`, as word
+/// processors write it).
+fn number_hint(text: &str) -> Option<String> {
+    let digits: String = text
+        .chars()
+        .filter(|c| c.is_ascii_digit() || *c == '.')
+        .collect();
+    let plain = if digits.is_empty() {
+        "10".to_string()
+    } else {
+        digits
+    };
+    if let Some(c) = text.chars().next().filter(|c| {
+        matches!(
+            c,
+            '\u{2212}' | '\u{2010}' | '\u{2011}' | '\u{2012}' | '\u{2013}' | '\u{2014}'
+        )
+    }) {
+        return Some(format!(
+            "that is not the ASCII minus: type `-{plain}` (the first character is U+{:04X}, as word processors write a minus)",
+            u32::from(c)
+        ));
+    }
+    if text.contains('°') || text.to_ascii_lowercase().ends_with("deg") {
+        return Some(format!(
+            "angles are plain numbers of degrees: write `{plain}`, without a unit"
+        ));
+    }
+    if text.ends_with("mm") || text.ends_with("cm") || text.ends_with("in") {
+        return Some(format!(
+            "lengths are plain numbers in the figure's units: write `{plain}`"
+        ));
+    }
+    None
 }
 
 #[cfg(test)]
