@@ -295,6 +295,13 @@ mod tests {
         a.distance(b) < 1e-4
     }
 
+    /// The first line of the first layer starts at `a` and goes next to `b`.
+    fn first_line_runs(s: &Sheet, a: DVec2, b: DVec2) {
+        let l = &s.layers[0].lines[0];
+        assert!(close(l.points[0], a), "{l:?}");
+        assert!(close(l.points[1], b), "{l:?}");
+    }
+
     #[test]
     fn mm_viewbox_line_flips_y() {
         let s = read(
@@ -302,9 +309,7 @@ mod tests {
         );
         assert!((s.paper.width - 100.0).abs() < 1e-3 && (s.paper.height - 50.0).abs() < 1e-3);
         assert_eq!(s.layers.len(), 1);
-        let l = &s.layers[0].lines[0];
-        assert!(close(l.points[0], DVec2::new(10.0, 45.0)), "{l:?}");
-        assert!(close(l.points[1], DVec2::new(20.0, 45.0)), "{l:?}");
+        first_line_runs(&s, DVec2::new(10.0, 45.0), DVec2::new(20.0, 45.0));
     }
 
     #[test]
@@ -313,9 +318,7 @@ mod tests {
             r#"<svg xmlns="http://www.w3.org/2000/svg" width="96" height="96"><polyline points="0,96 96,96" stroke="black" fill="none"/></svg>"#,
         );
         assert!((s.paper.width - 25.4).abs() < 1e-3);
-        let l = &s.layers[0].lines[0];
-        assert!(close(l.points[0], DVec2::new(0.0, 0.0)), "{l:?}");
-        assert!(close(l.points[1], DVec2::new(25.4, 0.0)), "{l:?}");
+        first_line_runs(&s, DVec2::new(0.0, 0.0), DVec2::new(25.4, 0.0));
     }
 
     #[test]

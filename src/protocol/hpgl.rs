@@ -757,25 +757,28 @@ mod tests {
         }
     }
 
+    /// The tokens of `before`, a discarded partial instruction, then
+    /// `after`; and the lexer that read them.
+    fn discarded_between(before: &[u8], after: &[u8]) -> (Vec<String>, Lexer) {
+        let mut lexer = Lexer::new();
+        let mut v = Vec::new();
+        lexer.feed_all(before, &mut |t| v.push(describe(&t)));
+        lexer.discard_partial();
+        lexer.feed_all(after, &mut |t| v.push(describe(&t)));
+        (v, lexer)
+    }
+
     #[test]
     fn a_discarded_partial_instruction_is_never_completed() {
         // ESC.K arrives while `PD100,20` is half read: what follows starts
         // afresh, so the plotter never draws to (100, 20).
-        let mut lexer = Lexer::new();
-        let mut v = Vec::new();
-        lexer.feed_all(b"PU0,0;PD100,20", &mut |t| v.push(describe(&t)));
-        lexer.discard_partial();
-        lexer.feed_all(b"PU;SP0;", &mut |t| v.push(describe(&t)));
+        let (v, lexer) = discarded_between(b"PU0,0;PD100,20", b"PU;SP0;");
         assert!(v.iter().all(|t| !t.starts_with("PD")), "{v:?}");
         assert!(v.iter().any(|t| t.starts_with("SP")), "{v:?}");
         // Positions go on counting through the discarded bytes.
         assert_eq!(lexer.position(), 21);
         // And a label being read is dropped the same way.
-        let mut v = Vec::new();
-        let mut lexer = Lexer::new();
-        lexer.feed_all(b"LBhalf a lab", &mut |t| v.push(describe(&t)));
-        lexer.discard_partial();
-        lexer.feed_all(b"PU;", &mut |t| v.push(describe(&t)));
+        let (v, _) = discarded_between(b"LBhalf a lab", b"PU;");
         assert!(v.iter().all(|t| !t.starts_with("LB")), "{v:?}");
     }
 

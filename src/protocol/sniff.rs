@@ -177,29 +177,49 @@ mod tests {
         sniff(s.as_bytes()).looks
     }
 
+    /// Every text looks like `protocol`, and the first piece of evidence
+    /// in `first` is `example` on line `line`.
+    fn all_look_like(protocol: Protocol, texts: &[&str], first: &[u8], line: usize, example: &str) {
+        for text in texts {
+            assert_eq!(looks(text), Looks::Like(protocol), "{text:?}");
+        }
+        let s = sniff(first);
+        assert_eq!((s.line, s.example.as_str()), (line, example));
+    }
+
     #[test]
     fn gcode_files_of_every_dialect() {
-        let g = Looks::Like(Protocol::Gcode);
-        assert_eq!(looks("G21\nG90\nM5\nG0 X1 Y2\nG1 X3 Y4 F600\n"), g);
-        assert_eq!(looks("(made by hand)\n; setup\nG21 ; mm\nG28\n"), g);
-        assert_eq!(looks("N1 G28*18\nN2 M400*33\n"), g);
-        assert_eq!(looks("$X\n$H\nG0X10Y10\n"), g);
-        // A comment naming HP-GL instructions is no evidence.
-        assert_eq!(looks("; converted from IN;SP1;PU0,0;\nG21\nG0 X1\n"), g);
-        let s = sniff(b"\n\n(x)\nG21\nG90\n");
-        assert_eq!((s.line, s.example.as_str()), (4, "G21"));
+        all_look_like(
+            Protocol::Gcode,
+            &[
+                "G21\nG90\nM5\nG0 X1 Y2\nG1 X3 Y4 F600\n",
+                "(made by hand)\n; setup\nG21 ; mm\nG28\n",
+                "N1 G28*18\nN2 M400*33\n",
+                "$X\n$H\nG0X10Y10\n",
+                // A comment naming HP-GL instructions is no evidence.
+                "; converted from IN;SP1;PU0,0;\nG21\nG0 X1\n",
+            ],
+            b"\n\n(x)\nG21\nG90\n",
+            4,
+            "G21",
+        );
     }
 
     #[test]
     fn hpgl_files_with_and_without_line_breaks() {
-        let h = Looks::Like(Protocol::Hpgl);
-        assert_eq!(looks("IN;SP1;PU0,0;PD100,100;PU;SP0;"), h);
-        assert_eq!(looks("IN;\nSP1;\nPU 0 0;\nPD 100 100;\n"), h);
-        assert_eq!(looks("\x1b.@;0:\x1b.B"), h);
-        assert_eq!(looks("in;sp1;pa10,10;"), h);
-        assert_eq!(looks("SC0,100,0,100;PA50,50;"), h);
-        let s = sniff(b"\x1b.R\x1b.@;0:IN;");
-        assert_eq!((s.line, s.example.as_str()), (1, "ESC.RESC.@;"));
+        all_look_like(
+            Protocol::Hpgl,
+            &[
+                "IN;SP1;PU0,0;PD100,100;PU;SP0;",
+                "IN;\nSP1;\nPU 0 0;\nPD 100 100;\n",
+                "\x1b.@;0:\x1b.B",
+                "in;sp1;pa10,10;",
+                "SC0,100,0,100;PA50,50;",
+            ],
+            b"\x1b.R\x1b.@;0:IN;",
+            1,
+            "ESC.RESC.@;",
+        );
     }
 
     #[test]

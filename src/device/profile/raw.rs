@@ -587,26 +587,28 @@ mod tests {
             let b = text.find("[motion]").unwrap();
             format!("{}{pen}\n{}", &text[..a], &text[b..])
         };
-        assert_eq!(
-            message(&HP.replacen("pens = 6", "pens = 6\ndialect = \"grbl\"", 1)),
-            "HP-GL profiles take no dialect"
-        );
-        assert_eq!(
-            message(&swap_pen(HP, z)),
-            "HP-GL profiles need pen mode 'hpgl'"
-        );
-        assert_eq!(
-            message(&GRBL.replacen("dialect = \"grbl\"\n", "", 1)),
-            "G-code profiles need dialect 'grbl' or 'marlin'"
-        );
-        assert_eq!(
-            message(&swap_pen(GRBL, hpgl_pen)),
-            "G-code profiles need pen mode 'spindle', 'z' or 'm280'"
-        );
-        assert_eq!(
-            message(&swap_pen(GRBL, m280)),
-            "Grbl has no M280; use pen mode 'spindle' or 'z'"
-        );
+        let cases = [
+            (
+                HP.replacen("pens = 6", "pens = 6\ndialect = \"grbl\"", 1),
+                "HP-GL profiles take no dialect",
+            ),
+            (swap_pen(HP, z), "HP-GL profiles need pen mode 'hpgl'"),
+            (
+                GRBL.replacen("dialect = \"grbl\"\n", "", 1),
+                "G-code profiles need dialect 'grbl' or 'marlin'",
+            ),
+            (
+                swap_pen(GRBL, hpgl_pen),
+                "G-code profiles need pen mode 'spindle', 'z' or 'm280'",
+            ),
+            (
+                swap_pen(GRBL, m280),
+                "Grbl has no M280; use pen mode 'spindle' or 'z'",
+            ),
+        ];
+        for (text, want) in &cases {
+            assert_eq!(message(text), *want, "profile:\n{text}");
+        }
         let grbl_z = DeviceProfile::from_toml(&swap_pen(GRBL, z), "t.toml").unwrap();
         assert!(matches!(
             grbl_z.machine,
