@@ -25,3 +25,15 @@ impl Lcg {
         self.unit() * 2.0 - 1.0
     }
 }
+
+/// A draw of [`Lcg::unit`] from a generator started at `seed`, as a closure.
+pub fn units(seed: u64) -> impl FnMut() -> f64 {
+    let mut rng = Lcg::new(seed);
+    move || rng.unit()
+}
+
+/// A draw of [`Lcg::signed`] from a generator started at `seed`, as a closure.
+pub fn signed_units(seed: u64) -> impl FnMut() -> f64 {
+    let mut rng = Lcg::new(seed);
+    move || rng.signed()
+}

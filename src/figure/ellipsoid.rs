@@ -90,8 +90,7 @@ mod tests {
 
     #[test]
     fn the_matrix_holds_the_surface_and_its_inverse_is_exact() {
-        let mut rng = crate::test_rng::Lcg::new(31);
-        let mut rnd = || rng.unit();
+        let mut rnd = crate::test_rng::units(31);
         for _ in 0..200 {
             let e = Ellipsoid {
                 name: "e".into(),

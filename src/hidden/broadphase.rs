@@ -140,8 +140,7 @@ mod tests {
 
     #[test]
     fn grid_finds_exactly_the_overlapping_pairs() {
-        let mut rng = crate::test_rng::Lcg::new(7);
-        let mut rnd = || rng.unit();
+        let mut rnd = crate::test_rng::units(7);
         for n in [0, 1, 2, 5, 50, 400] {
             let mut boxes: Vec<Aabb> = (0..n)
                 .map(|_| {
@@ -174,8 +173,7 @@ mod tests {
 
     #[test]
     fn flat_tall_and_equal_boxes_are_paired_exactly() {
-        let mut rng = crate::test_rng::Lcg::new(11);
-        let mut rnd = || rng.unit();
+        let mut rnd = crate::test_rng::units(11);
         let scenes: [Vec<Aabb>; 3] = [
             // All on one line (no height at all).
             (0..200)

@@ -129,8 +129,7 @@ mod tests {
 
     #[test]
     fn random_arcs_match_a_dense_grid() {
-        let mut rng = crate::test_rng::Lcg::new(3);
-        let mut rnd = || rng.unit();
+        let mut rnd = crate::test_rng::units(3);
         const N: usize = 2000;
         for round in 0..300 {
             let mut cover = Cover::default();

@@ -910,8 +910,7 @@ mod tests {
     fn picture_order_changes_nothing_but_the_work_order() {
         // A random cloud: drawn in the frame's order and in picture order,
         // the runs are the same, run for run, and come in the frame's order.
-        let mut rng = crate::test_rng::Lcg::new(5);
-        let mut rnd = || rng.unit();
+        let mut rnd = crate::test_rng::units(5);
         let ellipsoids = (0..300)
             .map(|k| Ellipsoid {
                 name: format!("e{k}"),
@@ -979,8 +978,7 @@ mod tests {
         // Random pairs: when j is called wholly behind the curve's plane,
         // no point of the curve is hidden by it; wholly in front, a point is
         // hidden exactly when it is inside j's outline.
-        let mut rng = crate::test_rng::Lcg::new(17);
-        let mut rnd = || rng.unit();
+        let mut rnd = crate::test_rng::units(17);
         let (mut front, mut back) = (0, 0);
         for _ in 0..400 {
             let mut e = || Ellipsoid {

@@ -108,8 +108,7 @@ mod tests {
 
     #[test]
     fn the_grid_tags_exactly_what_all_pairs_tag() {
-        let mut rng = crate::test_rng::Lcg::new(3);
-        let mut rnd = || rng.unit();
+        let mut rnd = crate::test_rng::units(3);
         for n in [0, 1, 2, 30, 300] {
             let mut s: Vec<Ellipsoid> = (0..n)
                 .map(|_| sphere(rnd() * 200.0 - 100.0, rnd() * 50.0, 10.0, 0.1 + rnd() * 8.0))

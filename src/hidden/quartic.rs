@@ -487,8 +487,7 @@ mod tests {
 
     #[test]
     fn random_polynomials_match_dense_sign_scanning() {
-        let mut rng = crate::test_rng::Lcg::new(99);
-        let mut rnd = || rng.signed();
+        let mut rnd = crate::test_rng::signed_units(99);
         for i in 0..3000 {
             // Every third one with coefficients of very different sizes.
             let scale = |r: f64| {

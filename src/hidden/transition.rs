@@ -477,8 +477,7 @@ mod tests {
         // Batches of one to four (and an empty one), with polynomials of no
         // root, with zero coefficients and with a non-finite one among
         // them: each polynomial's roots are those it has on its own.
-        let mut rng = crate::test_rng::Lcg::new(77);
-        let mut rnd = || rng.signed();
+        let mut rnd = crate::test_rng::signed_units(77);
         for round in 0..400 {
             let len = round % 5;
             let polys: Vec<TrigPoly> = (0..len)
@@ -514,8 +513,7 @@ mod tests {
 
     #[test]
     fn random_polynomials_match_dense_sign_changes() {
-        let mut rng = crate::test_rng::Lcg::new(12345);
-        let mut rnd = || rng.signed();
+        let mut rnd = crate::test_rng::signed_units(12345);
         for _ in 0..500 {
             let p = TrigPoly {
                 k: [rnd(), rnd(), rnd(), rnd(), rnd()],

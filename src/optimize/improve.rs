@@ -248,8 +248,7 @@ mod tests {
     fn never_worse_on_a_grid_of_segments() {
         // A deterministic pseudo-random set; the result must be a permutation
         // with travel not above the start's.
-        let mut rng = crate::test_rng::Lcg::new(12345);
-        let mut rnd = || rng.unit();
+        let mut rnd = crate::test_rng::units(12345);
         let nodes: Vec<(DVec2, DVec2)> = (0..300)
             .map(|_| {
                 let a = v(rnd() * 100.0, rnd() * 100.0);
