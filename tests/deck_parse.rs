@@ -61,6 +61,15 @@ fn leg_figure(file: &str, first_line: u32) -> (Vec<EllipsoidCard>, Vec<JointCard
     (e, j)
 }
 
+/// The `rotate` action by `angle` degrees about `axis` through `centre`.
+fn rotate(angle: f64, axis: Axis, centre: RotateCentre) -> Action {
+    Action::Rotate {
+        angle,
+        axis,
+        centre,
+    }
+}
+
 #[test]
 fn a_small_deck_parses_to_exactly_the_expected_deck() {
     let (ellipsoids, joints) = leg_figure("t.deck", 2);
@@ -97,21 +106,13 @@ draw
     let expected = vec![
         Action::View(DVec3::new(1.0, 2.0, 30.0)),
         Action::Shift(DVec3::new(1.0, -2.0, 3.5)),
-        Action::Rotate {
-            angle: 90.0,
-            axis: Axis::X,
-            centre: RotateCentre::Point(DVec3::new(1.0, 2.0, 3.0)),
-        },
-        Action::Rotate {
-            angle: -45.0,
-            axis: Axis::Y,
-            centre: RotateCentre::Ellipsoid(1),
-        },
-        Action::Rotate {
-            angle: 10.0,
-            axis: Axis::Z,
-            centre: RotateCentre::Ellipsoid(0),
-        },
+        rotate(
+            90.0,
+            Axis::X,
+            RotateCentre::Point(DVec3::new(1.0, 2.0, 3.0)),
+        ),
+        rotate(-45.0, Axis::Y, RotateCentre::Ellipsoid(1)),
+        rotate(10.0, Axis::Z, RotateCentre::Ellipsoid(0)),
         Action::Ground,
         Action::Grow(1.5),
         Action::Bend {
@@ -137,19 +138,11 @@ fn rotate_forms_are_told_apart_by_argument_count() {
     let d = parse(text);
     assert_eq!(
         d.actions[0].action,
-        Action::Rotate {
-            angle: 30.0,
-            axis: Axis::Y,
-            centre: RotateCentre::Ellipsoid(1)
-        }
+        rotate(30.0, Axis::Y, RotateCentre::Ellipsoid(1))
     );
     assert_eq!(
         d.actions[1].action,
-        Action::Rotate {
-            angle: 30.0,
-            axis: Axis::Y,
-            centre: RotateCentre::Point(DVec3::ZERO)
-        }
+        rotate(30.0, Axis::Y, RotateCentre::Point(DVec3::ZERO))
     );
 }
 
@@ -162,11 +155,7 @@ fn keywords_and_axes_are_case_insensitive_names_are_not() {
     assert_eq!(d.joints[0].ellipsoids, [0, 1]);
     assert_eq!(
         d.actions[1].action,
-        Action::Rotate {
-            angle: 5.0,
-            axis: Axis::X,
-            centre: RotateCentre::Ellipsoid(1)
-        }
+        rotate(5.0, Axis::X, RotateCentre::Ellipsoid(1))
     );
     assert_eq!(d.actions[2].action, Action::Draw);
 }
@@ -240,16 +229,7 @@ draw
         Action::Repeat {
             count: 2,
             body: vec![
-                card(
-                    Action::Rotate {
-                        angle: 10.0,
-                        axis: Axis::Y,
-                        centre: RotateCentre::Ellipsoid(0),
-                    },
-                    f,
-                    6,
-                    5,
-                ),
+                card(rotate(10.0, Axis::Y, RotateCentre::Ellipsoid(0)), f, 6, 5),
                 card(Action::Draw, f, 7, 5),
             ],
         },
@@ -365,11 +345,7 @@ end
                     count: 2,
                     body: vec![
                         card(
-                            Action::Rotate {
-                                angle: 5.0,
-                                axis: Axis::Z,
-                                centre: RotateCentre::Ellipsoid(0),
-                            },
+                            rotate(5.0, Axis::Z, RotateCentre::Ellipsoid(0)),
                             "decks/figs/pose.deck",
                             1,
                             1,

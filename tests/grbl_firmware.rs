@@ -661,11 +661,7 @@ fn an_unplug_half_way_then_a_resume_draws_every_move() {
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let err = text(&o);
     assert!(err.contains("lost the connection"), "{err}");
-    let resume = err
-        .lines()
-        .find_map(|l| l.trim().strip_prefix("to resume: "))
-        .unwrap_or_else(|| panic!("no resume command in {err}"))
-        .to_string();
+    let resume = bin::resume_command(&err);
     // Grbl runs on with what it held; once it has planned all of it, the
     // blocks so far are the first run's.
     let mut first_run = grbl.blocks_started();

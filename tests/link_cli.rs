@@ -8,7 +8,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 use crate::util::link::*;
-use crate::util::{ovoid_in, profile, repo, text};
+use crate::util::{ovoid_in, profile, repo, resume_command, text};
 
 const OVOID: &str = env!("CARGO_BIN_EXE_ovoid");
 
@@ -93,11 +93,7 @@ fn fault_message_names_the_resume_command_which_finishes_the_plot() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("lost the connection to the device"), "{err}");
     assert!(err.contains("strokes are known drawn"), "{err}");
-    let resume = err
-        .lines()
-        .find_map(|l| l.trim().strip_prefix("to resume: "))
-        .unwrap_or_else(|| panic!("no resume command in {err}"))
-        .to_string();
+    let resume = resume_command(&err);
     assert!(
         resume.contains(&format!("--resume {}", journal.display())),
         "{resume}"

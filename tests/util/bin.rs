@@ -21,3 +21,12 @@ pub fn ovoid_in(args: &[&str], dir: &Path) -> Output {
 pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
+
+/// The command a stopped `plot` or `send` prints after `to resume: ` in
+/// `err` (its standard error); panics naming `err` when there is none.
+pub fn resume_command(err: &str) -> String {
+    err.lines()
+        .find_map(|l| l.trim().strip_prefix("to resume: "))
+        .unwrap_or_else(|| panic!("no resume command in {err}"))
+        .to_string()
+}
