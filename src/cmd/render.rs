@@ -332,17 +332,24 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 .iter()
                 .enumerate()
                 .map(|(i, sheet)| OutputFile {
-                    path: match () {
-                        _ if stdout => out.clone(),
-                        _ if single => with_ext(&out, "svg"),
-                        _ => numbered(&out, i + 1, "svg"),
-                    },
+                    path: output_path(&out, i, single, stdout, "svg"),
                     bytes: svg::sheet_to_string(sheet, &style).into_bytes(),
                 })
                 .collect()
         }
     };
     finish(&files, stdout, Some(frames.len()))
+}
+
+/// Where output file `i` (0-based) goes: `out` itself for standard
+/// output, `out` with extension `ext` when it is the only one, else
+/// numbered from 1.
+fn output_path(out: &Path, i: usize, single: bool, stdout: bool, ext: &str) -> PathBuf {
+    match () {
+        _ if stdout => out.to_path_buf(),
+        _ if single => with_ext(out, ext),
+        _ => numbered(out, i + 1, ext),
+    }
 }
 
 /// Write the files and say where they went.
@@ -417,11 +424,7 @@ fn device_files(args: &RenderArgs, out: &Path) -> Result<Option<Vec<OutputFile>>
             .into_iter()
             .enumerate()
             .map(|(i, b)| OutputFile {
-                path: match () {
-                    _ if stdout => out.to_path_buf(),
-                    _ if single => with_ext(out, ext),
-                    _ => numbered(out, i + 1, ext),
-                },
+                path: output_path(out, i, single, stdout, ext),
                 bytes: b,
             })
             .collect(),

@@ -2,7 +2,7 @@
 //! forever. Browsers and most image viewers play APNG; viewers that do not
 //! show the first frame.
 
-use super::{Image, PreviewError, colour_type, samples};
+use super::{Image, PreviewError, png_bytes};
 
 /// An APNG file of `frames` (all the same size) shown at `fps` frames a
 /// second, looping forever (greyscale when every frame is grey, else RGB). The first frame is also the still image that
@@ -21,25 +21,7 @@ pub fn encode_apng(frames: &[Image], fps: u16) -> Result<Vec<u8>, PreviewError> 
     }
     let count =
         u32::try_from(frames.len()).map_err(|_| PreviewError::Png("too many frames".into()))?;
-    let png_err = |e: png::EncodingError| PreviewError::Png(e.to_string());
-    let grey = frames.iter().all(Image::is_grey);
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, want.0, want.1);
-        enc.set_color(colour_type(grey));
-        enc.set_depth(png::BitDepth::Eight);
-        enc.set_compression(png::Compression::High);
-        enc.set_animated(count, 0).map_err(png_err)?;
-        enc.set_frame_delay(1, fps.max(1)).map_err(png_err)?;
-        let mut writer = enc.write_header().map_err(png_err)?;
-        for f in frames {
-            writer
-                .write_image_data(&samples(f, grey))
-                .map_err(png_err)?;
-        }
-        writer.finish().map_err(png_err)?;
-    }
-    Ok(out)
+    png_bytes(frames, want.0, want.1, Some((count, fps)))
 }
 
 #[cfg(test)]

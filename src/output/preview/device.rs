@@ -171,6 +171,15 @@ mod tests {
         assert_eq!(clock(f64::NAN), "0:00");
     }
 
+    /// The built-in HP 7475A profile.
+    fn hp7475a() -> DeviceProfile {
+        DeviceRegistry::builtin()
+            .unwrap()
+            .get("hp7475a")
+            .unwrap()
+            .clone()
+    }
+
     fn square_sheet() -> Sheet {
         let v = DVec2::new;
         Sheet {
@@ -242,8 +251,7 @@ mod tests {
 
     #[test]
     fn plot_image_shows_the_time() {
-        let reg = DeviceRegistry::builtin().unwrap();
-        let profile = reg.get("hp7475a").unwrap();
+        let profile = &hp7475a();
         let plot = simulate_sheet(&square_sheet(), profile, &JobOptions::default()).unwrap();
         let opts = PreviewOptions {
             dpi: 25.4,
@@ -261,8 +269,7 @@ mod tests {
     /// black and pen 2 red.
     #[test]
     fn each_pen_gets_its_colour() {
-        let reg = DeviceRegistry::builtin().unwrap();
-        let profile = reg.get("hp7475a").unwrap();
+        let profile = &hp7475a();
         let mut sheet = square_sheet();
         let second = sheet.layers[0].lines.pop().unwrap();
         sheet.layers.push(Layer {
@@ -299,8 +306,7 @@ mod tests {
 
     #[test]
     fn a_drawing_off_the_hard_clip_is_refused() {
-        let reg = DeviceRegistry::builtin().unwrap();
-        let profile = reg.get("hp7475a").unwrap();
+        let profile = &hp7475a();
         let mut sheet = square_sheet();
         sheet.layers[0].lines.push(Polyline::open(vec![
             DVec2::new(0.0, 0.0),

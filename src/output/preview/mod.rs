@@ -290,7 +290,7 @@ pub(crate) fn samples(image: &Image, grey: bool) -> Vec<u8> {
 }
 
 /// The PNG colour type for samples made with `grey`.
-pub(crate) fn colour_type(grey: bool) -> png::ColorType {
+fn colour_type(grey: bool) -> png::ColorType {
     if grey {
         png::ColorType::Grayscale
     } else {
@@ -298,24 +298,43 @@ pub(crate) fn colour_type(grey: bool) -> png::ColorType {
     }
 }
 
-/// A PNG file of the image: 8-bit greyscale when every pixel is grey (a
-/// third of the data), else 8-bit RGB.
-pub fn encode_png(image: &Image) -> Result<Vec<u8>, PreviewError> {
+/// The PNG bytes of `frames` (all `width` × `height`), 8-bit greyscale when
+/// every pixel of every frame is grey, else 8-bit RGB, compressed hard;
+/// with `animation` = (frame count, frames a second) an APNG that loops
+/// forever. Every PNG and APNG preview is written by this.
+pub(crate) fn png_bytes(
+    frames: &[Image],
+    width: u32,
+    height: u32,
+    animation: Option<(u32, u16)>,
+) -> Result<Vec<u8>, PreviewError> {
     let png_err = |e: png::EncodingError| PreviewError::Png(e.to_string());
-    let grey = image.is_grey();
+    let grey = frames.iter().all(Image::is_grey);
     let mut out = Vec::new();
     {
-        let mut enc = png::Encoder::new(&mut out, image.width, image.height);
+        let mut enc = png::Encoder::new(&mut out, width, height);
         enc.set_color(colour_type(grey));
         enc.set_depth(png::BitDepth::Eight);
         enc.set_compression(png::Compression::High);
+        if let Some((count, fps)) = animation {
+            enc.set_animated(count, 0).map_err(png_err)?;
+            enc.set_frame_delay(1, fps.max(1)).map_err(png_err)?;
+        }
         let mut writer = enc.write_header().map_err(png_err)?;
-        writer
-            .write_image_data(&samples(image, grey))
-            .map_err(png_err)?;
+        for f in frames {
+            writer
+                .write_image_data(&samples(f, grey))
+                .map_err(png_err)?;
+        }
         writer.finish().map_err(png_err)?;
     }
     Ok(out)
+}
+
+/// A PNG file of the image: 8-bit greyscale when every pixel is grey (a
+/// third of the data), else 8-bit RGB.
+pub fn encode_png(image: &Image) -> Result<Vec<u8>, PreviewError> {
+    png_bytes(std::slice::from_ref(image), image.width, image.height, None)
 }
 
 #[cfg(test)]
@@ -421,6 +440,17 @@ mod tests {
         assert!(near, "a red dash near (10, 20) mm");
     }
 
+    /// `img` encoded as PNG and decoded again: the frame's info and pixels.
+    fn round_trip(img: &Image) -> (png::OutputInfo, Vec<u8>) {
+        let bytes = encode_png(img).unwrap();
+        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+            .read_info()
+            .unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        (info, buf)
+    }
+
     #[test]
     fn png_round_trips_through_the_decoder() {
         let img = Image {
@@ -428,12 +458,7 @@ mod tests {
             height: 1,
             rgba: vec![255, 0, 0, 255, 0, 0, 255, 255],
         };
-        let bytes = encode_png(&img).unwrap();
-        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
-            .read_info()
-            .unwrap();
-        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-        let info = reader.next_frame(&mut buf).unwrap();
+        let (info, buf) = round_trip(&img);
         assert_eq!((info.width, info.height), (2, 1));
         assert_eq!(info.color_type, png::ColorType::Rgb);
         assert_eq!(&buf[..6], &[255, 0, 0, 0, 0, 255]);
@@ -443,12 +468,7 @@ mod tests {
             height: 1,
             rgba: vec![10, 10, 10, 255, 200, 200, 200, 255],
         };
-        let bytes = encode_png(&grey).unwrap();
-        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
-            .read_info()
-            .unwrap();
-        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-        let info = reader.next_frame(&mut buf).unwrap();
+        let (info, buf) = round_trip(&grey);
         assert_eq!(info.color_type, png::ColorType::Grayscale);
         assert_eq!(&buf[..2], &[10, 200]);
     }
