@@ -11,7 +11,7 @@ use clap::{Args, ValueEnum};
 
 use super::devices::registry;
 use super::render::{DrawArgs, deck_job};
-use ovoid::device::{DeviceProfile, Job, JobOptions};
+use ovoid::device::{DeviceProfile, DeviceRegistry, Job, JobOptions};
 use ovoid::link::{CancelToken, HpglHandshake, Progress, ProgressInfo, Session, SessionOptions};
 
 /// Exit with this status after the message was printed.
@@ -82,6 +82,16 @@ pub struct LinkArgs {
     pub devices: Option<PathBuf>,
 }
 
+impl LinkArgs {
+    /// The device registry (`--devices` added to the built-in profiles) and
+    /// the profile `--device` names in it.
+    pub fn profile(&self) -> Result<(DeviceRegistry, DeviceProfile)> {
+        let reg = registry(self.devices.as_deref())?;
+        let profile = reg.get(&self.device)?.clone();
+        Ok((reg, profile))
+    }
+}
+
 /// `ovoid plot DECK …`
 #[derive(Debug, Args)]
 pub struct PlotArgs {
@@ -107,8 +117,7 @@ pub struct PlotArgs {
 
 /// Run `ovoid plot`.
 pub fn run(args: &PlotArgs, quiet: bool) -> Result<()> {
-    let reg = registry(args.link.devices.as_deref())?;
-    let profile = reg.get(&args.link.device)?.clone();
+    let (_, profile) = args.link.profile()?;
     let opts = JobOptions {
         paper: args.device_paper.clone(),
         clip: args.clip,

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::devices::{check_language, registry};
+use super::devices::check_language;
 use super::plot::{LinkArgs, run_link};
 use ovoid::link::file::file_job;
 
@@ -23,8 +23,7 @@ pub struct SendArgs {
 
 /// Run `ovoid send`.
 pub fn run(args: &SendArgs, quiet: bool) -> Result<()> {
-    let reg = registry(args.link.devices.as_deref())?;
-    let profile = reg.get(&args.link.device)?.clone();
+    let (reg, profile) = args.link.profile()?;
     let bytes = std::fs::read(&args.file)
         .with_context(|| format!("cannot read {}", args.file.display()))?;
     check_language(&bytes, &args.file, &profile, &reg)?;
