@@ -96,6 +96,13 @@ fn close_m(a: DMat3, b: DMat3) {
     assert!(a.abs_diff_eq(b, EPS), "{a} != {b}");
 }
 
+/// Each of `got` [`close`] to the `want` in its place.
+fn all_close(got: Vec<DVec3>, want: impl IntoIterator<Item = DVec3>) {
+    for (got, want) in got.into_iter().zip(want) {
+        close(got, want);
+    }
+}
+
 fn centres(f: &Figure) -> Vec<DVec3> {
     f.ellipsoids().iter().map(|e| e.centre).collect()
 }
@@ -114,18 +121,14 @@ fn placing_through_the_joints() {
         v(1.0, 0.0, 0.0),
         v(0.0, -6.0, 0.8),
     ];
-    for (got, want) in centres(&f).into_iter().zip(want_c) {
-        close(got, want);
-    }
+    all_close(centres(&f), want_c);
     let want_j = [
         v(0.0, -2.0, 0.0),
         v(0.0, -4.0, 0.0),
         v(1.0, 1.0, 0.0),
         v(0.0, -6.0, 0.0),
     ];
-    for (got, want) in positions(&f).into_iter().zip(want_j) {
-        close(got, want);
-    }
+    all_close(positions(&f), want_j);
     assert!(f.ellipsoids().iter().all(|e| e.rotation == DMat3::IDENTITY));
     assert_eq!(f.ellipsoids()[FOOT].axes, v(0.3, 0.2, 1.0));
     assert_eq!(f.joints()[SHOULDER].ellipsoids, [ARM, BODY]);
