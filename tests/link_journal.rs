@@ -20,6 +20,15 @@ fn wave(device: &str, frames: u32) -> (DeviceProfile, Job) {
     (p, job)
 }
 
+/// The wave's first two frames on `device`, the drawing they should give,
+/// and a scratch directory for the journal.
+fn two_frame_wave(device: &str) -> (DeviceProfile, Job, Strokes, tempfile::TempDir) {
+    let (p, job) = wave(device, 2);
+    let want = expected(&job, &p);
+    let dir = tempfile::tempdir().expect("tempdir");
+    (p, job, want, dir)
+}
+
 #[test]
 fn foreign_and_stale_journals_are_refused() {
     let (p, job) = wave("hp7475a", 2);
@@ -155,6 +164,24 @@ fn run_interrupted(
     )
 }
 
+/// [`run_interrupted`], which must stop cancelled: at once when
+/// interrupted `twice`, else after the stroke in flight.
+fn cancelled(
+    job: &Job,
+    p: &DeviceProfile,
+    so: &StreamOptions,
+    twice: bool,
+) -> (Box<Stopped>, SimResult) {
+    let (r, d1) = run_interrupted(job, p, so, twice);
+    let s = r.expect_err("interrupted");
+    assert!(
+        matches!(s.error, LinkError::Cancelled { immediate } if immediate == twice),
+        "{}",
+        s.error
+    );
+    (s, d1)
+}
+
 #[test]
 fn first_interrupt_finishes_the_stroke_parks_and_resumes_cleanly() {
     for (dev, hs) in [
@@ -162,19 +189,11 @@ fn first_interrupt_finishes_the_stroke_parks_and_resumes_cleanly() {
         ("grbl-servo", HpglHandshake::Query),
         ("marlin-servo", HpglHandshake::Query),
     ] {
-        let (p, job) = wave(dev, 2);
-        let want = expected(&job, &p);
-        let dir = tempfile::tempdir().expect("tempdir");
+        let (p, job, want, dir) = two_frame_wave(dev);
         let jpath = dir.path().join("j");
         let mut so = stream_opts(hs, Some(jpath.clone()));
         so.lookahead = 0;
-        let (r, d1) = run_interrupted(&job, &p, &so, false);
-        let s = r.expect_err("interrupted");
-        assert!(
-            matches!(s.error, LinkError::Cancelled { immediate: false }),
-            "{}",
-            s.error
-        );
+        let (s, d1) = cancelled(&job, &p, &so, false);
         assert!(s.saved);
         let s1 = strokes(&d1.report.record);
         // A clean stop: every stroke drawn is whole, and the journal says so.
@@ -206,18 +225,10 @@ fn first_interrupt_finishes_the_stroke_parks_and_resumes_cleanly() {
 
 #[test]
 fn second_interrupt_stops_at_once() {
-    let (p, job) = wave("hp7475a", 2);
-    let want = expected(&job, &p);
-    let dir = tempfile::tempdir().expect("tempdir");
+    let (p, job, want, dir) = two_frame_wave("hp7475a");
     let jpath = dir.path().join("j");
     let so = stream_opts(HpglHandshake::Query, Some(jpath.clone()));
-    let (r, d1) = run_interrupted(&job, &p, &so, true);
-    let s = r.expect_err("interrupted");
-    assert!(
-        matches!(s.error, LinkError::Cancelled { immediate: true }),
-        "{}",
-        s.error
-    );
+    let (_, d1) = cancelled(&job, &p, &so, true);
     // The plotter was told to discard its buffer and lift the pen.
     let tail =
         String::from_utf8_lossy(&d1.executed[d1.executed.len().saturating_sub(20)..]).to_string();
