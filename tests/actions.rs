@@ -5,7 +5,7 @@ use ovoid::deck::{Axis, Deck, EllipsoidCard, JointCard, Span};
 use ovoid::figure::{ActionError, Figure, FigureError};
 use proptest::prelude::*;
 
-use crate::util::{span_in, v3 as v};
+use crate::util::{assert_mentions, span_in, v3 as v};
 
 const EPS: f64 = 1e-12;
 
@@ -421,10 +421,7 @@ fn bend_partitions_a_branching_tree() {
     let err = f.clone().bend(KNEE, BODY, 10.0, Axis::X).unwrap_err();
     assert!(matches!(err, ActionError::NotOnJoint { .. }));
     let msg = err.to_string();
-    assert!(
-        msg.contains("`body`") && msg.contains("`thigh`") && msg.contains("`shin`"),
-        "{msg}"
-    );
+    assert_mentions(&msg, &["`body`", "`thigh`", "`shin`"]);
     assert!(matches!(
         f.clone().bend(7, BODY, 10.0, Axis::X),
         Err(ActionError::NoSuchJoint { index: 7, .. })

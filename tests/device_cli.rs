@@ -4,7 +4,7 @@ use std::process::Output;
 
 use ovoid::device::DeviceProfile;
 
-use crate::util::{ovoid, profile};
+use crate::util::{assert_mentions, ovoid, profile};
 
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
@@ -50,10 +50,7 @@ fn sim_reports_figures_and_errors_and_draws_svg() {
         text.contains("pen down:     160.0 mm in 1 strokes"),
         "{text}"
     );
-    assert!(
-        text.contains("pen lifts:    1") && text.contains("device errors: 0"),
-        "{text}"
-    );
+    assert_mentions(&text, &["pen lifts:    1", "device errors: 0"]);
     let drawn = std::fs::read_to_string(&svg).unwrap();
     // Page mm with y down: (400,400) units -> (22, 14) mm page -> y 196 in SVG.
     assert!(
@@ -87,10 +84,7 @@ fn a_file_in_another_language_is_refused_by_sim_and_send_before_anything_is_sent
         err.contains("looks like G-code, but the device speaks HP-GL (line 1: `G21`)"),
         "{err}"
     );
-    assert!(
-        err.contains("grbl-servo") && err.contains("marlin-servo"),
-        "{err}"
-    );
+    assert_mentions(&err, &["grbl-servo", "marlin-servo"]);
     assert!(
         !err.contains("hp7470a"),
         "only devices that take G-code: {err}"

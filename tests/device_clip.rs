@@ -7,7 +7,7 @@ use ovoid::geom::Polyline;
 use ovoid::page::{Paper, Sheet};
 use ovoid::sim::simulate_on;
 
-use crate::util::{a4_sheet, clipped, profile, sheet_on, v};
+use crate::util::{a4_sheet, assert_mentions, clipped, profile, sheet_on, v};
 
 fn a4(lines: Vec<Polyline>) -> Sheet {
     a4_sheet(vec![("body", lines)])
@@ -33,10 +33,7 @@ fn a_drawing_that_does_not_fit_is_refused_with_where_and_why() {
         other => panic!("expected OutsideClip, got {other:?}"),
     }
     let msg = err.to_string();
-    assert!(
-        msg.contains("sheet 2, layer 'body', polyline 2") && msg.contains("--clip"),
-        "{msg}"
-    );
+    assert_mentions(&msg, &["sheet 2, layer 'body', polyline 2", "--clip"]);
 }
 
 #[test]
@@ -101,10 +98,7 @@ fn non_finite_points_and_empty_jobs_are_refused() {
     let err = write_job(&[big], g, &JobOptions::default())
         .unwrap_err()
         .to_string();
-    assert!(
-        err.contains("no paper matches sheet 'a0'") && err.contains("papers: a4, a3"),
-        "{err}"
-    );
+    assert_mentions(&err, &["no paper matches sheet 'a0'", "papers: a4, a3"]);
 }
 
 #[test]

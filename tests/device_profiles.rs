@@ -6,7 +6,7 @@ use ovoid::device::{
     DeviceError, DeviceProfile, DeviceRegistry, PenLift, Protocol, ServoPen, SpindlePen, ZPen,
 };
 
-use crate::util::registry;
+use crate::util::{assert_mentions, registry};
 
 #[test]
 fn builtin_profiles_are_consistent() {
@@ -202,7 +202,7 @@ fn inconsistent_profiles_are_refused() {
     let err = DeviceProfile::from_toml(&hp, "hp.toml")
         .unwrap_err()
         .to_string();
-    assert!(err.contains("off the") && err.contains("a4"), "{err}");
+    assert_mentions(&err, &["off the", "a4"]);
 }
 
 #[test]

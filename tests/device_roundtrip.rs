@@ -11,7 +11,7 @@ use ovoid::page::{Paper, Sheet};
 use ovoid::sim::{SimReport, simulate_on};
 use proptest::prelude::*;
 
-use crate::util::{self, paper_of, profile, registry};
+use crate::util::{self, assert_mentions, paper_of, profile, registry};
 
 /// The oracle: page mm → device units for an unrotated paper, rounded to
 /// the device grid (1 plotter unit, or 10^-decimals mm).
@@ -164,7 +164,7 @@ fn by_default_every_layer_is_drawn_with_pen_1() {
         2,
         "one SP1 to start, one SP0 to store: {text}"
     );
-    assert!(text.contains("SP1;") && text.contains("SP0;"), "{text}");
+    assert_mentions(&text, &["SP1;", "SP0;"]);
 }
 
 fn run_one(profile: &DeviceProfile, paper: &PaperSpec, layers: Vec<Vec<Polyline>>) {
@@ -307,6 +307,11 @@ proptest! {
     }
 }
 
+/// A sheet of `paper` with one layer `l` holding one line from `a` to `b`.
+fn one_line_on(paper: Paper, a: DVec2, b: DVec2) -> Sheet {
+    util::sheet_on(paper, [("l", vec![Polyline::open(vec![a, b])])])
+}
+
 #[test]
 fn portrait_sheet_turns_a_quarter_onto_landscape_paper() {
     // HP 7475A A4 is loaded landscape (297 x 210), origin (10, 4) mm,
@@ -314,8 +319,11 @@ fn portrait_sheet_turns_a_quarter_onto_landscape_paper() {
     // (y, 210 - x), so device = ((y - 10) / u, (206 - x) / u).
     let hp = &profile("hp7475a");
     let a4_portrait = Paper::new("a4", 210.0, 297.0);
-    let line = Polyline::open(vec![DVec2::new(20.0, 30.0), DVec2::new(100.0, 250.0)]);
-    let sheet = util::sheet_on(a4_portrait, [("l", vec![line])]);
+    let sheet = one_line_on(
+        a4_portrait,
+        DVec2::new(20.0, 30.0),
+        DVec2::new(100.0, 250.0),
+    );
     let job = write_job(std::slice::from_ref(&sheet), hp, &JobOptions::default()).unwrap();
     let r = simulate_on(&job.files()[0], hp, "a4").unwrap();
     assert!(r.messages.is_empty(), "{:?}", r.messages);
@@ -334,8 +342,7 @@ fn portrait_sheet_turns_a_quarter_onto_landscape_paper() {
 fn a_smaller_sheet_on_a_named_paper_sits_at_its_lower_left() {
     let hp = &profile("hp7550a");
     let postcard = Paper::new("postcard", 148.0, 105.0);
-    let line = Polyline::open(vec![DVec2::new(30.0, 20.0), DVec2::new(50.0, 20.0)]);
-    let sheet = util::sheet_on(postcard, [("l", vec![line])]);
+    let sheet = one_line_on(postcard, DVec2::new(30.0, 20.0), DVec2::new(50.0, 20.0));
     assert!(
         write_job(std::slice::from_ref(&sheet), hp, &JobOptions::default()).is_err(),
         "no paper matches a postcard"

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use crate::util::link::*;
-use crate::util::profile;
+use crate::util::{assert_mentions, profile};
 use ovoid::link::{HpglHandshake, LinkError};
 use ovoid::simdev::{Faults, SimOptions};
 
@@ -114,10 +114,7 @@ fn grbl_error_names_its_meaning() {
     let (r, _) = run_with_faults(&job, &p, f);
     let s = r.expect_err("error");
     let text = s.error.to_string();
-    assert!(
-        text.contains("error:20") && text.contains("unsupported or invalid G-code"),
-        "{text}"
-    );
+    assert_mentions(&text, &["error:20", "unsupported or invalid G-code"]);
 }
 
 #[test]

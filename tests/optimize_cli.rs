@@ -8,7 +8,7 @@ use std::process::Output;
 use glam::DVec2;
 use resvg::usvg::roxmltree;
 
-use crate::util::{ovoid, seg_dist, text};
+use crate::util::{assert_mentions, ovoid, seg_dist, text};
 
 const INKSCAPE_NS: &str = "http://www.inkscape.org/namespaces/inkscape";
 
@@ -172,14 +172,8 @@ fn transforms_and_nested_groups() {
     assert_eq!(strokes.len(), 6, "{strokes:#?}");
     assert_eq!(strokes.iter().filter(|s| s.closed).count(), 1);
     let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(
-        stderr.contains("before:") && stderr.contains("after:"),
-        "{stderr}"
-    );
-    assert!(
-        stderr.contains("7 lifts") && stderr.contains("6 lifts"),
-        "{stderr}"
-    );
+    assert_mentions(&stderr, &["before:", "after:"]);
+    assert_mentions(&stderr, &["7 lifts", "6 lifts"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use crate::util::{ovoid_in, repo, text};
+use crate::util::{assert_mentions, ovoid_in, repo, text};
 
 fn deck(name: &str) -> String {
     repo().join("decks").join(name).display().to_string()
@@ -279,7 +279,7 @@ fn man_pages_are_roff() {
         &page[..40.min(page.len())]
     );
     assert!(page.contains(".TH ovoid 1"), "a title header");
-    assert!(page.contains(".SH SYNOPSIS") && page.contains(".SH SUBCOMMANDS"));
+    assert_mentions(&page, &[".SH SYNOPSIS", ".SH SUBCOMMANDS"]);
     let sub = text(&ovoid_in(&["man", "preview"], &repo()).stdout);
     assert!(sub.contains(".TH ovoid-preview 1"), "{sub}");
     assert!(

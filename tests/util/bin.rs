@@ -30,3 +30,11 @@ pub fn resume_command(err: &str) -> String {
         .unwrap_or_else(|| panic!("no resume command in {err}"))
         .to_string()
 }
+
+/// Asserts that `text` (an output or an error message) mentions every one
+/// of `parts`, showing `text` when one is missing.
+pub fn assert_mentions(text: &str, parts: &[&str]) {
+    for part in parts {
+        assert!(text.contains(part), "{part:?} is not in:\n{text}");
+    }
+}

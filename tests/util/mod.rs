@@ -12,7 +12,7 @@ pub mod profiles;
 pub mod scene;
 pub mod sheets;
 
-pub use bin::{ovoid, ovoid_in, resume_command, text};
+pub use bin::{assert_mentions, ovoid, ovoid_in, resume_command, text};
 pub use cards::{span_in, v3};
 pub use decks::{all_decks, decks, repo};
 pub use numbers::{lcg, seg_dist};
