@@ -173,6 +173,14 @@ impl JournalWriter {
         }
     }
 
+    /// The first store error, if a store has failed.
+    pub fn check(&self) -> Result<(), LinkError> {
+        match &self.shared.lock().failed {
+            Some(e) => Err(self.error(e)),
+            None => Ok(()),
+        }
+    }
+
     /// The newest journal known stored.
     pub fn saved(&self) -> Option<Journal> {
         self.shared.lock().saved.clone()

@@ -230,6 +230,7 @@ pub fn stream_job(
         total_bytes,
         progress,
         writer: None,
+        first_saved: 0,
     };
     // The journal must be writable before anything moves; after that it is
     // written off the streaming path.
@@ -240,6 +241,7 @@ pub fn stream_job(
             saved: false,
         }));
     }
+    s.first_saved = s.journal.strokes_done;
     s.writer = opts.journal.as_deref().map(JournalWriter::to_file);
     let pen_up: Vec<u8> = job
         .commands
@@ -318,6 +320,8 @@ struct Sender<'a> {
     progress: &'a mut dyn Progress,
     /// Writes the journal while the job streams.
     writer: Option<JournalWriter>,
+    /// Strokes drawn in the journal written before the run.
+    first_saved: u32,
 }
 
 impl Sender<'_> {
@@ -336,6 +340,19 @@ impl Sender<'_> {
             Some(w) => w.submit(&self.journal),
             None => self.save_now().map(|_| ()),
         }
+    }
+
+    /// Strokes the journal on disk says are drawn.
+    fn durable_done(&self) -> u32 {
+        match &self.writer {
+            Some(w) => w.saved().map_or(self.first_saved, |j| j.strokes_done),
+            None => self.journal.strokes_done,
+        }
+    }
+
+    /// Fail as soon as a journal write has failed.
+    fn check_writer(&self) -> Result<(), LinkError> {
+        self.writer.as_ref().map_or(Ok(()), JournalWriter::check)
     }
 
     /// Let the writer finish what it holds and end it.
@@ -382,7 +399,7 @@ impl Sender<'_> {
         if confirm(&mut self.done, &mut self.journal, &self.before) {
             self.save()?;
         }
-        Ok(())
+        self.check_writer()
     }
 
     /// Wait until every sync point sent is confirmed.
@@ -418,8 +435,11 @@ impl Sender<'_> {
                 && (i == 0 || job.commands[i - 1].kind != CommandKind::PenDown);
             if first_down && let Some(s) = c.stroke {
                 // Lower the pen for stroke s only once all but `lookahead`
-                // of the strokes before it are confirmed drawn.
-                while s > self.journal.strokes_done + self.opts.lookahead {
+                // of the strokes before it are confirmed drawn, and known
+                // drawn on disk: the journal's write is hidden behind the
+                // stroke in flight, and a failed write still redraws no
+                // more than a fault on the line does.
+                while s > self.journal.strokes_done.min(self.durable_done()) + self.opts.lookahead {
                     self.poll(Wait::ForReply)?;
                 }
             }
