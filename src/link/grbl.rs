@@ -50,14 +50,12 @@ pub struct Grbl {
     told: String,
     /// What to tell the operator.
     notes: Vec<String>,
-    /// Getting in step ([`LINE_FLUSH`], [`IN_STEP`]): whatever answers
-    /// come until the build info and its `ok` are an earlier connection's
-    /// or the flush's.
+    /// Getting in step (from the start of a connection until [`IN_STEP`]
+    /// is answered): every `ok`, `error:` or `[…]` line is an earlier
+    /// connection's or [`LINE_FLUSH`]'s, not this job's.
     flushing: bool,
     /// The build info (`[VER:…]`) came: the next `ok` is `$I`'s.
     version_seen: bool,
-    /// Before this connection's first line: answers are an earlier one's.
-    stale: bool,
 }
 
 /// Sent first on every connection: ends any line an earlier connection left
@@ -106,7 +104,6 @@ impl Grbl {
             notes: Vec::new(),
             flushing: false,
             version_seen: false,
-            stale: false,
         }
     }
 
@@ -130,11 +127,7 @@ impl Grbl {
     /// within the timeout.
     fn keep_alive(&mut self, io: &mut Io) -> Result<(), LinkError> {
         match self.status_sent {
-            Some(t) if t.elapsed() > io.timeout => Err(LinkError::Timeout {
-                seconds: t.elapsed().as_secs_f64(),
-                waiting: "a status report from Grbl (it answers '?' at once in every state)".into(),
-            }),
-            Some(_) => Ok(()),
+            Some(_) => self.status_overdue(io),
             None if io.quiet_for() >= STATUS_EVERY => {
                 io.write_all(&[STATUS])?;
                 self.status_sent = Some(Instant::now());
@@ -145,10 +138,6 @@ impl Grbl {
     }
 
     fn handle(&mut self, line: &str, done: &mut Vec<usize>) -> Result<(), LinkError> {
-        if self.stale && self.inflight.is_empty() && (line == "ok" || line.starts_with("error:")) {
-            log::info!("grbl: {line} (for a line of an earlier connection)");
-            return Ok(());
-        }
         if self.flushing && (line == "ok" || line.starts_with("error:") || line.starts_with('[')) {
             if line.starts_with("[VER:") {
                 self.version_seen = true;
@@ -237,14 +226,18 @@ impl Grbl {
             if let Some(s) = self.state.take() {
                 return Ok(s);
             }
-            if let Some(t) = self.status_sent
-                && t.elapsed() > io.timeout
-            {
-                return Err(LinkError::Timeout {
-                    seconds: t.elapsed().as_secs_f64(),
-                    waiting: "a status report from Grbl".into(),
-                });
-            }
+            self.status_overdue(io)?;
+        }
+    }
+
+    /// Fail when the `?` outstanding has gone unanswered for the timeout.
+    fn status_overdue(&self, io: &Io) -> Result<(), LinkError> {
+        match self.status_sent {
+            Some(t) if t.elapsed() > io.timeout => Err(LinkError::Timeout {
+                seconds: t.elapsed().as_secs_f64(),
+                waiting: "a status report from Grbl (it answers '?' at once in every state)".into(),
+            }),
+            _ => Ok(()),
         }
     }
 }
@@ -258,14 +251,15 @@ impl Driver for Grbl {
         // Grbl may still be running lines an earlier connection sent (the
         // cable was pulled): their answers come here, and are not this
         // job's. Wait until it is idle, letting them go by.
-        self.stale = true;
-        let mut told = false;
+        self.flushing = true;
+        self.version_seen = false;
+        let mut waited = false;
         let state = loop {
             match self.status(io, &mut done) {
                 Err(LinkError::Reset { .. }) => continue,
                 Ok(s) if matches!(s.as_str(), "Run" | "Hold" | "Jog" | "Home") => {
-                    if !told {
-                        told = true;
+                    if !waited {
+                        waited = true;
                         self.notes.push(format!(
                             "Grbl is in {s} with lines of an earlier connection: waiting for them to end"
                         ));
@@ -275,11 +269,8 @@ impl Driver for Grbl {
                 other => break other?,
             }
         };
-        self.stale = false;
         self.send(io, LINE_FLUSH)?;
         self.send(io, IN_STEP)?;
-        self.flushing = true;
-        self.version_seen = false;
         while !self.inflight.is_empty() {
             self.poll_once(io, &mut done)?;
         }

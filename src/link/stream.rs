@@ -257,7 +257,7 @@ pub fn stream_job(
             s.journal.strokes_done = job.strokes;
             s.journal.complete = true;
             s.journal.stopped.clear();
-            if let Err(e) = s.close_writer().and_then(|()| s.save_now().map(|_| ())) {
+            if let Err(e) = s.close_writer().and_then(|()| s.save_now()) {
                 return Err(s.stop(e));
             }
             s.progress.update(&ProgressInfo {
@@ -325,11 +325,11 @@ struct Sender<'a> {
 }
 
 impl Sender<'_> {
-    /// Write the journal where the options say, now; whether there is one.
-    fn save_now(&self) -> Result<bool, LinkError> {
+    /// Write the journal where the options say, now.
+    fn save_now(&self) -> Result<(), LinkError> {
         match &self.opts.journal {
-            Some(p) => self.journal.save(p).map(|_| true),
-            None => Ok(false),
+            Some(p) => self.journal.save(p),
+            None => Ok(()),
         }
     }
 
@@ -338,7 +338,7 @@ impl Sender<'_> {
     fn save(&self) -> Result<(), LinkError> {
         match &self.writer {
             Some(w) => w.submit(&self.journal),
-            None => self.save_now().map(|_| ()),
+            None => self.save_now(),
         }
     }
 
