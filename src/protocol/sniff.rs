@@ -97,16 +97,13 @@ fn gcode_line(line: &str) -> Option<bool> {
     Some(number.chars().any(|c| c.is_ascii_digit()) && number.parse::<f64>().is_ok())
 }
 
-/// Look at the start of `bytes`.
-pub fn sniff(bytes: &[u8]) -> Sniffed {
-    let head = &bytes[..bytes.len().min(SNIFF_BYTES)];
-    // HP-GL: an ESC . sequence, or a known mnemonic followed by a
-    // parameter, a terminator or the next instruction.
-    let mut hpgl: Option<usize> = None;
+/// Where the first HP-GL instruction of `head` starts: an `ESC .`
+/// sequence, or a known mnemonic followed by a parameter, a terminator or
+/// the next instruction.
+fn first_hpgl(head: &[u8]) -> Option<usize> {
     for (i, w) in head.windows(2).enumerate() {
         if w == b"\x1b." {
-            hpgl = Some(i);
-            break;
+            return Some(i);
         }
         let upper = [w[0].to_ascii_uppercase(), w[1].to_ascii_uppercase()];
         let starts = i == 0 || !head[i - 1].is_ascii_alphabetic();
@@ -120,11 +117,16 @@ pub fn sniff(bytes: &[u8]) -> Sniffed {
             // evidence, so HP-GL needs a `;` or a digit soon after.
             let tail = &head[i + 2..head.len().min(i + 24)];
             if tail.iter().any(|&c| c == b';' || c.is_ascii_digit()) || tail.is_empty() {
-                hpgl = Some(i);
-                break;
+                return Some(i);
             }
         }
     }
+    None
+}
+
+/// Look at the start of `bytes`.
+pub fn sniff(bytes: &[u8]) -> Sniffed {
+    let head = &bytes[..bytes.len().min(SNIFF_BYTES)];
     let text = String::from_utf8_lossy(head);
     let (mut yes, mut no) = (0usize, 0usize);
     let mut first_gcode: Option<(usize, String)> = None;
@@ -149,7 +151,9 @@ pub fn sniff(bytes: &[u8]) -> Sniffed {
             line,
         };
     }
-    match hpgl {
+    // Only when it is not G-code: HP-GL mnemonics can stand in G-code
+    // comments.
+    match first_hpgl(head) {
         Some(at) => {
             let end = head[at..]
                 .iter()
