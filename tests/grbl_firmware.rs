@@ -543,6 +543,13 @@ fn frame_file(dir: &Path, deck: &str) -> PathBuf {
     file
 }
 
+/// A hand-written G-code file `name` in `dir`, and its moves.
+fn gcode_file(dir: &Path, name: &str, gcode: &str) -> (PathBuf, Vec<(i64, i64)>) {
+    let file = dir.join(name);
+    std::fs::write(&file, gcode).expect("write");
+    (file, job_moves(gcode))
+}
+
 fn send(dir: &Path, file: &Path, port: &str, extra: &[&str]) -> Output {
     let mut args = vec![
         "send",
@@ -576,12 +583,11 @@ fn a_long_dwell_and_a_slow_move_are_not_taken_for_silence() {
     let dir = tempfile::tempdir().expect("tempdir");
     // A 4 s move, then a 3 s dwell queued behind it, with a 1.5 s timeout:
     // Grbl says nothing for longer than the timeout, but answers `?`.
-    let file = dir.path().join("slow.gcode");
-    std::fs::write(
-        &file,
+    let (file, want) = gcode_file(
+        dir.path(),
+        "slow.gcode",
         "G21\nG90\nM5\nG0 X10 Y10\nM3 S1000\nG1 X30 Y10 F300\nG4 P3\nG1 X30 Y12 F300\nM5\nG0 X0 Y0\n",
-    )
-    .expect("write");
+    );
     let grbl = Grbl::start(&exe, &FAST_SETTINGS);
     let t0 = Instant::now();
     let o = send(dir.path(), &file, grbl.port(), &["--timeout", "1.5"]);
@@ -590,22 +596,18 @@ fn a_long_dwell_and_a_slow_move_are_not_taken_for_silence() {
         t0.elapsed() > Duration::from_secs(7),
         "the job took its time"
     );
-    check_moves(
-        &job_moves(&std::fs::read_to_string(&file).expect("file")),
-        &grbl.executed(),
-    );
+    check_moves(&want, &grbl.executed());
 }
 
 #[test]
 fn a_feed_hold_waits_and_says_so_then_the_job_finishes() {
     let Some(exe) = grbl_sim() else { return };
     let dir = tempfile::tempdir().expect("tempdir");
-    let file = dir.path().join("hold.gcode");
-    std::fs::write(
-        &file,
+    let (file, want) = gcode_file(
+        dir.path(),
+        "hold.gcode",
         "G21\nG90\nM5\nG0 X10 Y10\nM3 S1000\nG1 X40 Y10 F600\nG1 X40 Y20 F600\nM5\nG0 X0 Y0\n",
-    )
-    .expect("write");
+    );
     let grbl = Grbl::start(&exe, &FAST_SETTINGS);
     let port = grbl.port().to_string();
     let d = dir.path().to_path_buf();
@@ -623,19 +625,19 @@ fn a_feed_hold_waits_and_says_so_then_the_job_finishes() {
         "the wait was explained: {}",
         text(&o)
     );
-    check_moves(
-        &job_moves(&std::fs::read_to_string(&file).expect("file")),
-        &grbl.executed(),
-    );
+    check_moves(&want, &grbl.executed());
 }
 
 #[test]
 fn a_bad_line_reports_grbls_error_in_words() {
     let Some(exe) = grbl_sim() else { return };
     let dir = tempfile::tempdir().expect("tempdir");
-    let file = dir.path().join("bad.gcode");
     // G1 with no feed rate ever set: Grbl's error:22.
-    std::fs::write(&file, "G21\nG90\nM5\nG1 X10 Y10\nG0 X0 Y0\n").expect("write");
+    let (file, _) = gcode_file(
+        dir.path(),
+        "bad.gcode",
+        "G21\nG90\nM5\nG1 X10 Y10\nG0 X0 Y0\n",
+    );
     let grbl = Grbl::start(&exe, &FAST_SETTINGS);
     let o = send(dir.path(), &file, grbl.port(), &[]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
