@@ -60,7 +60,6 @@ fn number_strokes(job: &mut Job) {
 }
 
 fn hpgl(bytes: &[u8], job: &mut Job) {
-    let mut stroke: Option<u32> = None;
     let mut pen_down = false;
     let mut start = 0;
     // The first instruction of the command under way: mnemonic, whether it
@@ -91,7 +90,6 @@ fn hpgl(bytes: &[u8], job: &mut Job) {
             Some((m, params, pen)) => match &m {
                 b"PU" if params => {
                     pen_down = false;
-                    stroke = Some(stroke.map_or(0, |s| s + 1));
                     CommandKind::Travel
                 }
                 b"PU" => {
@@ -116,11 +114,8 @@ fn hpgl(bytes: &[u8], job: &mut Job) {
             },
             None => CommandKind::Setup,
         };
-        let s = match kind {
-            CommandKind::Travel | CommandKind::PenDown | CommandKind::Draw => stroke,
-            _ => None,
-        };
-        job.push(kind, &bytes[start..end], s);
+        // Strokes are numbered once the commands are known ([`number_strokes`]).
+        job.push(kind, &bytes[start..end], None);
         start = end;
     });
     if start < bytes.len() && !bytes[start..].iter().all(u8::is_ascii_whitespace) {
@@ -138,12 +133,11 @@ fn gcode(bytes: &[u8], job: &mut Job) {
     let is_travel = |l: &[u8]| motion(l) == Some(0.0);
     let is_draw = |l: &[u8]| motion(l) == Some(1.0);
     let mut kinds = vec![CommandKind::Setup; lines.len()];
-    let mut strokes = vec![None; lines.len()];
-    let mut stroke: Option<u32> = None;
+    let mut travelled = false;
     let mut after_travel = false;
     for (i, l) in lines.iter().enumerate() {
         if is_travel(l) {
-            stroke = Some(stroke.map_or(0, |s| s + 1));
+            travelled = true;
             kinds[i] = CommandKind::Travel;
             after_travel = true;
             // The non-motion lines just before are the lift.
@@ -152,7 +146,7 @@ fn gcode(bytes: &[u8], job: &mut Job) {
                 k -= 1;
                 kinds[k] = CommandKind::PenUp;
             }
-        } else if stroke.is_some() {
+        } else if travelled {
             kinds[i] = if after_travel && !is_draw(l) {
                 CommandKind::PenDown
             } else {
@@ -160,13 +154,10 @@ fn gcode(bytes: &[u8], job: &mut Job) {
                 CommandKind::Draw
             };
         }
-        strokes[i] = match kinds[i] {
-            CommandKind::Setup | CommandKind::PenUp => None,
-            _ => stroke,
-        };
     }
+    // Strokes are numbered once the commands are known ([`number_strokes`]).
     for (i, l) in lines.iter().enumerate() {
-        job.push(kinds[i], l, strokes[i]);
+        job.push(kinds[i], l, None);
     }
 }
 
