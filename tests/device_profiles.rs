@@ -3,7 +3,8 @@
 //! profiles are refused with file:line:col.
 
 use ovoid::device::{
-    DeviceError, DeviceProfile, DeviceRegistry, PenLift, Protocol, ServoPen, SpindlePen, ZPen,
+    DeviceError, DeviceProfile, DeviceRegistry, FlowControl, PenLift, Protocol, ServoPen,
+    SpindlePen, ZPen,
 };
 
 use crate::util::{assert_mentions, registry};
@@ -203,6 +204,57 @@ fn inconsistent_profiles_are_refused() {
         .unwrap_err()
         .to_string();
     assert_mentions(&err, &["off the", "a4"]);
+}
+
+#[test]
+fn a_profiles_handshake_is_its_languages_and_fits_its_flow_control() {
+    // The handshake is the link's default: one the device speaks, with the
+    // port flow control it needs; G-code handshakes on an HP plotter, or a
+    // hardwire without the hardware flow control, are refused.
+    let hp = include_str!("../devices/hp7475a.toml");
+    let cases = [
+        (
+            hp,
+            "handshake = \"query\"",
+            "handshake = \"char-count\"",
+            "query, xon-xoff",
+        ),
+        (
+            hp,
+            "handshake = \"query\"",
+            "handshake = \"hardwire\"",
+            "'hardware'",
+        ),
+        (
+            hp,
+            "flow_control = \"none\"",
+            "flow_control = \"software\"",
+            "'none'",
+        ),
+        (
+            GOOD,
+            "handshake = \"char-count\"",
+            "handshake = \"query\"",
+            "char-count",
+        ),
+    ];
+    for (base, from, to, what) in cases {
+        let text = base.replacen(from, to, 1);
+        assert_ne!(text, base, "{from}");
+        let err = DeviceProfile::from_toml(&text, "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert_mentions(&err, &["serial.handshake", what]);
+    }
+    // Said the other way round, a hardwire with its cable is a profile.
+    let hardwire = hp
+        .replacen("handshake = \"query\"", "handshake = \"hardwire\"", 1)
+        .replacen("flow_control = \"none\"", "flow_control = \"hardware\"", 1);
+    assert!(DeviceProfile::from_toml(&hardwire, "x.toml").is_ok());
+    // Every built-in profile's default works on a plain three-wire cable.
+    for p in DeviceRegistry::builtin().unwrap().iter() {
+        assert_ne!(p.serial.flow_control, FlowControl::Hardware, "{}", p.name);
+    }
 }
 
 #[test]

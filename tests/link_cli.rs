@@ -230,3 +230,77 @@ fn plot_fits_the_drawing_to_the_device_as_render_does() {
     assert!(d.stop().success());
     assert_eq!(recorded_strokes(&rec), want.len());
 }
+
+#[test]
+fn the_handshake_is_the_profiles_unless_overridden_and_the_first_line_says_which() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let render = ovoid_in(
+        &[
+            "render",
+            deck().to_str().unwrap(),
+            "--frames",
+            "1",
+            "--format",
+            "hpgl",
+            "--device",
+            "hp7470a",
+            "-o",
+            "bow",
+        ],
+        dir.path(),
+    );
+    assert!(render.status.success(), "{}", text(&render.stderr));
+    let file = dir.path().join("bow.hpgl");
+    let want =
+        strokes(&ovoid::sim::simulate(&std::fs::read(&file).unwrap(), &profile("hp7470a")).record);
+    // The HP 7470A profile says Xon/Xoff: that is what runs, and the first
+    // line says so and where it came from.
+    for (extra, says) in [
+        (
+            &[][..],
+            "Xon/Xoff handshake (the profile's; --handshake to change)",
+        ),
+        (
+            &["--handshake", "enq-ack"][..],
+            "ENQ/ACK handshake (--handshake)",
+        ),
+    ] {
+        let rec = dir.path().join("r.json");
+        let mut d = sim_device("hp7470a", 200.0, &[], &rec);
+        let mut args = vec!["send", file.to_str().unwrap(), "--device", "hp7470a"];
+        args.extend(["--port", &d.port]);
+        args.extend(extra);
+        let out = ovoid_in(&args, dir.path());
+        let err = text(&out.stderr);
+        assert!(out.status.success(), "{err}");
+        let first = err.lines().next().unwrap_or_default();
+        assert!(first.starts_with("HP 7470A on /dev/pts/"), "{first}");
+        assert!(first.contains(says), "{first}");
+        assert!(d.stop().success());
+        assert_eq!(recorded_strokes(&rec), want.len());
+    }
+    // A G-code device has its own: --handshake is refused before the port
+    // is opened.
+    let p = profile("grbl-servo");
+    let job = deck_job(&deck(), &p, Some(1));
+    let gcode = dir.path().join("bow.gcode");
+    std::fs::write(&gcode, &job.bytes).unwrap();
+    let out = ovoid_in(
+        &[
+            "send",
+            gcode.to_str().unwrap(),
+            "--device",
+            "grbl-servo",
+            "--port",
+            "/nonexistent/port",
+            "--handshake",
+            "xon-xoff",
+        ],
+        dir.path(),
+    );
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("--handshake is for HP-GL plotters"), "{err}");
+    assert!(err.contains("character counting"), "{err}");
+    assert!(!err.contains("nonexistent"), "{err}");
+}

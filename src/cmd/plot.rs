@@ -11,8 +11,11 @@ use clap::{Args, ValueEnum};
 
 use super::devices::registry;
 use super::render::{DrawArgs, deck_job};
-use ovoid::device::{DeviceProfile, DeviceRegistry, Job, JobOptions};
-use ovoid::link::{CancelToken, HpglHandshake, Progress, ProgressInfo, Session, SessionOptions};
+use ovoid::device::{DeviceProfile, DeviceRegistry, Handshake, Job, JobOptions};
+use ovoid::link::{
+    CancelToken, Connected, HpglHandshake, Progress, ProgressInfo, Session, SessionOptions,
+    profile_handshake,
+};
 
 /// Exit with this status after the message was printed.
 #[derive(Debug, thiserror::Error)]
@@ -49,9 +52,10 @@ pub struct LinkArgs {
     /// Baud rate (default: the profile's).
     #[arg(long)]
     pub baud: Option<u32>,
-    /// HP-GL handshake (default: query).
-    #[arg(long, value_enum, default_value = "query")]
-    pub handshake: HandshakeArg,
+    /// HP-GL handshake (default: the profile's `serial.handshake`, which
+    /// `ovoid devices show NAME` prints).
+    #[arg(long, value_enum)]
+    pub handshake: Option<HandshakeArg>,
     /// Where to keep the journal (default: NAME.DEVICE.journal here).
     #[arg(long, value_name = "PATH")]
     pub journal: Option<PathBuf>,
@@ -126,6 +130,48 @@ pub fn run(args: &PlotArgs, quiet: bool) -> Result<()> {
     };
     let job = deck_job(&args.deck, &args.draw, &profile, &opts)?.job;
     run_link(&job, &profile, &args.link, &args.deck, quiet)
+}
+
+/// A handshake in words.
+fn handshake_words(h: Handshake) -> &'static str {
+    match h {
+        Handshake::CharCount => "character counting",
+        Handshake::SendResponse => "send and wait for ok",
+        Handshake::Query => "the ESC.B query",
+        Handshake::XonXoff => "Xon/Xoff",
+        Handshake::EnqAck => "ENQ/ACK",
+        Handshake::Hardwire => "the DTR/CTS hardwire",
+    }
+}
+
+/// The line said before streaming: device, port, baud and handshake, and
+/// where the handshake came from.
+fn link_line(
+    profile: &DeviceProfile,
+    port: &str,
+    baud: Option<u32>,
+    overridden: bool,
+    connected: &Connected<'_>,
+) -> String {
+    let baud = baud.unwrap_or(profile.serial.baud);
+    let handshake = match connected.hpgl_handshake() {
+        Some(h) => {
+            let h = match h {
+                HpglHandshake::Query => Handshake::Query,
+                HpglHandshake::XonXoff => Handshake::XonXoff,
+                HpglHandshake::EnqAck => Handshake::EnqAck,
+                HpglHandshake::Hardwire => Handshake::Hardwire,
+            };
+            let from = if overridden {
+                "--handshake"
+            } else {
+                "the profile's; --handshake to change"
+            };
+            format!("{} handshake ({from})", handshake_words(h))
+        }
+        None => format!("{} handshake", handshake_words(profile.serial.handshake)),
+    };
+    format!("{} on {port} at {baud} baud, {handshake}", profile.model)
 }
 
 /// The default journal path for `input` on `device`: NAME.DEVICE.journal
@@ -226,12 +272,20 @@ pub fn run_link(
         Some(p) => Session::resume(job, profile, p.clone())?,
         None => Session::new(job, profile, Some(journal_path.clone())),
     };
-    let hpgl_handshake = match la.handshake {
+    let hpgl_handshake = la.handshake.map(|h| match h {
         HandshakeArg::Query => HpglHandshake::Query,
         HandshakeArg::XonXoff => HpglHandshake::XonXoff,
         HandshakeArg::EnqAck => HpglHandshake::EnqAck,
         HandshakeArg::Hardwire => HpglHandshake::Hardwire,
-    };
+    });
+    if hpgl_handshake.is_some() && profile_handshake(profile).is_none() {
+        bail!(
+            "--handshake is for HP-GL plotters; {} ({}) keeps its own ({})",
+            profile.name,
+            profile.model,
+            handshake_words(profile.serial.handshake)
+        );
+    }
     if !(la.timeout.is_finite() && la.timeout > 0.0) {
         bail!("--timeout must be a positive number of seconds");
     }
@@ -246,6 +300,18 @@ pub fn run_link(
             lookahead: la.lookahead,
         },
     )?;
+    if !quiet {
+        eprintln!(
+            "{}",
+            link_line(
+                profile,
+                &la.port,
+                la.baud,
+                la.handshake.is_some(),
+                &connected
+            )
+        );
+    }
     let cancel = CancelToken::new();
     {
         let c = cancel.clone();

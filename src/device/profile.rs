@@ -428,6 +428,31 @@ pub enum Handshake {
     CharCount,
 }
 
+impl Handshake {
+    /// The profile's word for it (`serial.handshake`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Handshake::XonXoff => "xon-xoff",
+            Handshake::EnqAck => "enq-ack",
+            Handshake::Query => "query",
+            Handshake::Hardwire => "hardwire",
+            Handshake::SendResponse => "send-response",
+            Handshake::CharCount => "char-count",
+        }
+    }
+}
+
+impl FlowControl {
+    /// The profile's word for it (`serial.flow_control`).
+    pub fn name(self) -> &'static str {
+        match self {
+            FlowControl::None => "none",
+            FlowControl::Software => "software",
+            FlowControl::Hardware => "hardware",
+        }
+    }
+}
+
 /// Serial defaults.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]

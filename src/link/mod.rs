@@ -34,7 +34,7 @@ pub use error::LinkError;
 pub use hpgl::HpglHandshake;
 pub use journal::Journal;
 pub use resume::{Plan, plan_resume};
-pub use session::{Connected, Session, SessionOptions};
+pub use session::{Connected, Session, SessionOptions, profile_handshake};
 pub use stream::{
     CancelToken, JobRun, Operator, Progress, ProgressInfo, Silent, Stopped, StreamOptions,
     StreamReport, stream_job,

@@ -18,7 +18,7 @@ use super::stream::{
     CancelToken, JobRun, Operator, Progress, Stopped, StreamOptions, StreamReport, stream_job,
 };
 use super::transport::{Io, OpenOptions, open};
-use crate::device::{DeviceProfile, FlowControl, Job, Protocol, Serial};
+use crate::device::{DeviceProfile, FlowControl, Handshake, Job, Protocol, Serial};
 use crate::sim::time_before;
 
 /// How to reach the device and stream to it.
@@ -32,9 +32,9 @@ pub struct SessionOptions {
     pub timeout: Duration,
     /// Grbl: send `$X` when the controller is in alarm at start.
     pub unlock: bool,
-    /// HP-GL handshake; it also sets the port's flow control (G-code
-    /// devices use their own).
-    pub hpgl_handshake: HpglHandshake,
+    /// HP-GL handshake; it also sets the port's flow control. `None`: the
+    /// profile's ([`profile_handshake`]); G-code devices use their own.
+    pub hpgl_handshake: Option<HpglHandshake>,
     /// Strokes queued beyond the last one confirmed drawn
     /// ([`StreamOptions::lookahead`]).
     pub lookahead: u32,
@@ -48,7 +48,7 @@ impl Default for SessionOptions {
             reset: false,
             timeout: stream.timeout,
             unlock: stream.unlock,
-            hpgl_handshake: stream.hpgl_handshake,
+            hpgl_handshake: None,
             lookahead: stream.lookahead,
         }
     }
@@ -145,14 +145,18 @@ impl<'a> Session<'a> {
     /// Open `port` with the profile's framing, the flow control the
     /// handshake needs and `opts`.
     pub fn connect(self, port: &str, opts: SessionOptions) -> Result<Connected<'a>, LinkError> {
-        let serial = serial_for(self.profile, opts.hpgl_handshake);
+        let handshake = opts
+            .hpgl_handshake
+            .or_else(|| profile_handshake(self.profile))
+            .unwrap_or(HpglHandshake::Query);
+        let serial = serial_for(self.profile, handshake);
         let mut oo = OpenOptions::from_serial(&serial, opts.baud);
         oo.reset = opts.reset;
         let io = Io::new(open(port, &serial, &oo)?, opts.timeout);
         let stream = StreamOptions {
             timeout: opts.timeout,
             unlock: opts.unlock,
-            hpgl_handshake: opts.hpgl_handshake,
+            hpgl_handshake: handshake,
             journal: self.journal_path.clone(),
             lookahead: opts.lookahead,
             time_before: None,
@@ -173,6 +177,11 @@ pub struct Connected<'a> {
 }
 
 impl Connected<'_> {
+    /// The HP-GL handshake in use (`None` on a G-code device).
+    pub fn hpgl_handshake(&self) -> Option<HpglHandshake> {
+        (self.session.profile.protocol() == Protocol::Hpgl).then_some(self.stream.hpgl_handshake)
+    }
+
     /// Stream the job from the session's plan, keeping the journal, with
     /// the time model's estimate of the time left ([`time_before`]).
     pub fn stream(
@@ -193,6 +202,18 @@ impl Connected<'_> {
             &self.stream,
             Operator { progress, cancel },
         )
+    }
+}
+
+/// The HP-GL handshake the profile names (`serial.handshake`), the default
+/// of every link to it; `None` for a G-code device, which has its own.
+pub fn profile_handshake(profile: &DeviceProfile) -> Option<HpglHandshake> {
+    match profile.serial.handshake {
+        Handshake::Query => Some(HpglHandshake::Query),
+        Handshake::XonXoff => Some(HpglHandshake::XonXoff),
+        Handshake::EnqAck => Some(HpglHandshake::EnqAck),
+        Handshake::Hardwire => Some(HpglHandshake::Hardwire),
+        Handshake::SendResponse | Handshake::CharCount => None,
     }
 }
 

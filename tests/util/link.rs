@@ -130,12 +130,7 @@ pub fn run_with(
 ) -> (Result<StreamReport, Box<Stopped>>, SimResult) {
     let _watchdog = Watchdog::start(WATCHDOG);
     let dev = SimDevice::spawn(profile, sim).expect("pty");
-    let mut serial = profile.serial.clone();
-    if stream.hpgl_handshake == HpglHandshake::XonXoff {
-        serial.flow_control = ovoid::device::FlowControl::Software;
-    } else {
-        serial.flow_control = ovoid::device::FlowControl::None;
-    }
+    let serial = ovoid::link::session::serial_for(profile, stream.hpgl_handshake);
     let port = open(
         dev.path(),
         &serial,

@@ -6,9 +6,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::{
-    DeviceProfile, Dialect, GcodePen, GrblMachine, GrblPen, HPGL_MAX, HpglMachine, Machine,
-    MarlinMachine, Motion, PaperSpec, Protocol, Rotation, Serial, ServoPen, SolenoidPen,
-    SpindlePen, ZPen, device_to_sheet,
+    DeviceProfile, Dialect, FlowControl, GcodePen, GrblMachine, GrblPen, HPGL_MAX, Handshake,
+    HpglMachine, Machine, MarlinMachine, Motion, PaperSpec, Protocol, Rotation, Serial, ServoPen,
+    SolenoidPen, SpindlePen, ZPen, device_to_sheet,
 };
 use crate::device::DeviceError;
 
@@ -424,6 +424,37 @@ impl RawProfile {
             return Err(bad(format!(
                 "buffer_bytes must be 32..=1048576, got {}",
                 s.buffer_bytes
+            )));
+        }
+        // The handshake is the link's default: it must be the language's,
+        // and the port's flow control must be the one it works with (a
+        // hardwire says so: it needs the DTR/CTS cable).
+        let flow = match (self.protocol, s.handshake) {
+            (Protocol::Hpgl, Handshake::XonXoff) => Some(FlowControl::Software),
+            (Protocol::Hpgl, Handshake::Hardwire) => Some(FlowControl::Hardware),
+            (Protocol::Hpgl, Handshake::Query | Handshake::EnqAck) => Some(FlowControl::None),
+            (Protocol::Gcode, Handshake::CharCount) if self.dialect == Some(Dialect::Grbl) => None,
+            (Protocol::Gcode, Handshake::SendResponse) if self.dialect == Some(Dialect::Marlin) => {
+                None
+            }
+            (_, h) => {
+                let fits = match (self.protocol, self.dialect) {
+                    (Protocol::Hpgl, _) => "query, xon-xoff, enq-ack or hardwire",
+                    (_, Some(Dialect::Grbl)) => "char-count",
+                    _ => "send-response",
+                };
+                return Err(bad(format!(
+                    "serial.handshake '{}' is not one this device speaks (use {fits})",
+                    h.name()
+                )));
+            }
+        };
+        if let Some(want) = flow.filter(|f| *f != s.flow_control) {
+            return Err(bad(format!(
+                "serial.handshake '{}' works with flow_control '{}', not '{}'",
+                s.handshake.name(),
+                want.name(),
+                s.flow_control.name()
             )));
         }
         match (self.protocol, s.max_line_bytes) {
