@@ -301,6 +301,72 @@ fn the_handshake_is_the_profiles_unless_overridden_and_the_first_line_says_which
     let err = text(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("--handshake is for HP-GL plotters"), "{err}");
-    assert!(err.contains("character counting"), "{err}");
+    assert!(err.contains("character-counting"), "{err}");
     assert!(!err.contains("nonexistent"), "{err}");
+}
+
+#[test]
+fn after_an_unplug_the_resume_command_works_as_printed_on_the_same_port() {
+    // The simulated device survives an unplug as a plotter does: the line
+    // drops, it comes back as after a power cycle on the same port, and the
+    // printed command resumes the job there, with nothing drawn twice but
+    // the stroke in flight.
+    for (device, format) in [("hp7475a", "hpgl"), ("grbl-servo", "gcode")] {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let render = ovoid_in(
+            &[
+                "render",
+                deck().to_str().unwrap(),
+                "--frames",
+                "1-2",
+                "--layers",
+                "--margin",
+                "15",
+                "--clip",
+                "--format",
+                format,
+                "--device",
+                device,
+                "-o",
+                "bow",
+            ],
+            dir.path(),
+        );
+        assert!(render.status.success(), "{}", text(&render.stderr));
+        let file = dir.path().join(format!("bow.{format}"));
+        let bytes = std::fs::read(&file).unwrap();
+        let n = strokes(&ovoid::sim::simulate(&bytes, &profile(device)).record).len();
+        let rec = dir.path().join("r.json");
+        let cut = (bytes.len() / 3).to_string();
+        let mut d = sim_device(device, 200.0, &["--disconnect-after", &cut], &rec);
+        let args = [
+            "send",
+            file.to_str().unwrap(),
+            "--device",
+            device,
+            "--port",
+            &d.port,
+        ];
+        let out = ovoid_in(&args, dir.path());
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{device}: {err}");
+        assert!(err.contains("lost the connection"), "{device}: {err}");
+        let resume = resume_command(&err);
+        assert!(resume.contains(&d.port), "{resume}");
+        // Plugged back in a moment later, as a user would.
+        let back = std::time::Instant::now();
+        while !Path::new(&d.port).exists() && back.elapsed() < Duration::from_secs(10) {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let words: Vec<&str> = resume.split(' ').skip(1).collect();
+        let out = ovoid_in(&words, dir.path());
+        let err = text(&out.stderr);
+        assert!(out.status.success(), "{device}: resumed as printed: {err}");
+        assert!(d.stop().success());
+        let drawn = recorded_strokes(&rec);
+        assert!(
+            drawn >= n && drawn <= n + 1,
+            "{device}: {drawn} strokes drawn for a job of {n}"
+        );
+    }
 }

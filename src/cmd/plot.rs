@@ -135,8 +135,8 @@ pub fn run(args: &PlotArgs, quiet: bool) -> Result<()> {
 /// A handshake in words.
 fn handshake_words(h: Handshake) -> &'static str {
     match h {
-        Handshake::CharCount => "character counting",
-        Handshake::SendResponse => "send and wait for ok",
+        Handshake::CharCount => "character-counting",
+        Handshake::SendResponse => "send-and-wait-for-ok",
         Handshake::Query => "the ESC.B query",
         Handshake::XonXoff => "Xon/Xoff",
         Handshake::EnqAck => "ENQ/ACK",

@@ -33,7 +33,9 @@ pub struct SimDeviceArgs {
     /// many seconds after something came.
     #[arg(long, value_name = "S")]
     pub exit_after: Option<f64>,
-    /// Close the line after this many bytes.
+    /// Unplug after this many bytes: the line drops, then the device comes
+    /// back as after a power cycle (on the same port when it is free; else
+    /// the new port is printed).
     #[arg(long, value_name = "BYTES")]
     pub disconnect_after: Option<u64>,
     /// Stop answering after this many bytes …
@@ -91,8 +93,16 @@ pub fn run(args: &SimDeviceArgs) -> Result<()> {
             .context("cannot install the Ctrl-C handler")?;
     }
     let t0 = Instant::now();
+    let mut port = dev.path().to_string();
     while !stop.load(Ordering::SeqCst) {
         std::thread::sleep(Duration::from_millis(50));
+        let now = dev.port_now();
+        if now != port {
+            // Back after an unplug, on another port: the line to open now.
+            println!("{now}");
+            std::io::stdout().flush()?;
+            port = now;
+        }
         if let Some(s) = args.exit_after
             && t0.elapsed().as_secs_f64() > s
             && dev.is_quiet_for(Duration::from_secs_f64(s))

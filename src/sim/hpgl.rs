@@ -71,6 +71,14 @@ impl HpglPlotter {
         }
     }
 
+    /// Switched off and on again: the state `IN` gives (defaults, pen up)
+    /// and an empty parser; what was drawn stays on the paper.
+    pub fn switch_on(&mut self) {
+        self.lexer = Lexer::new();
+        self.state.defaults();
+        self.state.rec.set_pen(false);
+    }
+
     /// Lex and execute `bytes`; the seconds the instructions they completed
     /// take.
     pub fn feed(&mut self, bytes: &[u8]) -> f64 {

@@ -3,8 +3,8 @@
 //! going out when due.
 
 use std::io::{ErrorKind, Read, Write};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use serialport::TTYPort;
@@ -31,6 +31,11 @@ pub(super) trait Firmware: Send {
     fn execute(&mut self, w: &mut Wire, now: f64);
     /// Reset (the wire's part included).
     fn reset(&mut self, w: &mut Wire, t: f64, why: &str, kind: Reset);
+    /// Switched off and on again (unplugged and plugged back): as after a
+    /// reboot, whatever a reset would leave stopped.
+    fn power_cycle(&mut self, w: &mut Wire, t: f64) {
+        self.reset(w, t, "power cycle", Reset::Reboot);
+    }
     /// Whether the device holds the wire (it has sent XOFF).
     fn holds_wire(&self) -> bool {
         false
@@ -51,9 +56,35 @@ fn firmware(profile: &DeviceProfile, opts: &SimOptions) -> Box<dyn Firmware> {
     }
 }
 
+/// How long an unplugged device stays away before it is plugged back.
+const UNPLUGGED: Duration = Duration::from_millis(300);
+
+/// How long a replugged device waits for its old port's name to come free.
+const SAME_NAME: Duration = Duration::from_secs(3);
+
+/// Plug the device back in: a new pty, under the old name if it comes free
+/// in time (as a USB adapter comes back as the same `/dev/ttyUSB0`),
+/// else under a new one, written to `port`.
+fn replug(port: &Mutex<String>, stop: &AtomicBool) -> std::io::Result<(TTYPort, TTYPort)> {
+    std::thread::sleep(UNPLUGGED);
+    let old = port.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    let since = Instant::now();
+    loop {
+        let (mut master, slave) = super::pair()?;
+        let name = serialport::SerialPort::name(&slave).unwrap_or_default();
+        if name == old || since.elapsed() > SAME_NAME || stop.load(Ordering::SeqCst) {
+            let _ = serialport::SerialPort::set_timeout(&mut master, Duration::from_millis(0));
+            *port.lock().unwrap_or_else(|e| e.into_inner()) = name;
+            return Ok((master, slave));
+        }
+        drop((master, slave));
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
 pub(super) fn run(
-    mut master: TTYPort,
-    slave: TTYPort,
+    (mut master, mut slave): (TTYPort, TTYPort),
+    port: Arc<Mutex<String>>,
     profile: DeviceProfile,
     opts: SimOptions,
     stop: Arc<AtomicBool>,
@@ -78,6 +109,7 @@ pub(super) fn run(
     let mut storm_next = 64u64;
     let mut buf = [0u8; 4096];
     let mut connected = true;
+    let mut disconnect_done = false;
     let mut stuck: Option<((u64, u64, usize, usize), Instant)> = None;
     loop {
         let real = Instant::now();
@@ -140,7 +172,8 @@ pub(super) fn run(
                 let until = d.storm_until;
                 d.reply(until, &[XON]);
             }
-            if faults.disconnect_after.is_some_and(|n| r >= n) && connected {
+            if !disconnect_done && faults.disconnect_after.is_some_and(|n| r >= n) {
+                disconnect_done = true;
                 d.fired.push(format!("disconnect after {r} bytes"));
                 connected = false;
                 d.wire.clear();
@@ -163,7 +196,23 @@ pub(super) fn run(
             }
         }
         if !connected {
-            break;
+            // Unplugged: the line drops (the host's port fails), the device
+            // loses power and comes back as after a power cycle, with what
+            // it drew still on the paper.
+            drop((master, slave));
+            fw.power_cycle(&mut d, now);
+            match replug(&port, &stop) {
+                Ok(pair) => (master, slave) = pair,
+                Err(e) => {
+                    d.fired.push(format!("could not come back: {e}"));
+                    let (end, report) = fw.finish(&d);
+                    return result(d, end, report);
+                }
+            }
+            d.fired.push("plugged back in".into());
+            connected = true;
+            last = Instant::now();
+            continue;
         }
         if !d.halted {
             fw.execute(&mut d, now);
@@ -213,6 +262,11 @@ pub(super) fn run(
     drop(master);
     drop(slave);
     let (end, report) = fw.finish(&d);
+    result(d, end, report)
+}
+
+/// What the device did, from its wire and its firmware's record.
+fn result(mut d: Wire, end: f64, report: SimReport) -> SimResult {
     d.busy += end;
     SimResult {
         elapsed_s: (d.exec_free + end).max(d.wire_free) - d.first_byte.unwrap_or(0.0),

@@ -211,6 +211,26 @@ impl Firmware for Hpgl {
         w.halted = true;
     }
 
+    fn power_cycle(&mut self, w: &mut Wire, t: f64) {
+        w.reset(t, "power cycle", Reset::Reboot);
+        w.halted = false;
+        self.esc = EscLexer::new();
+        // The parse offsets go on counting (the messages' offsets are the
+        // bytes parsed over the whole session).
+        self.lexer.discard_partial();
+        self.exec.machine.switch_on();
+        self.exec.raw_start += self.exec.raw.len();
+        self.exec.raw.clear();
+        self.exec.hpgl_error = 0;
+        self.xon_xoff = None;
+        self.xoff_char_set = false;
+        self.xon_char_set = false;
+        self.xoff_sent = false;
+        self.enq_block = None;
+        self.enq_pending = false;
+        self.io_error = 0;
+    }
+
     fn holds_wire(&self) -> bool {
         self.xoff_sent
     }

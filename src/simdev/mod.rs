@@ -34,7 +34,8 @@ use crate::sim::SimReport;
 /// executed.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Faults {
-    /// Close the line (and stop) after this many bytes.
+    /// Unplug after this many bytes: the line drops, and the device comes
+    /// back (on the same port if its name is free) as after a power cycle.
     pub disconnect_after: Option<u64>,
     /// Stop reading, executing and answering after this many bytes…
     pub stall_after: Option<u64>,
@@ -112,6 +113,8 @@ pub struct SimResult {
 #[derive(Debug)]
 pub struct SimHandle {
     path: String,
+    /// The port now (another after an unplug, if the old name was taken).
+    port: Arc<Mutex<String>>,
     stop: Arc<AtomicBool>,
     started: std::time::Instant,
     last_input_ms: Arc<AtomicU64>,
@@ -120,6 +123,13 @@ pub struct SimHandle {
 
 static PAIR_LOCK: Mutex<()> = Mutex::new(());
 
+/// A new pty pair.
+fn pair() -> std::io::Result<(TTYPort, TTYPort)> {
+    // TTYPort::pair is not thread-safe (ptsname).
+    let _g = PAIR_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    TTYPort::pair().map_err(std::io::Error::other)
+}
+
 /// The simulated device.
 #[derive(Debug)]
 pub struct SimDevice;
@@ -127,14 +137,12 @@ pub struct SimDevice;
 impl SimDevice {
     /// Open a pty pair and run `profile` on it.
     pub fn spawn(profile: &DeviceProfile, opts: SimOptions) -> std::io::Result<SimHandle> {
-        let (master, slave) = {
-            // TTYPort::pair is not thread-safe (ptsname).
-            let _g = PAIR_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-            TTYPort::pair().map_err(std::io::Error::other)?
-        };
+        let (master, slave) = pair()?;
         let path = slave
             .name()
             .ok_or_else(|| std::io::Error::other("the pty has no name"))?;
+        let port = Arc::new(Mutex::new(path.clone()));
+        let port2 = port.clone();
         let stop = Arc::new(AtomicBool::new(false));
         let stop2 = stop.clone();
         let profile = profile.clone();
@@ -143,9 +151,19 @@ impl SimDevice {
         let last2 = last_input_ms.clone();
         let thread = std::thread::Builder::new()
             .name("simdev".into())
-            .spawn(move || device::run(master, slave, profile, opts, stop2, (started, last2)))?;
+            .spawn(move || {
+                device::run(
+                    (master, slave),
+                    port2,
+                    profile,
+                    opts,
+                    stop2,
+                    (started, last2),
+                )
+            })?;
         Ok(SimHandle {
             path,
+            port,
             stop,
             started,
             last_input_ms,
@@ -158,6 +176,12 @@ impl SimHandle {
     /// The port to open.
     pub fn path(&self) -> &str {
         &self.path
+    }
+
+    /// The port to open now: [`SimHandle::path`], or the one the device
+    /// came back on after an unplug if that name was no longer free.
+    pub fn port_now(&self) -> String {
+        self.port.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
 
     /// Whether input came once and the device has been idle (nothing
