@@ -94,6 +94,15 @@ fn main() -> ExitCode {
             writeln!(buf, "{level}: {}", record.args())
         })
         .init();
+    // Commands that write files give them up on an interrupt; the serial
+    // link and the simulated device handle interrupts their own way.
+    let writes_files = !matches!(
+        cli.command,
+        Command::Plot(_) | Command::Send(_) | Command::SimDevice(_)
+    );
+    if writes_files && let Err(err) = cmd::signals::abandon_files_on_interrupt() {
+        return cmd::report(&err);
+    }
     let result = match &cli.command {
         Command::Render(args) => cmd::render::run(args),
         Command::Check(args) => cmd::check::run(args),

@@ -37,5 +37,6 @@ mod optimize_props;
 mod preview;
 mod preview_cli;
 mod script;
+mod signals;
 mod sim_errors;
 mod sim_time;

@@ -16,6 +16,7 @@ pub mod plot;
 pub mod preview;
 pub mod render;
 pub mod send;
+pub mod signals;
 pub mod sim;
 pub mod simdev;
 

@@ -6,7 +6,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 
 use super::devices::registry;
@@ -313,11 +313,7 @@ pub fn run_link(
         );
     }
     let cancel = CancelToken::new();
-    {
-        let c = cancel.clone();
-        // A second Ctrl-C stops at once (the library sees two requests).
-        ctrlc::set_handler(move || c.request()).context("cannot install the Ctrl-C handler")?;
-    }
+    super::signals::cancel_on_interrupt(&cancel)?;
     let show = !quiet && !la.no_progress && std::io::stderr().is_terminal();
     let bar = show.then(|| {
         let b = indicatif::ProgressBar::new(u64::from(job.strokes));
@@ -363,7 +359,7 @@ pub fn run_link(
                 msg.push_str("; the journal could not be written");
             }
             let code = match s.error {
-                ovoid::link::LinkError::Cancelled { .. } => 130,
+                ovoid::link::LinkError::Cancelled { .. } => super::signals::exit_status(),
                 _ => 1,
             };
             Err(Exit { code, message: msg }.into())

@@ -87,11 +87,7 @@ pub fn run(args: &SimDeviceArgs) -> Result<()> {
     println!("{}", dev.path());
     std::io::stdout().flush()?;
     let stop = Arc::new(AtomicBool::new(false));
-    {
-        let s = stop.clone();
-        ctrlc::set_handler(move || s.store(true, Ordering::SeqCst))
-            .context("cannot install the Ctrl-C handler")?;
-    }
+    super::signals::stop_on_interrupt(&stop)?;
     let t0 = Instant::now();
     let mut port = dev.path().to_string();
     while !stop.load(Ordering::SeqCst) {

@@ -34,6 +34,10 @@ impl CancelToken {
     pub fn request(&self) {
         self.0.fetch_add(1, Ordering::SeqCst);
     }
+    /// An immediate stop (SIGTERM, SIGHUP: what a second Ctrl-C asks).
+    pub fn stop_now(&self) {
+        self.0.fetch_max(2, Ordering::SeqCst);
+    }
     /// Whether a clean stop was asked for.
     pub fn requested(&self) -> bool {
         self.0.load(Ordering::SeqCst) >= 1

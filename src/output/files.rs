@@ -6,10 +6,51 @@
 //! was. A target that exists and is not a regular file (`/dev/null`, a
 //! FIFO, a terminal) is written to as it is, after the files, since renaming
 //! over it would replace it.
+//!
+//! An interrupted program calls [`abandon`] (from its signal handler's
+//! thread) before it exits: the temporary files go, and a batch being
+//! renamed into place is finished first, so an interrupt never leaves a
+//! batch half-way either.
 
 use std::fs;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The temporary files being written, and whether the program gave up on
+/// them. Held while a temporary file is written and while a batch is
+/// renamed into place.
+static STAGED: Mutex<Staged> = Mutex::new(Staged {
+    temps: Vec::new(),
+    abandoned: false,
+});
+
+#[derive(Debug)]
+struct Staged {
+    temps: Vec<PathBuf>,
+    abandoned: bool,
+}
+
+fn staged() -> std::sync::MutexGuard<'static, Staged> {
+    STAGED.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Give up every batch being written: remove their temporary files (after
+/// a batch being renamed into place is done) and refuse to write more. For
+/// a program about to exit on an interrupt; returns the number removed.
+pub fn abandon() -> usize {
+    let mut s = staged();
+    s.abandoned = true;
+    let n = s.temps.len();
+    for t in s.temps.drain(..) {
+        let _ = fs::remove_file(t);
+    }
+    n
+}
+
+fn interrupted() -> io::Error {
+    io::Error::new(io::ErrorKind::Interrupted, "interrupted")
+}
 
 /// A file to write: where, and what.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -51,8 +92,10 @@ fn is_special(path: &Path) -> bool {
 pub fn write_all(files: &[OutputFile]) -> Result<(), WriteError> {
     let mut staged: Vec<(PathBuf, &Path)> = Vec::new();
     let fail = |staged: &[(PathBuf, &Path)], path: &Path, source: io::Error| {
+        let mut s = self::staged();
         for (tmp, _) in staged {
             let _ = fs::remove_file(tmp);
+            s.temps.retain(|t| t != tmp);
         }
         WriteError {
             path: path.to_path_buf(),
@@ -67,19 +110,39 @@ pub fn write_all(files: &[OutputFile]) -> Result<(), WriteError> {
             fs::create_dir_all(dir).map_err(|e| fail(&staged, &f.path, e))?;
         }
         let tmp = temp_path(&f.path, n);
-        let written = fs::File::create(&tmp).and_then(|mut file| {
-            file.write_all(&f.bytes)?;
-            file.sync_all()
-        });
+        let written = {
+            let mut s = self::staged();
+            if s.abandoned {
+                Err(interrupted())
+            } else {
+                s.temps.push(tmp.clone());
+                fs::File::create(&tmp).and_then(|mut file| {
+                    file.write_all(&f.bytes)?;
+                    file.sync_all()
+                })
+            }
+        };
         if let Err(e) = written {
             let _ = fs::remove_file(&tmp);
+            staged.push((tmp, &f.path));
             return Err(fail(&staged, &f.path, e));
         }
         staged.push((tmp, &f.path));
     }
-    for (i, (tmp, target)) in staged.iter().enumerate() {
-        if let Err(e) = fs::rename(tmp, target) {
-            return Err(fail(&staged[i..], target, e));
+    {
+        // Renamed into place as one: an interrupt waits for the batch.
+        let mut s = self::staged();
+        if s.abandoned {
+            drop(s);
+            let first = staged.first().map_or(Path::new("-"), |f| f.1);
+            return Err(fail(&staged, first, interrupted()));
+        }
+        for (i, (tmp, target)) in staged.iter().enumerate() {
+            if let Err(e) = fs::rename(tmp, target) {
+                drop(s);
+                return Err(fail(&staged[i..], target, e));
+            }
+            s.temps.retain(|t| t != tmp);
         }
     }
     for f in files
