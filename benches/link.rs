@@ -1,18 +1,91 @@
-//! Link efficiency against the simulated devices: link utilization, device
-//! idle time, and the plot time against max(motion time, bytes ÷ link
-//! rate). Runs a few short plots (sped-up simulated clock, journal kept as
-//! `ovoid plot` keeps it) and prints the figures; `cargo bench --bench link`.
+//! Link efficiency against the simulated devices, on every handshake at
+//! 9600 and 115200 baud, with the journal on a disk whose fsync takes
+//! 50 ms: device idle time, and the plot time against the bound
+//! max(motion time, bytes ÷ link rate). Each run is paired with one without
+//! a journal in the same run (the baseline). `cargo bench --bench link`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use ovoid::device::{DeviceRegistry, FlowControl, JobOptions, write_job};
+use ovoid::device::{DeviceRegistry, JobOptions, write_job};
+use ovoid::link::journal_writer::{FileStore, JournalStore, StoreMaker};
+use ovoid::link::session::serial_for;
 use ovoid::link::{
-    CancelToken, HpglHandshake, Io, JobRun, Journal, OpenOptions, Operator, Plan, Silent,
-    StreamOptions, open, stream_job,
+    CancelToken, HpglHandshake, Io, JobRun, Journal, LinkError, OpenOptions, Operator, Plan,
+    Silent, StreamOptions, open, stream_job,
 };
 use ovoid::render::{self, FrameRange, Layout, RenderOptions};
-use ovoid::simdev::{SimDevice, SimOptions};
+use ovoid::simdev::{SimDevice, SimOptions, SimResult};
+
+/// Simulated seconds per real second.
+const SPEED: f64 = 20.0;
+/// A slow disk's fsync, in simulated time.
+const FSYNC: Duration = Duration::from_millis(50);
+
+/// The journal file, stored after a wait as long as a slow disk's fsync.
+struct SlowDisk(FileStore);
+
+impl JournalStore for SlowDisk {
+    fn store(&mut self, journal: &Journal) -> Result<(), LinkError> {
+        // The device's clock runs SPEED times faster than the real one.
+        std::thread::sleep(FSYNC.div_f64(SPEED));
+        self.0.store(journal)
+    }
+}
+
+fn slow_disk() -> StoreMaker {
+    StoreMaker::new(|p: &Path| Box::new(SlowDisk(FileStore(p.to_path_buf()))))
+}
+
+fn plot(
+    job: &ovoid::device::Job,
+    p: &ovoid::device::DeviceProfile,
+    hs: HpglHandshake,
+    baud: u32,
+    journal: Option<PathBuf>,
+) -> Result<SimResult, String> {
+    let sim = SimDevice::spawn(
+        p,
+        SimOptions {
+            speed: SPEED,
+            baud: Some(baud),
+            ..SimOptions::default()
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    let serial = serial_for(p, hs);
+    let port = open(
+        sim.path(),
+        &serial,
+        &OpenOptions::from_serial(&serial, Some(baud)),
+    )
+    .map_err(|e| e.to_string())?;
+    let mut io = Io::new(port, Duration::from_secs(5));
+    let so = StreamOptions {
+        hpgl_handshake: hs,
+        journal_store: journal.is_some().then(slow_disk),
+        journal,
+        ..StreamOptions::default()
+    };
+    let r = stream_job(
+        &mut io,
+        JobRun {
+            job,
+            profile: p,
+            plan: &Plan::full(),
+            journal: Journal::new(job, &p.name),
+        },
+        &so,
+        Operator {
+            progress: &mut Silent,
+            cancel: &CancelToken::new(),
+        },
+    );
+    drop(io);
+    let d = sim.finish().ok_or("the device failed")?;
+    r.map_err(|s| s.error.to_string())?;
+    Ok(d)
+}
 
 fn main() {
     let reg = DeviceRegistry::builtin().expect("profiles");
@@ -31,94 +104,74 @@ fn main() {
     let frames = render::render_frames(&deck, &ropts).expect("render");
     let sheets = render::compose(&frames, &ropts).expect("compose");
     println!(
-        "{:<12} {:<8} {:>3} {:>7} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7}",
-        "device", "hs", "la", "baud", "plot s", "motion s", "link s", "bound s", "link %", "idle %"
+        "journal fsync {} ms (simulated), clock x{SPEED}; bound = max(motion, bytes ÷ link rate); \
+         idle = time the device was not moving; excess = plot time over the bound",
+        FSYNC.as_millis()
     );
-    for (dev, hs, speed) in [
-        ("hp7475a", HpglHandshake::Query, 20.0),
-        ("hp7475a", HpglHandshake::XonXoff, 20.0),
-        ("grbl-servo", HpglHandshake::Query, 20.0),
-        ("marlin-servo", HpglHandshake::Query, 20.0),
-    ] {
-        for lookahead in [1, 0] {
-            let p = reg.get(dev).expect("profile").clone();
-            let job = write_job(
-                &sheets,
-                &p,
-                &JobOptions {
-                    clip: true,
-                    ..JobOptions::default()
-                },
-            )
-            .expect("job");
-            let sim = SimDevice::spawn(
-                &p,
-                SimOptions {
-                    speed,
-                    ..SimOptions::default()
-                },
-            )
-            .expect("pty");
-            let mut serial = p.serial.clone();
-            serial.flow_control = if hs == HpglHandshake::XonXoff {
-                FlowControl::Software
-            } else {
-                FlowControl::None
-            };
-            let port = open(
-                sim.path(),
-                &serial,
-                &OpenOptions::from_serial(&serial, None),
-            )
-            .expect("open");
-            let mut io = Io::new(port, Duration::from_secs(5));
-            // With a journal, as `ovoid plot` streams: its atomic writes
-            // after every confirmed stroke are part of the cost.
+    println!(
+        "{:<12} {:<8} {:>6} {:>8} {:>8} {:>8} {:>7} {:>8} {:>9}",
+        "device", "hs", "baud", "plot s", "motion s", "link s", "idle %", "excess %", "vs no-jnl"
+    );
+    let cases = [
+        ("hp7475a", HpglHandshake::Query),
+        ("hp7475a", HpglHandshake::XonXoff),
+        ("hp7475a", HpglHandshake::EnqAck),
+        ("grbl-servo", HpglHandshake::Query),
+        ("marlin-servo", HpglHandshake::Query),
+    ];
+    let mut worst = (0.0f64, 0.0f64);
+    for (dev, hs) in cases {
+        let p = reg.get(dev).expect("profile").clone();
+        let job = write_job(
+            &sheets,
+            &p,
+            &JobOptions {
+                clip: true,
+                ..JobOptions::default()
+            },
+        )
+        .expect("job");
+        let hs_name = if dev.starts_with("hp") {
+            format!("{hs:?}")
+        } else {
+            "own".to_string()
+        };
+        for baud in [9600, 115200] {
             let dir = tempfile::tempdir().expect("tempdir");
-            let so = StreamOptions {
-                hpgl_handshake: hs,
-                lookahead,
-                journal: Some(dir.path().join("bench.journal")),
-                ..StreamOptions::default()
+            let base = plot(&job, &p, hs, baud, None);
+            let d = plot(&job, &p, hs, baud, Some(dir.path().join("bench.journal")));
+            let (base, d) = match (base, d) {
+                (Ok(b), Ok(d)) => (b, d),
+                (Err(e), _) | (_, Err(e)) => {
+                    println!("{dev:<12} {hs_name:<8} {baud:>6} failed: {e}");
+                    continue;
+                }
             };
-            let r = stream_job(
-                &mut io,
-                JobRun {
-                    job: &job,
-                    profile: &p,
-                    plan: &Plan::full(),
-                    journal: Journal::new(&job, &p.name),
-                },
-                &so,
-                Operator {
-                    progress: &mut Silent,
-                    cancel: &CancelToken::new(),
-                },
-            );
-            drop(io);
-            let d = sim.finish().expect("device");
-            if let Err(s) = r {
-                println!("{dev}: failed: {}", s.error);
-                continue;
-            }
-            let baud = f64::from(p.serial.baud);
-            let link = d.received as f64 * 10.0 / baud;
+            let link = d.received as f64 * 10.0 / f64::from(baud);
             let bound = d.busy_s.max(link);
+            let idle = 100.0 * (d.elapsed_s - d.busy_s).max(0.0) / d.elapsed_s;
+            let excess = 100.0 * (d.elapsed_s / bound - 1.0);
+            // Idle the link forces (bytes take longer than the moves) is
+            // not the sender's: count only the idle beyond it.
+            let idle_own = 100.0 * (d.elapsed_s - bound).max(0.0) / d.elapsed_s;
+            worst = (worst.0.max(idle_own), worst.1.max(excess));
             println!(
-                "{:<12} {:<8} {:>3} {:>7} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>6.1}% {:>6.1}%   plot/bound = {:.3}, overflows {}",
+                "{:<12} {:<8} {:>6} {:>8.2} {:>8.2} {:>8.2} {:>6.1}% {:>7.2}% {:>8.3}x   overflows {}",
                 dev,
-                format!("{hs:?}"),
-                lookahead,
-                p.serial.baud,
+                hs_name,
+                baud,
                 d.elapsed_s,
                 d.busy_s,
                 link,
-                bound,
-                100.0 * d.wire_busy_s / d.elapsed_s,
-                100.0 * (d.elapsed_s - d.busy_s).max(0.0) / d.elapsed_s,
-                d.elapsed_s / bound,
+                idle,
+                excess,
+                d.elapsed_s / base.elapsed_s,
                 d.overflows
             );
         }
     }
+    println!(
+        "worst: device idle beyond what the link rate forces {:.2}% (target ≤ 1%), plot time over the bound {:.2}% (target ≤ 2%)",
+        worst.0, worst.1
+    );
 }

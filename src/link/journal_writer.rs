@@ -22,6 +22,35 @@ pub trait JournalStore: Send + 'static {
     fn store(&mut self, journal: &Journal) -> Result<(), LinkError>;
 }
 
+impl JournalStore for Box<dyn JournalStore> {
+    fn store(&mut self, journal: &Journal) -> Result<(), LinkError> {
+        (**self).store(journal)
+    }
+}
+
+/// Makes the store a journal at a path is kept in (benchmarks and tests
+/// give a slow disk this way; by default it is the [`FileStore`]).
+#[derive(Clone)]
+pub struct StoreMaker(Arc<dyn Fn(&Path) -> Box<dyn JournalStore> + Send + Sync>);
+
+impl StoreMaker {
+    /// A maker calling `make` with the journal's path.
+    pub fn new(make: impl Fn(&Path) -> Box<dyn JournalStore> + Send + Sync + 'static) -> Self {
+        StoreMaker(Arc::new(make))
+    }
+
+    /// The store for the journal at `path`.
+    pub fn make(&self, path: &Path) -> Box<dyn JournalStore> {
+        (self.0)(path)
+    }
+}
+
+impl std::fmt::Debug for StoreMaker {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("StoreMaker(..)")
+    }
+}
+
 /// The journal file at a path, written by [`Journal::save`].
 #[derive(Debug, Clone)]
 pub struct FileStore(pub PathBuf);

@@ -158,6 +158,7 @@ impl<'a> Session<'a> {
             unlock: opts.unlock,
             hpgl_handshake: handshake,
             journal: self.journal_path.clone(),
+            journal_store: None,
             lookahead: opts.lookahead,
             time_before: None,
         };

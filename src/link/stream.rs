@@ -13,7 +13,7 @@ use super::error::LinkError;
 use super::grbl::Grbl;
 use super::hpgl::{Hpgl, HpglHandshake};
 use super::journal::Journal;
-use super::journal_writer::JournalWriter;
+use super::journal_writer::{JournalStore, JournalWriter, StoreMaker};
 use super::marlin::Marlin;
 use super::resume::Plan;
 use super::transport::Io;
@@ -92,6 +92,8 @@ pub struct StreamOptions {
     pub hpgl_handshake: HpglHandshake,
     /// Where to keep the journal (none: no journal).
     pub journal: Option<PathBuf>,
+    /// What stores it there (none: the file, [`FileStore`](super::journal_writer::FileStore)).
+    pub journal_store: Option<StoreMaker>,
     /// Strokes that may be lowered beyond the last confirmed one. 0: the
     /// pen goes down for a stroke only when the one before is confirmed
     /// drawn, so a fault redraws at most the stroke in flight; 1 (the
@@ -110,6 +112,7 @@ impl Default for StreamOptions {
             unlock: false,
             hpgl_handshake: HpglHandshake::Query,
             journal: None,
+            journal_store: None,
             lookahead: 1,
             time_before: None,
         }
@@ -246,7 +249,10 @@ pub fn stream_job(
         }));
     }
     s.first_saved = s.journal.strokes_done;
-    s.writer = opts.journal.as_deref().map(JournalWriter::to_file);
+    s.writer = opts.journal.as_deref().map(|p| match &opts.journal_store {
+        Some(m) => JournalWriter::spawn(m.make(p), p),
+        None => JournalWriter::to_file(p),
+    });
     let pen_up: Vec<u8> = job
         .commands
         .iter()
@@ -331,9 +337,10 @@ struct Sender<'a> {
 impl Sender<'_> {
     /// Write the journal where the options say, now.
     fn save_now(&self) -> Result<(), LinkError> {
-        match &self.opts.journal {
-            Some(p) => self.journal.save(p),
-            None => Ok(()),
+        match (&self.opts.journal, &self.opts.journal_store) {
+            (Some(p), Some(m)) => m.make(p).store(&self.journal),
+            (Some(p), None) => self.journal.save(p),
+            (None, _) => Ok(()),
         }
     }
 
