@@ -31,7 +31,10 @@ impl JournalStore for Box<dyn JournalStore> {
 /// Makes the store a journal at a path is kept in (benchmarks and tests
 /// give a slow disk this way; by default it is the [`FileStore`]).
 #[derive(Clone)]
-pub struct StoreMaker(Arc<dyn Fn(&Path) -> Box<dyn JournalStore> + Send + Sync>);
+pub struct StoreMaker(Arc<MakeStore>);
+
+/// What a [`StoreMaker`] calls.
+type MakeStore = dyn Fn(&Path) -> Box<dyn JournalStore> + Send + Sync;
 
 impl StoreMaker {
     /// A maker calling `make` with the journal's path.
