@@ -91,7 +91,13 @@ fn main() -> ExitCode {
                 log::Level::Warn => "warning",
                 _ => "note",
             };
-            writeln!(buf, "{level}: {}", record.args())
+            let text = record.args().to_string();
+            // A message about a card starts with its place, as errors do:
+            // `file:line:col: warning: …`.
+            match cmd::located_prefix(&text) {
+                Some(at) => writeln!(buf, "{}: {level}: {}", &text[..at], &text[at + 2..]),
+                None => writeln!(buf, "{level}: {text}"),
+            }
         })
         .init();
     // Commands that write files give them up on an interrupt; the serial

@@ -1,24 +1,26 @@
 //! What to do next: a `help:` line after an error that does not already end
-//! with one.
+//! with one, saying what to do about this error in particular.
 
 use ovoid::deck::{DeckError, ErrorKind};
+use ovoid::figure::{ActionError, FigureError};
 use ovoid::input::svg::SvgError;
 use ovoid::output::files::WriteError;
 use ovoid::output::preview::PreviewError;
 use ovoid::page::PageError;
 use ovoid::render::RenderError;
+use ovoid::script::ScriptError;
 
 /// The next step for `err`, when the message itself does not say it.
 pub fn next_step(err: &anyhow::Error) -> Option<&'static str> {
     if let Some(deck) = err.downcast_ref::<DeckError>() {
         let last = deck.diagnostics.last()?;
-        return match (&last.help, last.kind) {
-            (Some(_), _) => None,
-            (None, ErrorKind::Io) => Some("check the path; `ls` shows what is there"),
-            (None, _) => Some(
-                "fix the card named above, then run `ovoid check` on the deck (the language is in docs/decks.md)",
-            ),
+        return match &last.help {
+            Some(_) => None,
+            None => Some(deck_help(last.kind)),
         };
+    }
+    if let Some(e) = script_error(err) {
+        return Some(script_help(e));
     }
     if let Some(RenderError::Page(PageError::NoRoom { .. })) = err.downcast_ref::<RenderError>() {
         return Some("use a smaller --margin or a larger --paper");
@@ -33,4 +35,89 @@ pub fn next_step(err: &anyhow::Error) -> Option<&'static str> {
         return Some("use a lower --dpi (the default is 96)");
     }
     None
+}
+
+/// The script error in `err`'s chain, directly or inside a render error.
+fn script_error(err: &anyhow::Error) -> Option<&ScriptError> {
+    err.chain().find_map(|e| {
+        e.downcast_ref::<ScriptError>()
+            .or(match e.downcast_ref::<RenderError>() {
+                Some(RenderError::Script(s)) => Some(&**s),
+                _ => None,
+            })
+    })
+}
+
+/// What to do about a deck error that came without a suggestion of its own.
+fn deck_help(kind: ErrorKind) -> &'static str {
+    use ErrorKind as K;
+    match kind {
+        K::Io => "check the path; `ls` shows what is there",
+        K::InvalidUtf8 => "save the deck as UTF-8 text",
+        K::UnknownKeyword => "the cards are listed in docs/decks.md",
+        K::WrongArgumentCount => "each card's form is in docs/decks.md",
+        K::MalformedNumber => "write a plain decimal number, such as 12, -3.5 or 1e3",
+        K::NonFiniteNumber => "use a finite number (at most about ±1.7e308)",
+        K::ExpectedNumber => "this argument is a number: each card's form is in docs/decks.md",
+        K::ExpectedName => "a name starts with a letter and goes on with letters, digits or _",
+        K::InvalidName => "names are letters, digits and _ (a comment starts with #)",
+        K::UnterminatedString => "close the path with a \" on the same line",
+        K::ExpectedPath => "write the file in quotes: include \"figures/human.deck\"",
+        K::BadAxis => "an axis is x, y or z (or 1, 2, 3)",
+        K::NonPositiveSemiAxis => "give every semi-axis a length above 0",
+        K::NonPositiveGrowth => "a factor above 0: 2 doubles, 0.5 halves",
+        K::NonPositiveViewDistance => {
+            "the eye is at z = 0 looking along +z: give the view a distance above 0"
+        }
+        K::BadRepeatCount => "give `repeat` a whole number of times, 0 or more",
+        K::EndWithoutRepeat => "remove this `end`, or add the `repeat N` it closes",
+        K::UnclosedRepeat => "add an `end` after the cards to repeat",
+        K::RepeatTooDeep => "nest fewer `repeat` blocks inside one another",
+        K::UnknownName => "define the name with an `ellipsoid` or `joint` card first",
+        K::NumberOutOfRange => "ellipsoids and joints are numbered from 1 in the order defined",
+        K::DuplicateName => "give each ellipsoid and joint a name of its own",
+        K::SelfJoint => "a joint connects two different ellipsoids",
+        K::BendEllipsoidNotOnJoint => "name one of the two ellipsoids the joint connects",
+        K::DefinitionAfterAction => {
+            "move the `ellipsoid` and `joint` cards above the first action card"
+        }
+        K::IncludeLoop => "remove the `include` that leads back to this file",
+        K::MissingInclude => "check the path: it is relative to the file that includes it",
+        K::IncludeTooDeep => "include fewer files within one another",
+        K::TooManyErrors => "fix these first, then run `ovoid check` again",
+        // Not the deck's fault: say so.
+        K::Internal => "this is a bug in ovoid: please report it with the deck",
+        _ => "fix the card named above, then run `ovoid check` (the cards are in docs/decks.md)",
+    }
+}
+
+/// What to do about an error found while running the deck's cards.
+fn script_help(e: &ScriptError) -> &'static str {
+    match e {
+        ScriptError::DrawBeforeView { .. } => "add a `view X Y Z` card before the first `draw`",
+        ScriptError::BadView { .. } => "give the view finite numbers and a distance above 0",
+        ScriptError::Figure(f) => match f {
+            FigureError::Unreached { .. } => {
+                "add a `joint` that connects it to an ellipsoid of the figure"
+            }
+            FigureError::Loop { .. } => "remove one of the joints of the loop",
+            FigureError::SelfJoint { .. } => "a joint connects two different ellipsoids",
+            FigureError::NoSuchEllipsoid { .. } => {
+                "ellipsoids are numbered from 1 in the order defined"
+            }
+            FigureError::BadAxes { .. } => "give every semi-axis a finite length above 0",
+            FigureError::NonFinite { .. } => "give the joint's offsets moderate sizes",
+        },
+        ScriptError::Action { error, .. } => match error {
+            ActionError::NonFinite { .. } => {
+                "use smaller numbers on this card (or on the `grow` and `shift` cards before it)"
+            }
+            ActionError::NoSuchJoint { .. } => "joints are numbered from 1 in the order defined",
+            ActionError::NoSuchEllipsoid { .. } => {
+                "ellipsoids are numbered from 1 in the order defined"
+            }
+            ActionError::NotOnJoint { .. } => "name one of the two ellipsoids the joint connects",
+            ActionError::BadFactor { .. } => "a factor above 0: 2 doubles, 0.5 halves",
+        },
+    }
 }

@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use ovoid::deck::DeckError;
 use ovoid::figure::FigureError;
+use ovoid::hidden::HiddenError;
 use ovoid::render::RenderError;
 use ovoid::script::ScriptError;
 
@@ -38,6 +39,27 @@ fn located(err: &anyhow::Error) -> bool {
     })
 }
 
+/// Where the `file:line:col` that `text` starts with ends (the `: ` after
+/// it), if it starts with one.
+pub fn located_prefix(text: &str) -> Option<usize> {
+    let end = text.find(": ")?;
+    let mut parts = text[..end].rsplitn(3, ':');
+    let (col, line, file) = (parts.next()?, parts.next()?, parts.next()?);
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    (digits(col) && digits(line) && !file.is_empty() && !file.contains(' ')).then_some(end)
+}
+
+/// The engine's error, if that is what stopped the command.
+fn hidden_error(err: &anyhow::Error) -> Option<&HiddenError> {
+    err.chain().find_map(|e| {
+        e.downcast_ref::<HiddenError>()
+            .or(match e.downcast_ref::<RenderError>() {
+                Some(RenderError::Hidden(h)) => Some(h),
+                _ => None,
+            })
+    })
+}
+
 /// Print an error with its causes and choose the exit code.
 pub fn report(err: &anyhow::Error) -> ExitCode {
     if let Some(e) = err.downcast_ref::<plot::Exit>() {
@@ -51,6 +73,12 @@ pub fn report(err: &anyhow::Error) -> ExitCode {
     });
     if broken_pipe {
         return ExitCode::SUCCESS;
+    }
+    // A frame that could not be drawn: located like the deck's errors.
+    if let Some(e) = hidden_error(err) {
+        eprintln!("{}: error: frame {}: {}", e.card(), e.frame(), e.message());
+        eprintln!("  help: {}", e.help());
+        return ExitCode::from(1);
     }
     let usage = err.downcast_ref::<UsageError>().is_some();
     // Deck diagnostics already carry `file:line:col: error:`; others get a prefix.
@@ -68,5 +96,19 @@ pub fn report(err: &anyhow::Error) -> ExitCode {
         ExitCode::from(2)
     } else {
         ExitCode::from(1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::located_prefix;
+
+    #[test]
+    fn a_message_about_a_card_is_told_by_its_place() {
+        assert_eq!(located_prefix("walk.deck:4:1: frame 1: near"), Some(13));
+        assert_eq!(located_prefix("decks/a b/x.deck:4:1: near"), None);
+        assert_eq!(located_prefix("the simulated HP 7475A reported: x"), None);
+        assert_eq!(located_prefix("x.deck:4: near"), None);
+        assert_eq!(located_prefix("C:12:3: odd but located"), Some(6));
     }
 }

@@ -4,16 +4,13 @@ use std::fmt;
 
 use crate::deck::Span;
 
-/// Why a frame could not be drawn. Each names the frame's `draw` card.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// Why a frame could not be drawn. Each names the frame's `draw` card;
+/// [`HiddenError::message`] says what is wrong and [`HiddenError::help`]
+/// what to do about it.
+#[derive(Debug, Clone, PartialEq)]
 pub enum HiddenError {
     /// A point of an outline is at or behind the observer's plane z = 0, so
     /// the perspective division would give infinite or mirrored points.
-    #[error(
-        "{card}: frame {frame}: the outline of ellipsoid `{ellipsoid}` reaches z = {z}, \
-         at or behind the observer (every outline point needs z > 0; shift the figure \
-         further away)"
-    )]
     BehindObserver {
         /// The frame's `draw` card.
         card: Span,
@@ -25,11 +22,8 @@ pub enum HiddenError {
         z: f64,
     },
     /// An ellipsoid whose matrix gives no real elliptical profile (a zero,
-    /// negative or non-finite semi-axis or rotation).
-    #[error(
-        "{card}: frame {frame}: ellipsoid `{ellipsoid}` has no elliptical outline \
-         (expected finite, positive semi-axes and a finite rotation)"
-    )]
+    /// negative or non-finite semi-axis or rotation, or numbers so large
+    /// that the arithmetic overflows).
     Degenerate {
         /// The frame's `draw` card.
         card: Span,
@@ -37,13 +31,11 @@ pub enum HiddenError {
         frame: usize,
         /// The ellipsoid's name.
         ellipsoid: String,
+        /// What is wrong with it, in words ([`degenerate_why`]).
+        why: String,
     },
     /// The eye (d_x, d_y, 0) is inside an ellipsoid or on its surface:
     /// the ellipsoid has no outline seen from there.
-    #[error(
-        "{card}: frame {frame}: the eye ({eye}) is inside or on ellipsoid `{ellipsoid}` \
-         (move the view or the figure so the eye is outside every ellipsoid)"
-    )]
     EyeInside {
         /// The frame's `draw` card.
         card: Span,
@@ -57,11 +49,6 @@ pub enum HiddenError {
     /// An ellipsoid does not lie wholly in front of the eye (z > 0): it
     /// crosses or touches the eye's plane z = 0, or lies behind it, so its
     /// perspective image is not an ellipse.
-    #[error(
-        "{card}: frame {frame}: ellipsoid `{ellipsoid}` spans depths {z_min} to {z_max}, \
-         not wholly in front of the observer (every part needs z > 0; shift the figure \
-         further away)"
-    )]
     NotInFront {
         /// The frame's `draw` card.
         card: Span,
@@ -75,7 +62,6 @@ pub enum HiddenError {
         z_max: f64,
     },
     /// The view (d_x, d_y, d_z) is not finite.
-    #[error("{card}: frame {frame}: the view ({view}) is not finite")]
     BadView {
         /// The frame's `draw` card.
         card: Span,
@@ -85,10 +71,6 @@ pub enum HiddenError {
         view: String,
     },
     /// The sampling option cannot be used.
-    #[error(
-        "{card}: frame {frame}: unusable sampling: {sampling} (expected 3 to 100000 points \
-         per outline, or a positive finite chord tolerance)"
-    )]
     BadSampling {
         /// The frame's `draw` card.
         card: Span,
@@ -97,6 +79,152 @@ pub enum HiddenError {
         /// The sampling as given.
         sampling: String,
     },
+}
+
+impl HiddenError {
+    /// The frame's `draw` card.
+    pub fn card(&self) -> &Span {
+        match self {
+            HiddenError::BehindObserver { card, .. }
+            | HiddenError::Degenerate { card, .. }
+            | HiddenError::EyeInside { card, .. }
+            | HiddenError::NotInFront { card, .. }
+            | HiddenError::BadView { card, .. }
+            | HiddenError::BadSampling { card, .. } => card,
+        }
+    }
+
+    /// The frame number.
+    pub fn frame(&self) -> usize {
+        match self {
+            HiddenError::BehindObserver { frame, .. }
+            | HiddenError::Degenerate { frame, .. }
+            | HiddenError::EyeInside { frame, .. }
+            | HiddenError::NotInFront { frame, .. }
+            | HiddenError::BadView { frame, .. }
+            | HiddenError::BadSampling { frame, .. } => *frame,
+        }
+    }
+
+    /// What is wrong, without the place.
+    pub fn message(&self) -> String {
+        match self {
+            HiddenError::BehindObserver { ellipsoid, z, .. } => format!(
+                "the outline of ellipsoid `{ellipsoid}` reaches z = {z}, at or behind the \
+                 observer (every outline point needs z > 0)"
+            ),
+            HiddenError::Degenerate { ellipsoid, why, .. } => {
+                format!("ellipsoid `{ellipsoid}` has no elliptical outline: {why}")
+            }
+            HiddenError::EyeInside { ellipsoid, eye, .. } => {
+                format!("the eye ({eye}) is inside or on ellipsoid `{ellipsoid}`")
+            }
+            HiddenError::NotInFront {
+                ellipsoid,
+                z_min,
+                z_max,
+                ..
+            } => format!(
+                "ellipsoid `{ellipsoid}` spans depths {z_min} to {z_max}, not wholly in front \
+                 of the observer (every part needs z > 0)"
+            ),
+            HiddenError::BadView { view, .. } => format!("the view ({view}) is not finite"),
+            HiddenError::BadSampling { sampling, .. } => format!(
+                "unusable sampling: {sampling} (expected 3 to {} points per outline, or a \
+                 positive finite chord tolerance)",
+                super::MAX_POINTS
+            ),
+        }
+    }
+
+    /// What to do about it.
+    pub fn help(&self) -> &'static str {
+        match self {
+            HiddenError::BehindObserver { .. } | HiddenError::NotInFront { .. } => {
+                "shift the figure further away (to larger z), or move the `view` so the figure \
+                 lies in front of the eye"
+            }
+            HiddenError::Degenerate { why, .. } if why.contains("overflow") => {
+                "keep positions and sizes within about ±1e150 of the origin (a `shift` or \
+                 `grow` may have pushed them out)"
+            }
+            HiddenError::Degenerate { .. } => {
+                "give the ellipsoid finite, positive semi-axes (a `grow` factor near 0 or a huge \
+                 one can make them unusable)"
+            }
+            HiddenError::EyeInside { .. } => {
+                "move the view or the figure so the eye is outside every ellipsoid"
+            }
+            HiddenError::BadView { .. } => "give the `view` card finite numbers",
+            HiddenError::BadSampling { .. } => {
+                "use --points 3 to 100000 or a positive --tolerance in mm"
+            }
+        }
+    }
+}
+
+impl fmt::Display for HiddenError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}: frame {}: {}",
+            self.card(),
+            self.frame(),
+            self.message()
+        )
+    }
+}
+
+impl std::error::Error for HiddenError {}
+
+/// Why an ellipsoid has no elliptical outline, in words: a bad semi-axis or
+/// rotation, or numbers so large that squaring them overflows.
+pub(crate) fn degenerate_why(
+    centre: glam::DVec3,
+    axes: glam::DVec3,
+    rotation: glam::DMat3,
+) -> String {
+    /// Beyond this, a square overflows f64.
+    const HUGE: f64 = 1e150;
+    let n = |x: f64| {
+        if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) {
+            format!("{x:e}")
+        } else {
+            format!("{x}")
+        }
+    };
+    let v = |p: glam::DVec3| format!("({}, {}, {})", n(p.x), n(p.y), n(p.z));
+    if !axes.is_finite() || axes.min_element() <= 0.0 {
+        format!(
+            "its semi-axes are {} (expected finite and positive)",
+            v(axes)
+        )
+    } else if !rotation.is_finite() {
+        "its rotation is not finite".to_string()
+    } else if !centre.is_finite() {
+        format!("its centre is {} (not finite)", v(centre))
+    } else if centre.abs().max_element() > HUGE {
+        format!(
+            "its centre {} is too far out for the arithmetic (squaring it overflows)",
+            v(centre)
+        )
+    } else if axes.max_element() > HUGE {
+        format!(
+            "its semi-axes {} are too large for the arithmetic (their squares overflow)",
+            v(axes)
+        )
+    } else if axes.min_element() < 1.0 / HUGE {
+        format!(
+            "its semi-axes {} are too small for the arithmetic (their inverse squares overflow)",
+            v(axes)
+        )
+    } else {
+        format!(
+            "its numbers overflow the arithmetic (centre {}, semi-axes {})",
+            v(centre),
+            v(axes)
+        )
+    }
 }
 
 /// Something worth telling the user about a frame that was still drawn.

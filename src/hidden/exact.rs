@@ -31,7 +31,7 @@ use crate::script::Frame;
 
 use super::broadphase::{Aabb, overlapping_pairs};
 use super::cover::Cover;
-use super::error::HiddenError;
+use super::error::{HiddenError, degenerate_why};
 use super::options::{EngineOptions, Parallelism};
 use super::projective::{MapFailure, Mapped, map_ellipsoid};
 use super::reject::{Footprint, inside, separated};
@@ -174,6 +174,7 @@ fn map_error(frame: &Frame, e: &Ellipsoid, eye: DVec3, f: MapFailure) -> HiddenE
             card,
             frame: index,
             ellipsoid,
+            why: degenerate_why(e.centre, e.axes, e.rotation),
         },
         MapFailure::EyeInside => HiddenError::EyeInside {
             card,
@@ -794,10 +795,14 @@ impl Job<'_> {
         );
         let c2 = img.centre.truncate();
         let pic = |s: DVec2| (c2 + s) * dz;
-        let degenerate = || HiddenError::Degenerate {
-            card: frame.card.clone(),
-            frame: frame.index,
-            ellipsoid: frame.ellipsoids[own].name.clone(),
+        let degenerate = || {
+            let e = &frame.ellipsoids[own];
+            HiddenError::Degenerate {
+                card: frame.card.clone(),
+                frame: frame.index,
+                ellipsoid: e.name.clone(),
+                why: degenerate_why(e.centre, e.axes, e.rotation),
+            }
         };
         match vis {
             Visibility::Hidden => stats.hidden_points += p,

@@ -27,7 +27,7 @@ use crate::figure::Ellipsoid;
 use crate::geom::Polyline;
 use crate::script::Frame;
 
-use super::error::HiddenError;
+use super::error::{HiddenError, degenerate_why};
 use super::options::EngineOptions;
 use super::profile::{profile_polygon, profile_semi_major};
 use super::runs::{indices, stretches};
@@ -92,6 +92,7 @@ pub fn render(frame: &Frame, opts: &EngineOptions) -> Result<Rendered, HiddenErr
         card: frame.card.clone(),
         frame: frame.index,
         ellipsoid: e.name.clone(),
+        why: degenerate_why(e.centre, e.axes, e.rotation),
     };
 
     // Outlines: Cohen's polygon, lifted to 3-D, each point checked in front
