@@ -83,6 +83,9 @@ fn main() -> ExitCode {
         } else {
             log::LevelFilter::Warn
         })
+        // What the SVG reader's own messages say, ovoid says in its words
+        // (`input::svg::Skipped`).
+        .filter_module("usvg", log::LevelFilter::Error)
         .parse_env("OVOID_LOG")
         .format(|buf, record| {
             use std::io::Write as _;

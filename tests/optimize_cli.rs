@@ -293,3 +293,69 @@ fn switches_turn_stages_off() {
     let points: usize = strokes.iter().map(|s| s.points.len()).sum();
     assert_eq!(points, 2 + 3 + 4 + 2 + 3 + 2 + 2);
 }
+
+#[test]
+fn what_cannot_be_drawn_is_said_and_an_svg_with_nothing_to_draw_is_an_error() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let input = dir.path().join("mixed.svg");
+    std::fs::write(
+        &input,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="100mm" height="100mm" viewBox="0 0 100 100">
+<path d="M 0 0 L 10 10 L 20 NaN L 30 30" stroke="black" fill="none"/>
+<line x1="50" y1="50" x2="60" y2="60" stroke="black"/>
+<text x="10" y="10">Hello</text>
+<image x="0" y="0" width="10" height="10" href="a.png"/>
+</svg>"#,
+    )
+    .unwrap();
+    let out = dir.path().join("out.svg");
+    let run = ovoid(&[
+        "optimize",
+        input.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_success(&run);
+    let err = text(&run.stderr);
+    // Each left out, where and why, in ovoid's own words.
+    assert_mentions(
+        &err,
+        &["mixed.svg:2:1: warning: <path> drawn only up to", "`NaN`"],
+    );
+    assert_mentions(&err, &["mixed.svg:4:1: warning: <text> not drawn"]);
+    assert_mentions(&err, &["mixed.svg:5:1: warning: <image> not drawn"]);
+    assert!(!err.contains("Error during path parsing"), "{err}");
+    // What could be drawn is: the line, and the path up to its error.
+    let drawn = parse_output(&std::fs::read_to_string(&out).unwrap());
+    let got: Vec<Stroke> = drawn.layers.into_iter().flat_map(|l| l.1).collect();
+    let line = |a: (f64, f64), b: (f64, f64)| Stroke {
+        points: vec![DVec2::new(a.0, a.1), DVec2::new(b.0, b.1)],
+        closed: false,
+    };
+    let want = [
+        line((0.0, 0.0), (10.0, 10.0)),
+        line((50.0, 50.0), (60.0, 60.0)),
+    ];
+    same_drawing(&got, &want, 1e-3);
+
+    // Only text: nothing to draw is an error, and no file is written.
+    let only_text = dir.path().join("words.svg");
+    std::fs::write(
+        &only_text,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="100mm" height="100mm"><text x="1" y="1">Hi</text></svg>"#,
+    )
+    .unwrap();
+    let out2 = dir.path().join("out2.svg");
+    let run = ovoid(&[
+        "optimize",
+        only_text.to_str().unwrap(),
+        "-o",
+        out2.to_str().unwrap(),
+    ]);
+    assert_eq!(run.status.code(), Some(1), "{}", text(&run.stderr));
+    assert_mentions(
+        &text(&run.stderr),
+        &["words.svg has nothing a pen can draw"],
+    );
+    assert!(!out2.exists());
+}

@@ -1,7 +1,7 @@
 //! `ovoid optimize IN.svg -o OUT.svg`: join, simplify and reorder the
 //! strokes of any SVG for plotting.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use clap::Args;
@@ -10,6 +10,7 @@ use ovoid::input::read_svg_file;
 use ovoid::optimize::{Improve, LayerStats, OptimizeOptions, PlotStats, optimize_sheet};
 use ovoid::output::files::{OutputFile, write_all};
 use ovoid::output::svg::{SvgOptions, sheet_to_string};
+use ovoid::page::Sheet;
 
 use super::UsageError;
 
@@ -109,12 +110,35 @@ pub struct OptimizeArgs {
     pub flags: OptimizeFlags,
 }
 
+/// Read the SVG at `path` as `optimize` and `preview` do: what it left out
+/// is said as warnings, and an SVG with nothing to draw is an error.
+pub fn read_svg_input(path: &Path, tolerance: f64) -> anyhow::Result<Sheet> {
+    let read = read_svg_file(path, tolerance)?;
+    let file = path.display();
+    for s in &read.skipped {
+        let more = match s.count {
+            1 => String::new(),
+            n => format!(" ({n} in all; the first here)"),
+        };
+        log::warn!("{file}:{}:{}: {}{more}", s.line, s.col, s.why);
+    }
+    if read.sheet.layers.iter().all(|l| l.lines.is_empty()) {
+        let why = if read.skipped.is_empty() {
+            String::new()
+        } else {
+            " (see the warnings above)".to_string()
+        };
+        anyhow::bail!("{file} has nothing a pen can draw: no lines, shapes or paths{why}");
+    }
+    Ok(read.sheet)
+}
+
 /// Runs `ovoid optimize`.
 pub fn run(args: &OptimizeArgs) -> anyhow::Result<()> {
     let opts = args.flags.options()?;
     let simplify = args.flags.simplify_tolerance;
     let flatten = if simplify > 0.0 { simplify } else { 0.01 };
-    let sheet = read_svg_file(&args.input, flatten)?;
+    let sheet = read_svg_input(&args.input, flatten)?;
     let (out, stats) = optimize_sheet(&sheet, &opts);
     let text = sheet_to_string(&out, &SvgOptions::default());
     if args.stats {

@@ -10,7 +10,6 @@ use glam::DVec2;
 
 use ovoid::device::{DeviceProfile, JobOptions};
 use ovoid::geom::Rect;
-use ovoid::input::svg::read_svg_file;
 use ovoid::output::files::{self, OutputFile};
 use ovoid::output::preview::{self, Image, PreviewOptions, travel};
 use ovoid::page::{Sheet, Tile};
@@ -304,7 +303,7 @@ fn preview_svg(
     }
     let shown = args.input.display();
     let img = if args.travel || args.target.device.is_some() {
-        let sheet = read_svg_file(&args.input, args.draw.tolerance)?;
+        let sheet = super::optimize::read_svg_input(&args.input, args.draw.tolerance)?;
         let profile = load_profile(args)?;
         let mut images = sheet_images(std::slice::from_ref(&sheet), profile.as_ref(), args, style)?;
         images.pop().context("no picture was drawn")?

@@ -2,4 +2,4 @@
 
 pub mod svg;
 
-pub use svg::{SvgError, read_svg_file, read_svg_str};
+pub use svg::{Skipped, SvgError, SvgRead, read_svg, read_svg_file, read_svg_str};

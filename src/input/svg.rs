@@ -62,8 +62,32 @@ pub enum SvgError {
     },
 }
 
-/// Reads the SVG file at `path`, flattening curves to within `tolerance` mm.
-pub fn read_svg_file(path: &Path, tolerance: f64) -> Result<Sheet, SvgError> {
+/// What reading an SVG left out, and why (the first place, and how many
+/// more like it).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Skipped {
+    /// The first one: 1-based line and column in the file.
+    pub line: u32,
+    /// Its column.
+    pub col: u32,
+    /// How many were left out this way.
+    pub count: usize,
+    /// What and why, in words.
+    pub why: String,
+}
+
+/// An SVG read: the sheet, and what was left out of it.
+#[derive(Debug, Clone)]
+pub struct SvgRead {
+    /// The drawing.
+    pub sheet: Sheet,
+    /// What could not be drawn, by kind.
+    pub skipped: Vec<Skipped>,
+}
+
+/// Reads the SVG file at `path`, flattening curves to within `tolerance` mm,
+/// and says what it left out.
+pub fn read_svg_file(path: &Path, tolerance: f64) -> Result<SvgRead, SvgError> {
     let file = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| SvgError::Io {
         file: file.clone(),
@@ -73,12 +97,19 @@ pub fn read_svg_file(path: &Path, tolerance: f64) -> Result<Sheet, SvgError> {
         file: file.clone(),
         message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
     })?;
-    read_svg_str(&text, tolerance, &file)
+    read_svg(&text, tolerance, &file)
 }
 
 /// Reads SVG `text` (named `file` in messages), flattening curves to within
 /// `tolerance` mm.
 pub fn read_svg_str(text: &str, tolerance: f64, file: &str) -> Result<Sheet, SvgError> {
+    read_svg(text, tolerance, file).map(|r| r.sheet)
+}
+
+/// Reads SVG `text` (named `file` in messages), flattening curves to within
+/// `tolerance` mm, and says what it left out: text, images, path data
+/// that is not valid past some point, points that are not finite.
+pub fn read_svg(text: &str, tolerance: f64, file: &str) -> Result<SvgRead, SvgError> {
     let xml_err = |e: roxmltree::Error| {
         let pos = e.pos();
         SvgError::Xml {
@@ -93,6 +124,7 @@ pub fn read_svg_str(text: &str, tolerance: f64, file: &str) -> Result<Sheet, Svg
         ..Default::default()
     };
     let doc = roxmltree::Document::parse_with_options(text, popts()).map_err(xml_err)?;
+    let mut skipped = undrawable(&doc);
     // Give every layer group an id so it can be found again in usvg's tree.
     let mut named = text.to_string();
     let mut inserts: Vec<(usize, String)> = Vec::new();
@@ -140,8 +172,17 @@ pub fn read_svg_str(text: &str, tolerance: f64, file: &str) -> Result<Sheet, Svg
         lines: vec![Vec::new(); layers.len() + 1],
         height: paper.height,
         tolerance: tolerance.max(1e-6),
+        non_finite: 0,
     };
     reader.group(tree.root(), 0);
+    if reader.non_finite > 0 {
+        skipped.push(Skipped {
+            line: 1,
+            col: 1,
+            count: reader.non_finite,
+            why: "point(s) too far out to draw (coordinates beyond f32 range)".into(),
+        });
+    }
     let mut out = Vec::new();
     let mut groups = reader.lines.into_iter();
     let unlayered = groups.next().unwrap_or_default();
@@ -154,7 +195,109 @@ pub fn read_svg_str(text: &str, tolerance: f64, file: &str) -> Result<Sheet, Svg
     for ((_, label), lines) in layers.into_iter().zip(groups) {
         out.push(Layer { name: label, lines });
     }
-    Ok(Sheet { paper, layers: out })
+    Ok(SvgRead {
+        sheet: Sheet { paper, layers: out },
+        skipped,
+    })
+}
+
+/// The elements a pen cannot draw, and path data that is not valid (drawn
+/// only up to its first error, as SVG renderers do), by kind.
+fn undrawable(doc: &roxmltree::Document) -> Vec<Skipped> {
+    let mut out: Vec<Skipped> = Vec::new();
+    let mut note = |node: roxmltree::Node, why: String| {
+        if let Some(s) = out.iter_mut().find(|s| s.why == why) {
+            s.count += 1;
+            return;
+        }
+        let pos = doc.text_pos_at(node.range().start);
+        out.push(Skipped {
+            line: pos.row,
+            col: pos.col,
+            count: 1,
+            why,
+        });
+    };
+    for node in doc.descendants().filter(roxmltree::Node::is_element) {
+        let in_text = node
+            .ancestors()
+            .skip(1)
+            .any(|a| a.tag_name().name() == "text");
+        match node.tag_name().name() {
+            "text" if !in_text => note(
+                node,
+                "<text> not drawn: text is not read (convert it to paths first, e.g. \
+                 Inkscape's Path > Object to Path)"
+                    .into(),
+            ),
+            "image" => note(
+                node,
+                "<image> not drawn: a pen cannot draw a raster image".into(),
+            ),
+            "path" => {
+                if let Some((at, word)) = node.attribute("d").and_then(bad_path_data) {
+                    note(
+                        node,
+                        format!(
+                            "<path> drawn only up to its first error: its data is not valid \
+                             at character {} (`{word}`)",
+                            at + 1
+                        ),
+                    );
+                }
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// Where path data stops being valid (byte offset and the word there):
+/// anything but command letters, numbers, spaces and commas.
+fn bad_path_data(d: &str) -> Option<(usize, &str)> {
+    let b = d.as_bytes();
+    let mut i = 0;
+    while i < b.len() {
+        let c = b[i];
+        if c.is_ascii_whitespace() || c == b',' || b"MmLlHhVvCcSsQqTtAaZz".contains(&c) {
+            i += 1;
+            continue;
+        }
+        // A number: sign, digits, point, digits, exponent.
+        let start = i;
+        if c == b'+' || c == b'-' {
+            i += 1;
+        }
+        let digits = |i: &mut usize| {
+            let s = *i;
+            while *i < b.len() && b[*i].is_ascii_digit() {
+                *i += 1;
+            }
+            *i > s
+        };
+        let mut any = digits(&mut i);
+        if i < b.len() && b[i] == b'.' {
+            i += 1;
+            any |= digits(&mut i);
+        }
+        if any && i < b.len() && (b[i] == b'e' || b[i] == b'E') {
+            let e = i;
+            i += 1;
+            if i < b.len() && (b[i] == b'+' || b[i] == b'-') {
+                i += 1;
+            }
+            if !digits(&mut i) {
+                i = e;
+            }
+        }
+        if !any {
+            let end = d[start..]
+                .find(|c: char| c.is_ascii_whitespace() || c == ',')
+                .map_or(d.len(), |n| start + n);
+            return Some((start, &d[start..end]));
+        }
+    }
+    None
 }
 
 fn is_layer(n: &roxmltree::Node) -> bool {
@@ -169,6 +312,8 @@ struct Reader {
     lines: Vec<Vec<Polyline>>,
     height: f64,
     tolerance: f64,
+    /// Points left out for not being finite.
+    non_finite: usize,
 }
 
 impl Reader {
@@ -205,11 +350,12 @@ impl Reader {
         };
         let mut cur: Vec<DVec2> = Vec::new();
         let out = &mut self.lines[layer];
+        let lost = &mut self.non_finite;
         let tol = self.tolerance;
         for seg in p.data().segments() {
             match seg {
                 PathSegment::MoveTo(a) => {
-                    finish(out, std::mem::take(&mut cur), false);
+                    finish(out, std::mem::take(&mut cur), false, lost);
                     cur.push(map(a));
                 }
                 PathSegment::LineTo(a) => cur.push(map(a)),
@@ -244,7 +390,7 @@ impl Reader {
                 }
                 PathSegment::Close => {
                     let start = cur.first().copied();
-                    finish(out, std::mem::take(&mut cur), true);
+                    finish(out, std::mem::take(&mut cur), true, lost);
                     // Drawing may continue from the closed subpath's start.
                     if let Some(s) = start {
                         cur.push(s);
@@ -252,7 +398,7 @@ impl Reader {
                 }
             }
         }
-        finish(out, cur, false);
+        finish(out, cur, false, lost);
     }
 }
 
@@ -266,10 +412,12 @@ fn segments_for(k: f64) -> usize {
 }
 
 /// Pushes the subpath `pts` as a polyline (a lone point — a bare move — is
-/// not drawn, nor are points that are not finite).
-fn finish(out: &mut Vec<Polyline>, mut pts: Vec<DVec2>, closed: bool) {
+/// not drawn, nor are points that are not finite, which `lost` counts).
+fn finish(out: &mut Vec<Polyline>, mut pts: Vec<DVec2>, closed: bool, lost: &mut usize) {
     // Coordinates beyond f32 (usvg's precision) come out infinite: not drawn.
+    let n = pts.len();
     pts.retain(|p| p.is_finite());
+    *lost += n - pts.len();
     if pts.len() < 2 {
         return;
     }
@@ -366,6 +514,38 @@ mod tests {
         let msg = e.to_string();
         assert!(msg.starts_with("bad.svg:3:"), "{msg}");
         assert!(matches!(e, SvgError::Xml { line: 3, .. }));
+    }
+
+    #[test]
+    fn path_data_is_valid_up_to_its_first_bad_word() {
+        for d in [
+            "M 0 0 L 10 10",
+            "m1,2l-3.5e2.5,.5z",
+            "M0 0C1 2 3 4 5 6",
+            "M1e-3-2E+2",
+        ] {
+            assert_eq!(bad_path_data(d), None, "{d}");
+        }
+        assert_eq!(bad_path_data("M 0 0 L 20 NaN L 3 3"), Some((11, "NaN")));
+        assert_eq!(bad_path_data("M 0 0 L inf 2"), Some((8, "inf")));
+        assert_eq!(bad_path_data("M 1 . 2"), Some((4, ".")));
+    }
+
+    #[test]
+    fn what_cannot_be_drawn_is_counted_by_kind_with_its_first_place() {
+        let r = read_svg(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"10mm\" height=\"10mm\">\n\
+             <text>a<tspan>b</tspan></text>\n<text>c</text>\n<line x1=\"0\" y1=\"0\" x2=\"1\" y2=\"1\" stroke=\"black\"/></svg>",
+            0.01,
+            "t.svg",
+        )
+        .unwrap();
+        assert_eq!(r.skipped.len(), 1, "{:?}", r.skipped);
+        assert_eq!(
+            (r.skipped[0].line, r.skipped[0].col, r.skipped[0].count),
+            (2, 1, 2)
+        );
+        assert_eq!(r.sheet.layers[0].lines.len(), 1);
     }
 
     #[test]
