@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Regenerates the pictures of docs/guide.md in docs/images/ from the bundled
-# decks, with ovoid itself. Run it from anywhere after a deck or the renderer
-# changes, look at the pictures, and commit them:
+# decks, with ovoid itself, and the outputs the guide and README quote (by
+# running every command they show: tests/docs.rs, which fails in the test
+# suite when a quoted output is stale). Run it from anywhere after a deck or
+# the renderer changes, look at the pictures and the diff, and commit them:
 #
 #   scripts/guide-images.sh
 #
@@ -29,6 +31,9 @@ ovoid preview decks/walk.deck --frames 13 --travel --device hp7475a --dpi 72 -o 
 # The first walk cycle as an animation (APNG in a .png file, which every
 # browser plays and every other viewer shows as its first frame).
 ovoid preview decks/walk.deck --frames 1-24 --animate --fps 12 --dpi 36 -o "$out/walk-animated.png"
+
+# The outputs the guide and README quote, from the commands they show.
+OVOID_BLESS_DOCS=1 cargo test --quiet --test tests docs:: >/dev/null
 
 limit=$((150 * 1024))
 status=0

@@ -12,10 +12,12 @@ use crate::util::{ovoid_in, profile, repo, resume_command, text};
 
 const OVOID: &str = env!("CARGO_BIN_EXE_ovoid");
 
-/// A sim-device process and its port.
+/// A sim-device process, its port, and what else it prints (the port
+/// again when it is plugged back in after an unplug).
 struct Dev {
     child: Child,
     port: String,
+    out: BufReader<std::process::ChildStdout>,
 }
 
 fn sim_device(device: &str, speed: f64, extra: &[&str], record: &Path) -> Dev {
@@ -29,13 +31,12 @@ fn sim_device(device: &str, speed: f64, extra: &[&str], record: &Path) -> Dev {
         .stderr(Stdio::piped())
         .spawn()
         .expect("sim-device runs");
+    let mut out = BufReader::new(child.stdout.take().expect("stdout"));
     let mut line = String::new();
-    BufReader::new(child.stdout.take().expect("stdout"))
-        .read_line(&mut line)
-        .expect("port line");
+    out.read_line(&mut line).expect("port line");
     let port = line.trim().to_string();
     assert!(port.starts_with("/dev/pts/"), "{port:?}");
-    Dev { child, port }
+    Dev { child, port, out }
 }
 
 impl Dev {
@@ -353,11 +354,11 @@ fn after_an_unplug_the_resume_command_works_as_printed_on_the_same_port() {
         assert!(err.contains("lost the connection"), "{device}: {err}");
         let resume = resume_command(&err);
         assert!(resume.contains(&d.port), "{resume}");
-        // Plugged back in a moment later, as a user would.
-        let back = std::time::Instant::now();
-        while !Path::new(&d.port).exists() && back.elapsed() < Duration::from_secs(10) {
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        // Plugged back in a moment later: the device says where.
+        let mut back = String::new();
+        d.out.read_line(&mut back).expect("the port again");
+        let back = back.trim();
+        let resume = resume.replace(&d.port, back);
         let words: Vec<&str> = resume.split(' ').skip(1).collect();
         let out = ovoid_in(&words, dir.path());
         let err = text(&out.stderr);

@@ -20,6 +20,7 @@ mod device_hpgl;
 mod device_profiles;
 mod device_roundtrip;
 mod device_snapshots;
+mod docs;
 mod error_style;
 mod exact;
 mod exact_decks;

@@ -34,8 +34,8 @@ pub struct SimDeviceArgs {
     #[arg(long, value_name = "S")]
     pub exit_after: Option<f64>,
     /// Unplug after this many bytes: the line drops, then the device comes
-    /// back as after a power cycle (on the same port when it is free; else
-    /// the new port is printed).
+    /// back as after a power cycle and prints its port again (the same one
+    /// when its name is free).
     #[arg(long, value_name = "BYTES")]
     pub disconnect_after: Option<u64>,
     /// Stop answering after this many bytes …
@@ -89,15 +89,16 @@ pub fn run(args: &SimDeviceArgs) -> Result<()> {
     let stop = Arc::new(AtomicBool::new(false));
     super::signals::stop_on_interrupt(&stop)?;
     let t0 = Instant::now();
-    let mut port = dev.path().to_string();
+    let mut plugged = 0;
     while !stop.load(Ordering::SeqCst) {
         std::thread::sleep(Duration::from_millis(50));
-        let now = dev.port_now();
-        if now != port {
-            // Back after an unplug, on another port: the line to open now.
-            println!("{now}");
-            std::io::stdout().flush()?;
-            port = now;
+        if dev.replugs() != plugged {
+            // Back after an unplug: the port to open now (the same one when
+            // its name was free).
+            plugged = dev.replugs();
+            // Whoever read the first port may have stopped listening.
+            let mut out = std::io::stdout();
+            let _ = writeln!(out, "{}", dev.port_now()).and_then(|_| out.flush());
         }
         if let Some(s) = args.exit_after
             && t0.elapsed().as_secs_f64() > s

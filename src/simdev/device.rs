@@ -65,16 +65,17 @@ const SAME_NAME: Duration = Duration::from_secs(3);
 /// Plug the device back in: a new pty, under the old name if it comes free
 /// in time (as a USB adapter comes back as the same `/dev/ttyUSB0`),
 /// else under a new one, written to `port`.
-fn replug(port: &Mutex<String>, stop: &AtomicBool) -> std::io::Result<(TTYPort, TTYPort)> {
+fn replug(port: &Mutex<(String, u64)>, stop: &AtomicBool) -> std::io::Result<(TTYPort, TTYPort)> {
     std::thread::sleep(UNPLUGGED);
-    let old = port.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    let old = port.lock().unwrap_or_else(|e| e.into_inner()).0.clone();
     let since = Instant::now();
     loop {
         let (mut master, slave) = super::pair()?;
         let name = serialport::SerialPort::name(&slave).unwrap_or_default();
         if name == old || since.elapsed() > SAME_NAME || stop.load(Ordering::SeqCst) {
             let _ = serialport::SerialPort::set_timeout(&mut master, Duration::from_millis(0));
-            *port.lock().unwrap_or_else(|e| e.into_inner()) = name;
+            let mut p = port.lock().unwrap_or_else(|e| e.into_inner());
+            *p = (name, p.1 + 1);
             return Ok((master, slave));
         }
         drop((master, slave));
@@ -84,7 +85,7 @@ fn replug(port: &Mutex<String>, stop: &AtomicBool) -> std::io::Result<(TTYPort, 
 
 pub(super) fn run(
     (mut master, mut slave): (TTYPort, TTYPort),
-    port: Arc<Mutex<String>>,
+    port: Arc<Mutex<(String, u64)>>,
     profile: DeviceProfile,
     opts: SimOptions,
     stop: Arc<AtomicBool>,

@@ -113,8 +113,9 @@ pub struct SimResult {
 #[derive(Debug)]
 pub struct SimHandle {
     path: String,
-    /// The port now (another after an unplug, if the old name was taken).
-    port: Arc<Mutex<String>>,
+    /// The port now (another after an unplug, if the old name was taken),
+    /// and how many times the device was plugged back in.
+    port: Arc<Mutex<(String, u64)>>,
     stop: Arc<AtomicBool>,
     started: std::time::Instant,
     last_input_ms: Arc<AtomicU64>,
@@ -141,7 +142,7 @@ impl SimDevice {
         let path = slave
             .name()
             .ok_or_else(|| std::io::Error::other("the pty has no name"))?;
-        let port = Arc::new(Mutex::new(path.clone()));
+        let port = Arc::new(Mutex::new((path.clone(), 0)));
         let port2 = port.clone();
         let stop = Arc::new(AtomicBool::new(false));
         let stop2 = stop.clone();
@@ -181,7 +182,16 @@ impl SimHandle {
     /// The port to open now: [`SimHandle::path`], or the one the device
     /// came back on after an unplug if that name was no longer free.
     pub fn port_now(&self) -> String {
-        self.port.lock().unwrap_or_else(|e| e.into_inner()).clone()
+        self.port
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .0
+            .clone()
+    }
+
+    /// How many times the device came back after an unplug.
+    pub fn replugs(&self) -> u64 {
+        self.port.lock().unwrap_or_else(|e| e.into_inner()).1
     }
 
     /// Whether input came once and the device has been idle (nothing
