@@ -320,11 +320,11 @@ fn check_document(path: &Path) -> (Vec<String>, String) {
                     // says where: wait for it, as a user would.
                     if lost {
                         for (k, bg) in background.iter().enumerate() {
-                            if let Some(now) = bg.line_after(seen[k]) {
-                                if let Some(p) = ports.get_mut(k) {
-                                    cmd = cmd.replace(&p.1, &now);
-                                    p.1 = now;
-                                }
+                            if let Some(now) = bg.line_after(seen[k])
+                                && let Some(p) = ports.get_mut(k)
+                            {
+                                cmd = cmd.replace(&p.1, &now);
+                                p.1 = now;
                             }
                         }
                         lost = false;
