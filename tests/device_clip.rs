@@ -131,3 +131,35 @@ fn drawable_area_and_required_margin_on_a_portrait_sheet() {
     let sheet = sheet_on(portrait, vec![("frame", lines)]);
     assert!(write_job(&[sheet], hp, &JobOptions::default()).is_ok());
 }
+
+#[test]
+fn clipping_a_drawing_wholly_away_is_an_error_not_an_empty_job() {
+    let hp = &profile("hp7550a");
+    // HP 7550A on A4: clip x 12..283.75 mm, y 4..194 mm on the page; these
+    // lines lie wholly in the margin below it.
+    let off = a4(vec![
+        Polyline::open(vec![v(50.0, 1.0), v(60.0, 2.0)]),
+        Polyline::open(vec![v(100.0, 3.0), v(200.0, 1.0)]),
+    ]);
+    let opts = JobOptions {
+        clip: true,
+        ..JobOptions::default()
+    };
+    let err = write_job(&[off], hp, &opts).unwrap_err();
+    match &err {
+        DeviceError::ClippedAway { xmin, ymax, .. } => {
+            assert!((xmin - 12.0).abs() < 1e-9 && (ymax - 194.0).abs() < 1e-9);
+        }
+        other => panic!("expected ClippedAway, got {other:?}"),
+    }
+    assert_mentions(
+        &err.to_string(),
+        &["--clip leaves nothing", "HP 7550A", "a4"],
+    );
+    // One line inside is a job.
+    let some = a4(vec![
+        Polyline::open(vec![v(50.0, 1.0), v(60.0, 2.0)]),
+        Polyline::open(vec![v(50.0, 50.0), v(60.0, 60.0)]),
+    ]);
+    assert_eq!(write_job(&[some], hp, &opts).expect("a job").strokes, 1);
+}

@@ -2,6 +2,7 @@
 //! with one, saying what to do about this error in particular.
 
 use ovoid::deck::{DeckError, ErrorKind};
+use ovoid::device::DeviceError;
 use ovoid::figure::{ActionError, FigureError};
 use ovoid::input::svg::SvgError;
 use ovoid::output::files::WriteError;
@@ -24,6 +25,18 @@ pub fn next_step(err: &anyhow::Error) -> Option<&'static str> {
     }
     if let Some(RenderError::Page(PageError::NoRoom { .. })) = err.downcast_ref::<RenderError>() {
         return Some("use a smaller --margin or a larger --paper");
+    }
+    let clipped_away = err.chain().any(|e| {
+        matches!(
+            e.downcast_ref::<DeviceError>(),
+            Some(DeviceError::ClippedAway { .. })
+        ) || matches!(
+            e.downcast_ref::<RenderError>(),
+            Some(RenderError::Device(DeviceError::ClippedAway { .. }))
+        )
+    });
+    if clipped_away {
+        return Some("use a smaller --scale, or none: the drawing is then fitted to the paper");
     }
     if let Some(SvgError::Io { .. }) = err.downcast_ref::<SvgError>() {
         return Some("check the path; `ls` shows what is there");

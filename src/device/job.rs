@@ -216,6 +216,26 @@ pub fn write_job(
         .enumerate()
         .map(|(i, s)| map_sheet(s, i, profile, opts.paper.as_deref(), opts.clip))
         .collect::<Result<_, _>>()?;
+    let had_lines = sheets
+        .iter()
+        .flat_map(|s| &s.layers)
+        .any(|l| !l.lines.is_empty());
+    let kept = mapped
+        .iter()
+        .flat_map(|s| &s.layers)
+        .any(|l| !l.lines.is_empty());
+    if opts.clip && had_lines && !kept {
+        let p = &mapped[0].placement;
+        let (lo, hi) = p.clip_on_page();
+        return Err(DeviceError::ClippedAway {
+            device: profile.model.clone(),
+            paper: p.paper.name.clone(),
+            xmin: lo.x,
+            xmax: hi.x,
+            ymin: lo.y,
+            ymax: hi.y,
+        });
+    }
     if !opts.pen_per_layer {
         for layer in mapped.iter_mut().flat_map(|s| s.layers.iter_mut()) {
             layer.pen = 1;

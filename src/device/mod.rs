@@ -97,6 +97,26 @@ pub enum DeviceError {
     /// The job has no sheets.
     #[error("nothing to write: the job has no sheets")]
     Empty,
+    /// Clipping to the hard-clip area left nothing of a drawing that had
+    /// lines.
+    #[error(
+        "--clip leaves nothing to draw: every line lies outside the {device}'s reach on {paper} \
+         (x {xmin:.1} to {xmax:.1} mm, y {ymin:.1} to {ymax:.1} mm on the page)"
+    )]
+    ClippedAway {
+        /// The device's model.
+        device: String,
+        /// The paper.
+        paper: String,
+        /// The reach on the page, mm.
+        xmin: f64,
+        /// The reach on the page, mm.
+        xmax: f64,
+        /// The reach on the page, mm.
+        ymin: f64,
+        /// The reach on the page, mm.
+        ymax: f64,
+    },
 }
 
 fn suggestion_text(s: &Option<String>) -> String {
