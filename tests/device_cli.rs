@@ -124,3 +124,39 @@ fn a_file_in_another_language_is_refused_by_sim_and_send_before_anything_is_sent
     ]);
     assert!(said(&o).contains("no-such-port"), "{}", said(&o));
 }
+
+#[test]
+fn sim_counts_the_operators_paper_changes_and_draws_each_sheet_apart() {
+    // Three frames, a sheet each. An HP 7475A has no sheet feeder: the job
+    // pauses for the paper between sheets (no bytes reach the plotter), and
+    // the summary and the drawing must show three sheets, two pauses. The
+    // HP 7550A feeds its own sheets: three sheets, no pause.
+    let dir = tempfile::tempdir().unwrap();
+    for (device, pauses) in [("hp7475a", 2), ("grbl-servo", 2), ("hp7550a", 0)] {
+        let out = dir.path().join(format!("{device}.svg"));
+        let o = ovoid(&[
+            "sim",
+            "decks/bow.deck",
+            "--device",
+            device,
+            "--frames",
+            "1-3",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        let text = stdout(&o);
+        assert!(o.status.success(), "{device}: {text}");
+        assert_mentions(&text, &["frames:       3 on 3 sheet(s)", "sheets:       3"]);
+        assert_mentions(&text, &[&format!("pauses:       {pauses}")]);
+        // One drawing per sheet, each with its frame's strokes.
+        for name in [
+            format!("{device}.svg"),
+            format!("{device}-2.svg"),
+            format!("{device}-3.svg"),
+        ] {
+            let svg = std::fs::read_to_string(dir.path().join(&name))
+                .unwrap_or_else(|_| panic!("{device}: {name} written"));
+            assert!(svg.matches("<polyline").count() > 5, "{name}");
+        }
+    }
+}

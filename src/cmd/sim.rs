@@ -13,7 +13,7 @@ use super::render::{DeviceArgs, DrawArgs, deck_job};
 use ovoid::device::Placement;
 use ovoid::output::files::{self, OutputFile};
 use ovoid::render::DeviceJob;
-use ovoid::sim::{SimReport, simulate_on, svg::render_svg};
+use ovoid::sim::{SimReport, simulate_job, simulate_on, svg::render_svg};
 
 /// Arguments of `ovoid sim`.
 #[derive(Debug, clap::Args)]
@@ -53,7 +53,7 @@ pub fn run_to(args: &SimArgs, out: &mut dyn Write) -> anyhow::Result<()> {
         .input
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("deck"));
-    let (bytes, paper) = if is_deck {
+    let (report, paper) = if is_deck {
         let DeviceJob {
             frames,
             sheets,
@@ -67,7 +67,9 @@ pub fn run_to(args: &SimArgs, out: &mut dyn Write) -> anyhow::Result<()> {
             frames.len(),
             sheets.len()
         )?;
-        (job.stream_bytes().to_vec(), paper)
+        // Command by command: the paper changes between sheets are the
+        // operator's, with no bytes for the device.
+        (simulate_job(&job, profile, &paper)?, paper)
     } else {
         let bytes = std::fs::read(&args.input)
             .with_context(|| format!("reading {}", args.input.display()))?;
@@ -80,9 +82,8 @@ pub fn run_to(args: &SimArgs, out: &mut dyn Write) -> anyhow::Result<()> {
                 None => bail!("device '{}' has no papers", profile.name),
             },
         };
-        (bytes, paper)
+        (simulate_on(&bytes, profile, &paper)?, paper)
     };
-    let report = simulate_on(&bytes, profile, &paper)?;
     writeln!(
         out,
         "device:       {} ({}) on {}",

@@ -187,6 +187,18 @@ impl GcodePlotter {
         self.commands
     }
 
+    /// The operator's turn: a pause of the job that the device is not told
+    /// of (no bytes), counted as the device's own pauses are.
+    pub fn operator_pause(&mut self) {
+        self.state.rec.stop();
+        self.state.rec.record.pauses += 1;
+    }
+
+    /// The operator put in the next sheet (no sheet feeder).
+    pub fn next_sheet(&mut self) {
+        self.state.rec.new_sheet();
+    }
+
     /// What it did, as a report over the bytes it was fed.
     pub fn report(self) -> SimReport {
         let g = self.state;

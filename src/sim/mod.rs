@@ -26,7 +26,7 @@ pub mod time;
 
 use std::fmt;
 
-use crate::device::{DeviceError, DeviceProfile, PaperSpec, Placement, Rotation};
+use crate::device::{CommandKind, DeviceError, DeviceProfile, Job, PaperSpec, Placement, Rotation};
 pub use motion::{MotionRecord, Stroke, Travel};
 pub use plotter::{Plotter, Step, time_before};
 
@@ -181,6 +181,31 @@ pub fn simulate_on(
     paper: &str,
 ) -> Result<SimReport, DeviceError> {
     Ok(simulate_paper(bytes, profile, profile.paper(paper)?))
+}
+
+/// Run `job` through the simulated `profile` on the paper named `paper`,
+/// command by command, with the operator's part in it: a pause with no bytes
+/// (a paper or pen change on an HP plotter) is counted, and without a sheet
+/// feeder each sheet after the first is a new sheet of paper.
+pub fn simulate_job(
+    job: &Job,
+    profile: &DeviceProfile,
+    paper: &str,
+) -> Result<SimReport, DeviceError> {
+    let spec = profile.paper(paper)?;
+    let mut m = Plotter::new(profile, Placement::identity(profile, spec));
+    for (i, c) in job.commands.iter().enumerate() {
+        if !job.sheet_feeder && job.sheets.iter().skip(1).any(|r| r.start == i) {
+            m.next_sheet();
+        }
+        let bytes = job.command_bytes(c);
+        if c.kind == CommandKind::Pause && bytes.is_empty() {
+            m.operator_pause();
+        }
+        m.feed(bytes);
+    }
+    m.finish();
+    Ok(m.report())
 }
 
 /// Run `bytes` through the simulated `profile` on `paper`.

@@ -80,6 +80,23 @@ impl Plotter {
         }
     }
 
+    /// A pause of the job the device is not told of (no bytes: the
+    /// operator's turn), counted with the device's own.
+    pub fn operator_pause(&mut self) {
+        match self {
+            Plotter::Hpgl(m) => m.operator_pause(),
+            Plotter::Gcode(m) => m.operator_pause(),
+        }
+    }
+
+    /// The operator put in the next sheet (a device with no sheet feeder).
+    pub fn next_sheet(&mut self) {
+        match self {
+            Plotter::Hpgl(m) => m.next_sheet(),
+            Plotter::Gcode(m) => m.next_sheet(),
+        }
+    }
+
     /// What it did over the bytes it was fed.
     pub fn report(self) -> SimReport {
         match self {
