@@ -160,3 +160,19 @@ fn sim_counts_the_operators_paper_changes_and_draws_each_sheet_apart() {
         }
     }
 }
+
+#[test]
+fn sim_shows_each_kind_of_device_error_a_few_times_and_counts_the_rest() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bad.hpgl");
+    std::fs::write(&file, format!("IN;SP1;{}PU0,0;", "ZZ;".repeat(40))).unwrap();
+    let o = ovoid(&["sim", file.to_str().unwrap(), "--device", "hp7475a"]);
+    assert_eq!(o.status.code(), Some(1));
+    let text = stdout(&o);
+    assert_mentions(&text, &["device errors: 40", "… and 35 more like these"]);
+    assert_eq!(
+        text.matches("instruction 'ZZ' not recognised").count(),
+        5,
+        "{text}"
+    );
+}

@@ -13,7 +13,7 @@ use super::render::{DeviceArgs, DrawArgs, deck_job};
 use ovoid::device::Placement;
 use ovoid::output::files::{self, OutputFile};
 use ovoid::render::DeviceJob;
-use ovoid::sim::{SimReport, simulate_job, simulate_on, svg::render_svg};
+use ovoid::sim::{DeviceCode, SimReport, simulate_job, simulate_on, svg::render_svg};
 
 /// Arguments of `ovoid sim`.
 #[derive(Debug, clap::Args)]
@@ -131,11 +131,38 @@ pub fn print_report(r: &SimReport, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(out, "pauses:       {}", rec.pauses)?;
     writeln!(out, "sheets:       {}", rec.sheets)?;
     writeln!(out, "device errors: {}", r.errors().count())?;
+    // Each kind of message at most a few times: a file the device cannot
+    // read gives the same error thousands of times.
+    let mut shown: Vec<(&DeviceCode, usize)> = Vec::new();
+    let mut held = 0;
     for m in &r.messages {
-        writeln!(out, "  {m}")?;
+        let seen = match shown.iter_mut().find(|(c, _)| *c == &m.code) {
+            Some((_, n)) => {
+                *n += 1;
+                *n
+            }
+            None => {
+                shown.push((&m.code, 1));
+                1
+            }
+        };
+        if seen <= SAME_SHOWN {
+            writeln!(out, "  {m}")?;
+        } else {
+            held += 1;
+        }
+    }
+    if held > 0 {
+        writeln!(
+            out,
+            "  … and {held} more like these (each kind shown {SAME_SHOWN} times at most)"
+        )?;
     }
     Ok(())
 }
+
+/// Messages of one kind shown before the rest are only counted.
+const SAME_SHOWN: usize = 5;
 
 /// `h:mm:ss` / `m:ss.s`.
 fn clock(s: f64) -> String {
