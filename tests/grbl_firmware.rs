@@ -581,19 +581,21 @@ fn a_frame_plots_cleanly_and_every_move_is_executed_in_order() {
 fn a_long_dwell_and_a_slow_move_are_not_taken_for_silence() {
     let Some(exe) = grbl_sim() else { return };
     let dir = tempfile::tempdir().expect("tempdir");
-    // A 4 s move, then a 3 s dwell queued behind it, with a 1.5 s timeout:
-    // Grbl says nothing for longer than the timeout, but answers `?`.
+    // A 4 s move, then a 4 s dwell queued behind it, with a 2.5 s timeout:
+    // Grbl says nothing for longer than the timeout, but answers `?` (the
+    // timeout leaves the simulated Grbl, which runs slower than real time
+    // on a loaded machine, a second to answer it).
     let (file, want) = gcode_file(
         dir.path(),
         "slow.gcode",
-        "G21\nG90\nM5\nG0 X10 Y10\nM3 S1000\nG1 X30 Y10 F300\nG4 P3\nG1 X30 Y12 F300\nM5\nG0 X0 Y0\n",
+        "G21\nG90\nM5\nG0 X10 Y10\nM3 S1000\nG1 X30 Y10 F300\nG4 P4\nG1 X30 Y12 F300\nM5\nG0 X0 Y0\n",
     );
     let grbl = Grbl::start(&exe, &FAST_SETTINGS);
     let t0 = Instant::now();
-    let o = send(dir.path(), &file, grbl.port(), &["--timeout", "1.5"]);
+    let o = send(dir.path(), &file, grbl.port(), &["--timeout", "2.5"]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(
-        t0.elapsed() > Duration::from_secs(7),
+        t0.elapsed() > Duration::from_secs(8),
         "the job took its time"
     );
     check_moves(&want, &grbl.executed());
