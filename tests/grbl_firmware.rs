@@ -614,11 +614,11 @@ fn a_feed_hold_waits_and_says_so_then_the_job_finishes() {
     let port = grbl.port().to_string();
     let d = dir.path().to_path_buf();
     let f = file.clone();
-    let sender = std::thread::spawn(move || send(&d, &f, &port, &["--timeout", "1.5"]));
+    let sender = std::thread::spawn(move || send(&d, &f, &port, &["--timeout", "2.5"]));
     std::thread::sleep(Duration::from_secs(2));
     grbl.inject(b"!");
     // Held for longer than the timeout: nothing moves, Grbl reports Hold.
-    std::thread::sleep(Duration::from_secs(4));
+    std::thread::sleep(Duration::from_secs(5));
     grbl.inject(b"~");
     let o = sender.join().expect("sender");
     assert!(o.status.success(), "{}", text(&o));
