@@ -12,7 +12,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use super::devices::registry;
-use ovoid::simdev::{Faults, SimDevice, SimOptions};
+use ovoid::simdev::{Faults, OutputOverlap, PauseKind, SimDevice, SimOptions};
 
 /// `ovoid sim-device …`
 #[derive(Debug, Args)]
@@ -54,9 +54,49 @@ pub struct SimDeviceArgs {
     /// Put garbage on the line after this many bytes.
     #[arg(long, value_name = "BYTES")]
     pub garbage_after: Option<u64>,
+    /// HP-GL: pause after this many bytes (VIEW pressed, paper lever
+    /// raised or a jam: see --pause-kind) …
+    #[arg(long, value_name = "BYTES")]
+    pub pause_after: Option<u64>,
+    /// … for this long (default: for ever).
+    #[arg(long, value_name = "MS")]
+    pub pause_ms: Option<u64>,
+    /// … for this reason.
+    #[arg(long, value_enum, default_value_t = PauseArg::View)]
+    pub pause_kind: PauseArg,
+    /// HP-GL: bytes the plotter parses per second.
+    #[arg(long, value_name = "BYTES_PER_S", default_value_t = ovoid::simdev::DEFAULT_PARSE_RATE)]
+    pub parse_rate: f64,
+    /// HP-GL: an output request while an answer is still being sent is
+    /// refused (ESC.E 10, as the real plotter) or queued.
+    #[arg(long, value_enum, default_value_t = OverlapArg::Queued)]
+    pub overlap: OverlapArg,
+    /// Delay before every reply (the plotter's turnaround delay).
+    #[arg(long, value_name = "MS", default_value_t = 0.0)]
+    pub turnaround_ms: f64,
     /// Also load every `*.toml` profile in this directory.
     #[arg(long, value_name = "DIR")]
     pub devices: Option<PathBuf>,
+}
+
+/// Why the plotter pauses (`--pause-kind`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PauseArg {
+    /// The VIEW button pressed.
+    View,
+    /// The paper lever raised.
+    Lever,
+    /// Jammed: no status says why.
+    Jam,
+}
+
+/// `--overlap`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OverlapArg {
+    /// ESC.E 10, the later answer lost (the real plotter).
+    Refused,
+    /// Each answered in turn.
+    Queued,
 }
 
 /// Run `ovoid sim-device`.
@@ -65,6 +105,12 @@ pub fn run(args: &SimDeviceArgs) -> Result<()> {
     let profile = reg.get(&args.device)?.clone();
     if !(args.speed.is_finite() && args.speed > 0.0) {
         bail!("--speed must be a positive number");
+    }
+    if !(args.parse_rate.is_finite() && args.parse_rate > 0.0) {
+        bail!("--parse-rate must be a positive number");
+    }
+    if !(args.turnaround_ms.is_finite() && args.turnaround_ms >= 0.0) {
+        bail!("--turnaround-ms must be a number of milliseconds, 0 or more");
     }
     let opts = SimOptions {
         speed: args.speed,
@@ -78,7 +124,20 @@ pub fn run(args: &SimDeviceArgs) -> Result<()> {
             reset_after: args.reset_after,
             garbage_after: args.garbage_after,
             corrupt: Vec::new(),
+            pause_after: args.pause_after,
+            pause_ms: args.pause_ms,
+            pause_kind: match args.pause_kind {
+                PauseArg::View => PauseKind::View,
+                PauseArg::Lever => PauseKind::PaperLever,
+                PauseArg::Jam => PauseKind::Jam,
+            },
         },
+        parse_rate: args.parse_rate,
+        overlap: match args.overlap {
+            OverlapArg::Refused => OutputOverlap::Refused,
+            OverlapArg::Queued => OutputOverlap::Queued,
+        },
+        turnaround_s: args.turnaround_ms / 1000.0,
         ..SimOptions::default()
     };
     let dev = SimDevice::spawn(&profile, opts).context("cannot open a pseudo-terminal")?;

@@ -45,7 +45,7 @@ pub(super) trait Firmware: Send {
 
 fn firmware(profile: &DeviceProfile, opts: &SimOptions) -> Box<dyn Firmware> {
     match (&profile.machine, profile.gcode()) {
-        (Machine::Hpgl(_), _) | (_, None) => Box::new(Hpgl::new(profile)),
+        (Machine::Hpgl(_), _) | (_, None) => Box::new(Hpgl::new(profile, opts)),
         (Machine::Marlin(_), Some(spec)) => Box::new(Marlin::new(profile, spec)),
         (Machine::Grbl(_), Some(spec)) => Box::new(Grbl::new(profile, spec, opts.start_in_alarm)),
     }

@@ -52,7 +52,49 @@ pub struct Faults {
     pub garbage_after: Option<u64>,
     /// Flip a bit of these received bytes (1-based counts): line noise.
     pub corrupt: Vec<u64>,
+    /// HP-GL: the plotter pauses after this many bytes (see
+    /// [`Faults::pause_kind`]): it stops parsing and drawing, still answers
+    /// device-control instructions, and reports the pause in `ESC.O`.
+    pub pause_after: Option<u64>,
+    /// … for this many (real) milliseconds; `None`: for ever.
+    pub pause_ms: Option<u64>,
+    /// … for this reason.
+    pub pause_kind: PauseKind,
 }
+
+/// Why a simulated HP plotter pauses (what `ESC.O` reports).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum PauseKind {
+    /// The VIEW button pressed: graphics suspended (`ESC.O` bit 4, 16).
+    #[default]
+    View,
+    /// The paper lever and pinch wheels raised (`ESC.O` bit 5, 32).
+    PaperLever,
+    /// Jammed: nothing parsed or drawn, no status bit says why (the
+    /// buffer fills and stays full).
+    Jam,
+}
+
+/// How a simulated HP plotter answers an output request (an output
+/// instruction reached by the parser, or `ESC.B`/`ESC.E`/`ESC.O`/`ESC.L`)
+/// that comes while an earlier answer is still being sent.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum OutputOverlap {
+    /// As the real plotter: the later request is ignored (its answer is
+    /// lost) and `ESC.E` reports 10.
+    #[default]
+    Refused,
+    /// Each answered in turn after the one on the line (a lenient model).
+    Queued,
+}
+
+/// The rate at which a simulated HP plotter parses its buffer, bytes per
+/// simulated second, unless [`SimOptions::parse_rate`] says otherwise.
+/// The manuals give no figure; this is about twenty times the byte rate
+/// of a 9600-baud line, so that parsing is hidden behind the moves on a
+/// real job while the answers of two output instructions in a row still
+/// overlap on the line.
+pub const DEFAULT_PARSE_RATE: f64 = 20_000.0;
 
 /// How the simulated device runs.
 #[derive(Debug, Clone)]
@@ -70,6 +112,14 @@ pub struct SimOptions {
     pub chatty: bool,
     /// Grbl: come up in alarm state.
     pub start_in_alarm: bool,
+    /// HP-GL: bytes parsed per simulated second (the parser holds at most
+    /// one instruction beyond the one executing).
+    pub parse_rate: f64,
+    /// HP-GL: how an output request that overlaps an answer is handled.
+    pub overlap: OutputOverlap,
+    /// Simulated seconds between a reply being ready and its first byte
+    /// on the line (an HP plotter's `ESC.M` turnaround delay).
+    pub turnaround_s: f64,
 }
 
 impl Default for SimOptions {
@@ -81,6 +131,9 @@ impl Default for SimOptions {
             split_replies: false,
             chatty: false,
             start_in_alarm: false,
+            parse_rate: DEFAULT_PARSE_RATE,
+            overlap: OutputOverlap::Queued,
+            turnaround_s: 0.0,
         }
     }
 }

@@ -39,8 +39,14 @@ pub(super) struct Wire {
     pub executed: Vec<u8>,
     /// When execution is next free.
     pub exec_free: f64,
-    /// Replies and when they go out.
+    /// Replies and when their last byte has reached the host.
     pub out: VecDeque<(f64, Vec<u8>)>,
+    /// When the one outgoing line is next free: a reply starts only once
+    /// the one before it has been sent.
+    pub line_free: f64,
+    /// Seconds between a reply becoming ready and its first byte (the
+    /// plotter's turnaround delay).
+    pub turnaround: f64,
     /// Simulated seconds spent executing.
     pub busy: f64,
     /// Simulated seconds the wire carried host bytes.
@@ -61,7 +67,6 @@ impl Wire {
     /// A device with a `cap`-byte buffer at `baud`.
     pub fn new(opts: SimOptions, cap: usize, baud: u32) -> Self {
         Wire {
-            opts,
             byte_time: 10.0 / f64::from(baud.max(1)),
             wire: VecDeque::new(),
             wire_free: 0.0,
@@ -72,6 +77,8 @@ impl Wire {
             executed: Vec::new(),
             exec_free: 0.0,
             out: VecDeque::new(),
+            line_free: 0.0,
+            turnaround: opts.turnaround_s.max(0.0),
             busy: 0.0,
             wire_busy: 0.0,
             first_byte: None,
@@ -80,6 +87,7 @@ impl Wire {
             storm_until: 0.0,
             halted: false,
             boot_until: 0.0,
+            opts,
         }
     }
 
@@ -88,9 +96,25 @@ impl Wire {
         self.cap.saturating_sub(self.input.len())
     }
 
-    /// Send `bytes` at time `t`.
-    pub fn reply(&mut self, t: f64, bytes: &[u8]) {
-        self.out.push_back((t, bytes.to_vec()));
+    /// Send `bytes`, ready at time `t`: on the one outgoing line after
+    /// the reply before it (and the turnaround delay), each byte taking
+    /// its time at the baud. Returns when the last byte has gone.
+    pub fn reply(&mut self, t: f64, bytes: &[u8]) -> f64 {
+        let start = (t + self.turnaround).max(self.line_free);
+        let done = start + bytes.len() as f64 * self.byte_time;
+        self.line_free = done;
+        self.out.push_back((done, bytes.to_vec()));
+        done
+    }
+
+    /// A flow-control byte (XON, XOFF, ACK) ready at `t`: on the same line,
+    /// after the reply being sent, but without the turnaround delay.
+    pub fn control(&mut self, t: f64, b: u8) -> f64 {
+        let start = t.max(self.line_free);
+        let done = start + self.byte_time;
+        self.line_free = done;
+        self.out.push_back((done, vec![b]));
+        done
     }
 
     /// A byte arrives at `t`: counted; whether the device takes it (not
@@ -142,6 +166,7 @@ impl Wire {
         self.input.clear();
         self.exec_free = t;
         self.out.clear();
+        self.line_free = t;
         (t, moving)
     }
 }
