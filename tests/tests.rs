@@ -26,6 +26,7 @@ mod grbl_firmware;
 mod hidden;
 mod link_cli;
 mod link_faults;
+mod link_hpgl_timing;
 mod link_journal;
 mod link_replies;
 mod link_stream;

@@ -1,0 +1,189 @@
+//! The HP-GL link against a plotter with the real plotter's timing
+//! (`simdev`'s HP-GL model): device-control instructions answered on
+//! arrival, output instructions when the parser executes them, every
+//! answer taking its time on the one outgoing line, an output request that
+//! overlaps an answer refused with `ESC.E` 10. The job is the 18-frame
+//! contact sheet a user makes with `ovoid render DECK --tile 6x3 --format
+//! hpgl --device hp7475a`; what the plotter drew is compared, stroke by
+//! stroke and in order, with the job's own moves.
+
+use std::path::Path;
+use std::time::Duration;
+
+use crate::util::link::*;
+use crate::util::{ovoid_in, profile, repo, text};
+use ovoid::device::{Job, Protocol};
+use ovoid::link::file::file_job;
+use ovoid::link::{CancelToken, HpglHandshake, Journal, Plan, Progress};
+use ovoid::simdev::{DEFAULT_PARSE_RATE, Faults, OutputOverlap, PauseKind, SimOptions, SimResult};
+
+const SPEED: f64 = 200.0;
+
+/// The 18-frame contact sheet, written by the binary as a user writes it.
+pub fn contact_sheet(dir: &Path) -> Job {
+    let out = dir.join("sheet");
+    let deck = repo().join("decks/walk.deck");
+    let deck = deck.to_str().expect("utf-8 path");
+    let o = out.to_str().expect("utf-8 path");
+    let args = [
+        "render", deck, "--frames", "1-18", "--tile", "6x3", "--format", "hpgl", "--device",
+        "hp7475a", "-o", o,
+    ];
+    let r = ovoid_in(&args, dir);
+    assert!(r.status.success(), "{}", text(&r.stderr));
+    // 18 frames in 6x3 cells are one sheet, written as one file.
+    let bytes = std::fs::read(dir.join("sheet.hpgl")).expect("the sheet is written");
+    file_job(&bytes, Protocol::Hpgl)
+}
+
+/// The simulated 7475A: `overlap` as given, the rest its defaults.
+pub fn plotter(overlap: OutputOverlap, faults: Faults) -> SimOptions {
+    SimOptions {
+        speed: SPEED,
+        overlap,
+        faults,
+        ..SimOptions::default()
+    }
+}
+
+/// Check that the run completed and the plotter drew every stroke of the
+/// job, in order, nothing lost, no overflow.
+pub fn assert_whole(what: &str, job: &Job, r: Result<(), String>, d: &SimResult) {
+    let p = profile("hp7475a");
+    if let Err(e) = r {
+        panic!(
+            "{what}: {e} ({} of {} strokes drawn; device: {:?})",
+            strokes(&d.report.record).len(),
+            job.strokes,
+            d.faults_fired
+        );
+    }
+    assert_eq!(d.overflows, 0, "{what}: buffer overflow");
+    let want = expected(job, &p);
+    let got = strokes(&d.report.record);
+    assert_eq!(got.len(), want.len(), "{what}: strokes drawn");
+    assert!(
+        got == want,
+        "{what}: the strokes drawn differ from the job's"
+    );
+}
+
+/// Everything the link said in words.
+#[derive(Default)]
+struct Notes(Vec<String>);
+
+impl Progress for Notes {
+    fn note(&mut self, message: &str) {
+        self.0.push(message.to_string());
+    }
+}
+
+#[test]
+fn contact_sheet_in_query_mode_against_answers_queued_on_one_line() {
+    // Issue item 1: an ESC.B answered between two sync answers was taken
+    // for the OE answer ("HP-GL error 961").
+    let dir = tempfile::tempdir().expect("tempdir");
+    let job = contact_sheet(dir.path());
+    let p = profile("hp7475a");
+    let so = stream_opts(HpglHandshake::Query, None);
+    // Parsers of several speeds: when the sync answers leave the plotter
+    // relative to the ESC.B queries differs.
+    for rate in [DEFAULT_PARSE_RATE, 4000.0, 1500.0] {
+        let sim = SimOptions {
+            parse_rate: rate,
+            ..plotter(OutputOverlap::Queued, Faults::default())
+        };
+        let (r, d) = run_fresh(&job, &p, sim, &so);
+        assert_whole(
+            &format!("query, queued answers, parse rate {rate}"),
+            &job,
+            r.map(|_| ()).map_err(|s| s.error.to_string()),
+            &d,
+        );
+    }
+}
+
+#[test]
+fn contact_sheet_with_every_handshake_against_overlaps_refused() {
+    // Issue item 1: the real plotter refuses an output request while an
+    // answer is still on the line; the sync point's second output
+    // instruction was lost and the link timed out with 0 strokes drawn.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let job = contact_sheet(dir.path());
+    let p = profile("hp7475a");
+    for hs in [
+        HpglHandshake::Query,
+        HpglHandshake::XonXoff,
+        HpglHandshake::EnqAck,
+    ] {
+        let so = stream_opts(hs, None);
+        let (r, d) = run_fresh(
+            &job,
+            &p,
+            plotter(OutputOverlap::Refused, Faults::default()),
+            &so,
+        );
+        let what = format!("{hs:?}, overlaps refused");
+        assert_whole(
+            &what,
+            &job,
+            r.map(|_| ()).map_err(|s| s.error.to_string()),
+            &d,
+        );
+        assert!(
+            !d.faults_fired.iter().any(|f| f.contains("refused")),
+            "{what}: the link made an output request overlap another: {:?}",
+            d.faults_fired
+        );
+    }
+}
+
+#[test]
+fn a_pause_at_the_plotter_is_waited_out_and_said_in_words() {
+    // VIEW pressed, then the paper lever raised, each for longer than the
+    // link's timeout: the plotter still answers ESC.O, so the link waits,
+    // says why, and finishes.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let job = contact_sheet(dir.path());
+    let p = profile("hp7475a");
+    for (kind, words) in [
+        (PauseKind::View, "VIEW"),
+        (PauseKind::PaperLever, "paper lever"),
+    ] {
+        let mut so = stream_opts(HpglHandshake::Query, None);
+        so.timeout = Duration::from_millis(800);
+        let faults = Faults {
+            pause_after: Some(job.bytes.len() as u64 / 3),
+            pause_ms: Some(2500),
+            pause_kind: kind,
+            ..Faults::default()
+        };
+        let mut notes = Notes::default();
+        let (r, d) = run_with(
+            &job,
+            &p,
+            plotter(OutputOverlap::Refused, faults),
+            &so,
+            &Plan::full(),
+            Journal::new(&job, &p.name),
+            &mut notes,
+            &CancelToken::new(),
+        );
+        let what = format!("{kind:?} pause");
+        assert_whole(
+            &what,
+            &job,
+            r.map(|_| ()).map_err(|s| s.error.to_string()),
+            &d,
+        );
+        assert!(
+            d.faults_fired.iter().any(|f| f.starts_with("pause")),
+            "{what}: the pause never began"
+        );
+        assert!(
+            notes.0.iter().any(|n| n.contains(words)),
+            "{what}: not said in words: {:?}",
+            notes.0
+        );
+    }
+}
