@@ -140,9 +140,9 @@ fn contact_sheet_with_every_handshake_against_overlaps_refused() {
 
 #[test]
 fn a_pause_at_the_plotter_is_waited_out_and_said_in_words() {
-    // VIEW pressed, then the paper lever raised, each for longer than the
-    // link's timeout: the plotter still answers ESC.O, so the link waits,
-    // says why, and finishes.
+    // The paper lever left raised (or VIEW pressed) as the job starts, for
+    // longer than the link's timeout: the plotter still answers ESC.O, so
+    // the link waits, says why, and finishes.
     let dir = tempfile::tempdir().expect("tempdir");
     let job = contact_sheet(dir.path());
     let p = profile("hp7475a");
@@ -153,7 +153,7 @@ fn a_pause_at_the_plotter_is_waited_out_and_said_in_words() {
         let mut so = stream_opts(HpglHandshake::Query, None);
         so.timeout = Duration::from_millis(800);
         let faults = Faults {
-            pause_after: Some(job.bytes.len() as u64 / 3),
+            pause_after: Some(40),
             pause_ms: Some(2500),
             pause_kind: kind,
             ..Faults::default()

@@ -69,7 +69,7 @@ pub struct SimDeviceArgs {
     pub parse_rate: f64,
     /// HP-GL: an output request while an answer is still being sent is
     /// refused (ESC.E 10, as the real plotter) or queued.
-    #[arg(long, value_enum, default_value_t = OverlapArg::Queued)]
+    #[arg(long, value_enum, default_value_t = OverlapArg::Refused)]
     pub overlap: OverlapArg,
     /// Delay before every reply (the plotter's turnaround delay).
     #[arg(long, value_name = "MS", default_value_t = 0.0)]

@@ -26,6 +26,16 @@ pub enum LinkError {
         /// What it was waiting for.
         waiting: String,
     },
+    /// The device answers but makes no room for more bytes (its buffer
+    /// reports too little free, XOFF held, no ACK) for longer than the
+    /// timeout, and reports no pause that would explain it.
+    #[error("the device took no more bytes for {seconds:.1} s: waiting for {waiting}")]
+    Stalled {
+        /// How long the link waited.
+        seconds: f64,
+        /// What it was waiting for.
+        waiting: String,
+    },
     /// The device reported an error.
     #[error("the device reported {code}: {meaning}")]
     Device {

@@ -1,5 +1,5 @@
 //! HP-GL flow control: software checking (`ESC.B`), Xon/Xoff, ENQ/ACK and
-//! hardwire, with `OA;OE;` sync points.
+//! hardwire, with `OE;` sync points and one reply outstanding at a time.
 //!
 //! * Query (default): before a command that may not fit, ask `ESC.B` (free
 //!   bytes, answered on receipt) and send at most that many bytes; a long
@@ -11,14 +11,32 @@
 //! * Hardwire: `ESC.@;1:`; the plotter's DTR is wired to the host's CTS and
 //!   the port uses RTS/CTS flow control (not testable on a pty).
 //!
-//! A sync point is `OA;OE;`: the plotter answers `OA` only once the moves
-//! before it are done, and `OE` reports the last HP-GL error. Replies are
-//! told apart by shape: `OA` has commas; the single number right after an
-//! `OA` reply is the `OE`; any other single number answers the one
-//! immediate query (`ESC.B` or `ESC.E`) outstanding.
+//! **One reply outstanding, by construction.** The plotter has one
+//! outgoing line; device-control answers (`ESC.B`, `ESC.E`, `ESC.O`) come
+//! on arrival, an output instruction's answer when the parser executes it,
+//! and an output request that comes while another answer is pending is
+//! refused (`ESC.E` 10, its answer lost). So every request — `ESC.B`,
+//! `ESC.E`, `ESC.O`, the sync's output instruction, ENQ — takes the one
+//! reply slot and is sent only once the answer before it has come: a reply
+//! always answers the request in the slot, whatever its shape and timing.
+//!
+//! **The sync point is `OE;`**, one output instruction: the plotter
+//! executes its instructions in order, so `OE` is answered only once the
+//! moves before it are done, and its answer is the last HP-GL error — "drawn"
+//! and "drawn without error" from one answer (`OA;OE;` was two output
+//! instructions back to back, the second refused while the first's answer
+//! was on the line). A sync confirms every stroke before it. In query mode,
+//! while a sync's answer is due the link keeps sending within the room the
+//! last `ESC.B` reported, and asks again only once the answer has come.
+//!
+//! **Room that does not come is a stall.** When the plotter reports too
+//! little room for the next block, the link asks `ESC.O`: a pause (VIEW
+//! pressed, paper lever raised) is waited out and said in words; room that
+//! stays short for longer than the timeout with no pause reported (a
+//! plotter that stopped taking bytes) stops the job with
+//! [`LinkError::Stalled`], as a fault does.
 
-use std::collections::VecDeque;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use super::driver::{Driver, Wait, read_replies};
 use super::error::LinkError;
@@ -41,16 +59,42 @@ pub enum HpglHandshake {
 /// The sync point (see [`crate::protocol::hpgl::LINK_SYNC`]).
 pub use crate::protocol::hpgl::LINK_SYNC as SYNC;
 use crate::protocol::hpgl::{
-    ABORT_GRAPHICS, ACK, ENQ, QUERY_FREE, QUERY_IO_ERROR, RESET_HANDSHAKE, set_enq_ack,
-    set_hardwire, set_xon_xoff,
+    ABORT_GRAPHICS, ACK, ENQ, QUERY_FREE, QUERY_IO_ERROR, QUERY_STATUS, RESET_HANDSHAKE,
+    STATUS_LEVER, STATUS_VIEW, set_enq_ack, set_hardwire, set_xon_xoff,
 };
 pub use crate::protocol::hpgl::{error_meaning, io_error_meaning};
 
+/// What the one outstanding request waits for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Immediate {
+enum Request {
+    /// `ESC.B`: free bytes.
     Space,
+    /// `ESC.E`: the last I/O error.
     IoError,
+    /// `ESC.O`: extended status.
+    Status,
+    /// The sync's `OE`: tag confirmed when it comes.
+    Sync(usize),
+    /// ENQ: the ACK.
+    Ack,
 }
+
+impl Request {
+    fn waiting(self) -> &'static str {
+        match self {
+            Request::Space => "the plotter's answer to ESC.B (free buffer space)",
+            Request::IoError => "the plotter's answer to ESC.E (I/O error)",
+            Request::Status => "the plotter's answer to ESC.O (status)",
+            Request::Sync(_) => "the plotter's answer to the sync point's OE",
+            Request::Ack => "the plotter's ACK to ENQ",
+        }
+    }
+}
+
+/// How long to wait between two `ESC.B` that showed too little room.
+const ROOM_POLL: Duration = Duration::from_millis(2);
+/// How often a paused plotter is asked whether it goes on.
+const PAUSE_POLL: Duration = Duration::from_millis(50);
 
 /// An HP-GL driver.
 #[derive(Debug)]
@@ -58,18 +102,26 @@ pub struct Hpgl {
     mode: HpglHandshake,
     buffer: usize,
     block: usize,
-    /// Query: bytes known free in the plotter's buffer.
+    /// Query: bytes known free in the plotter's buffer (the last `ESC.B`
+    /// answer less what was sent since).
     free: usize,
     /// ENQ/ACK: bytes sent since the last ACK.
     credit: usize,
-    /// Sync points outstanding, and whether their `OA` reply came.
-    syncs: VecDeque<(usize, bool)>,
-    immediate: Option<Immediate>,
+    /// The one request outstanding.
+    slot: Option<Request>,
+    /// Answers to the immediate queries, once they came.
     space: Option<usize>,
+    status: Option<u32>,
+    /// The pause the plotter last reported (`ESC.O` bits), for the notes.
+    paused: u32,
+    /// Since when the link has waited for room, and the most room seen
+    /// meanwhile (progress resets the clock).
+    short_since: Option<(Instant, usize)>,
+    notes: Vec<String>,
     cancel: CancelToken,
     done: Vec<usize>,
-    acked: bool,
-    waiting_ack: bool,
+    /// Sync points sent and not yet confirmed (0 or 1).
+    pending: usize,
 }
 
 impl Hpgl {
@@ -81,13 +133,15 @@ impl Hpgl {
             block: (buffer / 2).clamp(16, 255),
             free: 0,
             credit: 0,
-            syncs: VecDeque::new(),
-            immediate: None,
+            slot: None,
             space: None,
+            status: None,
+            paused: 0,
+            short_since: None,
+            notes: Vec::new(),
             cancel,
             done: Vec::new(),
-            acked: false,
-            waiting_ack: false,
+            pending: 0,
         }
     }
 
@@ -103,40 +157,38 @@ impl Hpgl {
         v
     }
 
+    /// A reply line: the answer to the request in the slot.
     fn handle(&mut self, line: &str) -> Result<(), LinkError> {
-        if line.contains(',') {
-            // OA reply.
-            match self.syncs.iter_mut().find(|s| !s.1) {
-                Some(s) => s.1 = true,
-                None => return Err(LinkError::Garbage(line.to_string())),
-            }
-            return Ok(());
+        let garbage = || LinkError::Garbage(line.to_string());
+        let Some(req) = self.slot else {
+            return Err(garbage());
+        };
+        if req == Request::Ack {
+            // ENQ/ACK is answered by a byte, never a line.
+            return Err(garbage());
         }
-        let n: u32 = line
-            .parse()
-            .map_err(|_| LinkError::Garbage(line.to_string()))?;
-        if self.syncs.front().is_some_and(|s| s.1) {
-            let (tag, _) = self.syncs.pop_front().unwrap_or((0, true));
-            if n != 0 {
+        let n: u32 = line.parse().map_err(|_| garbage())?;
+        self.slot = None;
+        match req {
+            Request::Space => self.space = Some(n as usize),
+            Request::Status => self.status = Some(n),
+            Request::IoError if n != 0 => {
                 return Err(LinkError::Device {
-                    code: format!("HP-GL error {n}"),
-                    meaning: error_meaning(n).to_string(),
+                    code: format!("HP-GL I/O error {n}"),
+                    meaning: io_error_meaning(n).to_string(),
                 });
             }
-            self.done.push(tag);
-            return Ok(());
-        }
-        match self.immediate.take() {
-            Some(Immediate::Space) => self.space = Some(n as usize),
-            Some(Immediate::IoError) => {
+            Request::IoError | Request::Ack => {}
+            Request::Sync(tag) => {
+                self.pending = 0;
                 if n != 0 {
                     return Err(LinkError::Device {
-                        code: format!("HP-GL I/O error {n}"),
-                        meaning: io_error_meaning(n).to_string(),
+                        code: format!("HP-GL error {n}"),
+                        meaning: error_meaning(n).to_string(),
                     });
                 }
+                self.done.push(tag);
             }
-            None => return Err(LinkError::Garbage(line.to_string())),
         }
         Ok(())
     }
@@ -147,43 +199,135 @@ impl Hpgl {
 
     fn poll_with(&mut self, io: &mut Io, wait: Wait) -> Result<(), LinkError> {
         read_replies(io, &self.cancel, wait)?;
-        if self.mode == HpglHandshake::EnqAck {
-            while io.take_byte(ACK) {
-                self.credit = 0;
-                self.acked = true;
-            }
+        if self.slot == Some(Request::Ack) && io.take_byte(ACK) {
+            self.slot = None;
+            self.credit = 0;
         }
         while let Some(line) = io.next_line() {
             self.handle(&line)?;
         }
-        if !self.syncs.is_empty() || self.immediate.is_some() || self.waiting_ack {
-            io.check_silence("a reply from the plotter")?;
+        if let Some(req) = self.slot {
+            io.check_silence(req.waiting())?;
         }
         Ok(())
     }
 
-    fn query(&mut self, io: &mut Io, q: Immediate) -> Result<(), LinkError> {
-        while self.immediate.is_some() {
-            self.poll_once(io)?;
-        }
-        io.write_all(match q {
-            Immediate::Space => QUERY_FREE,
-            Immediate::IoError => QUERY_IO_ERROR,
-        })?;
-        if self.syncs.is_empty() {
-            io.expect_reply();
-        }
-        self.immediate = Some(q);
-        while self.immediate.is_some() {
+    /// Wait until the slot is free.
+    fn wait_slot(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        while self.slot.is_some() {
             self.poll_once(io)?;
         }
         Ok(())
+    }
+
+    /// Put `req` in the free slot and send its bytes.
+    fn request(&mut self, io: &mut Io, req: Request, bytes: &[u8]) -> Result<(), LinkError> {
+        self.wait_slot(io)?;
+        // Registered first: the answer may come while the bytes go out.
+        self.slot = Some(req);
+        io.expect_reply();
+        io.write_all(bytes)
+    }
+
+    /// Ask an immediate query and wait for its answer.
+    fn query(&mut self, io: &mut Io, req: Request, bytes: &[u8]) -> Result<(), LinkError> {
+        self.request(io, req, bytes)?;
+        self.wait_slot(io)
     }
 
     fn free_space(&mut self, io: &mut Io) -> Result<usize, LinkError> {
         self.space = None;
-        self.query(io, Immediate::Space)?;
+        self.query(io, Request::Space, QUERY_FREE)?;
         Ok(self.space.unwrap_or(0))
+    }
+
+    /// Ask `ESC.O` (the slot free); returns the pause bits (VIEW, paper
+    /// lever), telling a change in words.
+    fn pause_status(&mut self, io: &mut Io) -> Result<u32, LinkError> {
+        self.status = None;
+        self.query(io, Request::Status, QUERY_STATUS)?;
+        let pause = self.status.unwrap_or(0) & (STATUS_VIEW | STATUS_LEVER);
+        if pause != self.paused {
+            self.paused = pause;
+            self.notes.push(if pause & STATUS_LEVER != 0 {
+                "the plotter's paper lever is raised (pinch wheels up): waiting for it to be lowered"
+                    .to_string()
+            } else if pause & STATUS_VIEW != 0 {
+                "VIEW is pressed on the plotter: waiting for it to be pressed again".to_string()
+            } else {
+                "the plotter goes on".to_string()
+            });
+        }
+        Ok(pause)
+    }
+
+    /// Before a sync point, while no answer is due: a plotter that reports
+    /// a pause is waited for (it answers `ESC.O` meanwhile, so it is there).
+    /// Once the sync's `OE` is sent, no query can go until it is answered.
+    fn wait_out_pause(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        while self.pause_status(io)? != 0 {
+            super::driver::check_immediate(&self.cancel)?;
+            std::thread::sleep(PAUSE_POLL);
+        }
+        Ok(())
+    }
+
+    /// The room (or ACK) for the next block has not come: ask the plotter's
+    /// status; a pause is waited out and said in words, a shortage longer
+    /// than the timeout with no pause is a stall. `room` is the room the
+    /// plotter last reported (query mode), for progress.
+    fn short_of_room(&mut self, io: &mut Io, room: usize, need: usize) -> Result<(), LinkError> {
+        let pause = self.pause_status(io)?;
+        let now = Instant::now();
+        match self.short_since {
+            // Paused, or the room grew: not stalled.
+            _ if pause != 0 => self.short_since = Some((now, room)),
+            Some((_, best)) if room > best => self.short_since = Some((now, room)),
+            None => self.short_since = Some((now, room)),
+            Some((since, _)) if since.elapsed() > io.timeout => {
+                return Err(LinkError::Stalled {
+                    seconds: since.elapsed().as_secs_f64(),
+                    waiting: format!(
+                        "room in the plotter's buffer for {need} bytes (it reports {room} free, \
+                         and no pause)"
+                    ),
+                });
+            }
+            Some(_) => {}
+        }
+        std::thread::sleep(ROOM_POLL);
+        Ok(())
+    }
+
+    /// ENQ/ACK: before `len` more bytes that would pass the block, ENQ
+    /// and wait for the ACK (a byte: nothing else can be taken for it).
+    /// No ACK within the timeout is a stall.
+    fn enq_room(&mut self, io: &mut Io, len: usize) -> Result<(), LinkError> {
+        if self.credit + len <= self.block {
+            return Ok(());
+        }
+        self.request(io, Request::Ack, &[ENQ])?;
+        let asked = Instant::now();
+        while self.slot.is_some() {
+            read_replies(io, &self.cancel, Wait::ForReply)?;
+            if io.take_byte(ACK) {
+                self.slot = None;
+                self.credit = 0;
+            }
+            if let Some(line) = io.next_line() {
+                return Err(LinkError::Garbage(line));
+            }
+            if self.slot.is_some() && asked.elapsed() > io.timeout {
+                return Err(LinkError::Stalled {
+                    seconds: asked.elapsed().as_secs_f64(),
+                    waiting: format!(
+                        "the plotter's ACK to ENQ (room for a block of {} bytes)",
+                        self.block
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     fn write_block(&mut self, io: &mut Io, chunk: &[u8]) -> Result<(), LinkError> {
@@ -195,12 +339,20 @@ impl Hpgl {
                 let mut rest = chunk;
                 while !rest.is_empty() {
                     let need = rest.len().min(self.block);
-                    while self.free < need {
+                    if self.free < need {
+                        if self.slot.is_some() {
+                            // An answer is due: no query until it has come.
+                            self.poll_once(io)?;
+                            continue;
+                        }
                         self.free = self.free_space(io)?;
                         if self.free < need {
-                            std::thread::sleep(Duration::from_millis(2));
+                            let room = self.free;
+                            self.short_of_room(io, room, need)?;
+                            continue;
                         }
                     }
+                    self.short_since = None;
                     let n = rest.len().min(self.free);
                     io.write_all(&rest[..n])?;
                     self.free -= n;
@@ -208,20 +360,18 @@ impl Hpgl {
                 }
             }
             HpglHandshake::EnqAck => {
-                if self.credit + chunk.len() > self.block {
-                    self.acked = false;
-                    self.waiting_ack = true;
-                    io.write_all(&[ENQ])?;
-                    io.expect_reply();
-                    while !self.acked {
-                        self.poll_once(io)?;
-                    }
-                    self.waiting_ack = false;
-                }
+                self.enq_room(io, chunk.len())?;
                 io.write_all(chunk)?;
                 self.credit += chunk.len();
             }
-            HpglHandshake::XonXoff | HpglHandshake::Hardwire => io.write_all(chunk)?,
+            HpglHandshake::XonXoff | HpglHandshake::Hardwire => {
+                io.write_all(chunk).map_err(|e| match e {
+                    LinkError::Timeout { seconds, waiting } => {
+                        LinkError::Stalled { seconds, waiting }
+                    }
+                    e => e,
+                })?
+            }
         }
         Ok(())
     }
@@ -234,7 +384,7 @@ impl Driver for Hpgl {
         // The plotter answers ESC.B whatever the handshake: it shows that
         // it is there and how much room it has.
         self.free = self.free_space(io)?;
-        self.query(io, Immediate::IoError)?;
+        self.query(io, Request::IoError, QUERY_IO_ERROR)?;
         Ok(())
     }
 
@@ -250,12 +400,26 @@ impl Driver for Hpgl {
     }
 
     fn sync(&mut self, io: &mut Io, tag: usize) -> Result<(), LinkError> {
-        if self.syncs.is_empty() {
-            io.expect_reply();
+        self.wait_slot(io)?;
+        self.wait_out_pause(io)?;
+        // The sync's own bytes need room like any others.
+        if self.mode == HpglHandshake::Query {
+            while self.free < SYNC.len() {
+                self.wait_slot(io)?;
+                self.free = self.free_space(io)?;
+                if self.free < SYNC.len() {
+                    let room = self.free;
+                    self.short_of_room(io, room, SYNC.len())?;
+                }
+            }
+            self.free -= SYNC.len();
+        } else if self.mode == HpglHandshake::EnqAck {
+            self.enq_room(io, SYNC.len())?;
         }
-        // Registered first: the reply may come while the bytes go out.
-        self.syncs.push_back((tag, false));
-        self.send(io, SYNC)
+        self.request(io, Request::Sync(tag), SYNC)?;
+        self.credit += SYNC.len();
+        self.pending = 1;
+        self.poll_with(io, Wait::ArrivedOnly)
     }
 
     fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: Wait) -> Result<(), LinkError> {
@@ -265,14 +429,16 @@ impl Driver for Hpgl {
     }
 
     fn pending(&self) -> usize {
-        self.syncs.len()
+        self.pending
+    }
+
+    fn take_notes(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.notes)
     }
 
     fn finish(&mut self, io: &mut Io) -> Result<(), LinkError> {
-        while !self.syncs.is_empty() {
-            self.poll_once(io)?;
-        }
-        self.query(io, Immediate::IoError)
+        self.wait_slot(io)?;
+        self.query(io, Request::IoError, QUERY_IO_ERROR)
     }
 
     fn abort(&mut self, io: &mut Io, _pen_up: &[u8]) {

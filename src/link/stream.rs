@@ -294,6 +294,7 @@ pub fn stream_job(
                     | LinkError::Garbage(_)
                     | LinkError::Device { .. }
                     | LinkError::Timeout { .. }
+                    | LinkError::Stalled { .. }
                     | LinkError::Journal { .. }
             ) {
                 s.driver.abort(s.io, &pen_up);

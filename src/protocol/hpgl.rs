@@ -24,10 +24,12 @@
 
 use std::fmt;
 
-/// The sync point the link sends: the plotter answers `OA` only once the
-/// moves before it are done, and `OE` reports the last HP-GL error, so the
-/// link learns both "drawn" and "drawn without error" from one point.
-pub const LINK_SYNC: &[u8] = b"OA;OE;";
+/// The sync point the link sends: one output instruction, which the
+/// plotter executes in order after the moves before it, and whose answer
+/// is the last HP-GL error — "drawn" and "drawn without error" from one
+/// answer. (Two output instructions in a row, `OA;OE;`, overlap: the
+/// plotter refuses the second while the first's answer is on the line.)
+pub const LINK_SYNC: &[u8] = b"OE;";
 
 /// The sync point written into a job (between sheets and at its end): an
 /// output instruction the plotter answers once it has finished the moves
@@ -54,6 +56,18 @@ pub const ACK: u8 = 0x06;
 pub const QUERY_FREE: &[u8] = b"\x1b.B";
 /// `ESC.E`: the last I/O error, cleared by the query.
 pub const QUERY_IO_ERROR: &[u8] = b"\x1b.E";
+/// `ESC.O`: extended status (answered on receipt): [`STATUS_EMPTY`],
+/// [`STATUS_VIEW`], [`STATUS_LEVER`] added up.
+pub const QUERY_STATUS: &[u8] = b"\x1b.O";
+/// `ESC.O` bit 3: the buffer is empty (7470A interfacing manual, `ESC.O`).
+pub const STATUS_EMPTY: u32 = 8;
+/// `ESC.O` bit 4: VIEW pressed, graphics suspended.
+pub const STATUS_VIEW: u32 = 16;
+/// `ESC.O` bit 5: the paper lever and pinch wheels raised, graphics
+/// suspended.
+pub const STATUS_LEVER: u32 = 32;
+/// `ESC.E` 10: an output request came while another was being processed.
+pub const IO_ERROR_OVERLAP: u32 = 10;
 /// `ESC.K`: abort graphics (discard the buffer).
 pub const ABORT_GRAPHICS: &[u8] = b"\x1b.K";
 /// `ESC.R`: reset the handshake configuration.

@@ -28,7 +28,10 @@ use super::device::Firmware;
 use super::wire::{Reset, Wire};
 use super::{OutputOverlap, PauseKind};
 use crate::device::DeviceProfile;
-use crate::protocol::hpgl::{ACK, At, ENQ, EscLexer, EscStep, Lexer, Token, XOFF, XON};
+use crate::protocol::hpgl::{
+    ACK, At, ENQ, EscLexer, EscStep, IO_ERROR_OVERLAP, Lexer, STATUS_EMPTY, STATUS_LEVER,
+    STATUS_VIEW, Token, XOFF, XON,
+};
 use crate::sim::hpgl::HpglPlotter;
 use crate::sim::{SimReport, default_placement};
 
@@ -36,16 +39,6 @@ use crate::sim::{SimReport, default_placement};
 const OUTPUT: &[&[u8; 2]] = &[
     b"OA", b"OC", b"OE", b"OF", b"OH", b"OI", b"OP", b"OS", b"OW",
 ];
-
-/// `ESC.O` bits (7470A interfacing manual): the buffer empty, VIEW
-/// pressed, the paper lever raised.
-const STATUS_EMPTY: u32 = 8;
-const STATUS_VIEW: u32 = 16;
-const STATUS_LEVER: u32 = 32;
-
-/// The `ESC.E` error of an output request refused while an answer is
-/// still being sent.
-const IO_OVERLAP: u32 = 10;
 
 /// The parser and executor side.
 #[derive(Debug)]
@@ -96,7 +89,7 @@ impl Output {
     fn refuses(&mut self, w: &mut Wire, t: f64, what: &str) -> bool {
         let busy = !self.pending.is_empty() || t < self.busy_until;
         if busy && self.overlap == OutputOverlap::Refused {
-            self.io_error = IO_OVERLAP;
+            self.io_error = IO_ERROR_OVERLAP;
             w.fired.push(format!(
                 "{what} refused at {t:.4} s: another answer was still pending (ESC.E 10)"
             ));

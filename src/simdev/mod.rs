@@ -132,7 +132,7 @@ impl Default for SimOptions {
             chatty: false,
             start_in_alarm: false,
             parse_rate: DEFAULT_PARSE_RATE,
-            overlap: OutputOverlap::Queued,
+            overlap: OutputOverlap::Refused,
             turnaround_s: 0.0,
         }
     }
