@@ -153,7 +153,7 @@ fn a_pause_at_the_plotter_is_waited_out_and_said_in_words() {
         let mut so = stream_opts(HpglHandshake::Query, None);
         so.timeout = Duration::from_millis(800);
         let faults = Faults {
-            pause_after: Some(40),
+            pause_after: Some(18),
             pause_ms: Some(2500),
             pause_kind: kind,
             ..Faults::default()

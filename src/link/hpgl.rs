@@ -122,6 +122,8 @@ pub struct Hpgl {
     done: Vec<usize>,
     /// Sync points sent and not yet confirmed (0 or 1).
     pending: usize,
+    /// Whether a sync point has been sent in this run.
+    synced: bool,
 }
 
 impl Hpgl {
@@ -142,6 +144,7 @@ impl Hpgl {
             cancel,
             done: Vec::new(),
             pending: 0,
+            synced: false,
         }
     }
 
@@ -261,9 +264,9 @@ impl Hpgl {
         Ok(pause)
     }
 
-    /// Before a sync point, while no answer is due: a plotter that reports
-    /// a pause is waited for (it answers `ESC.O` meanwhile, so it is there).
-    /// Once the sync's `OE` is sent, no query can go until it is answered.
+    /// While no answer is due: a plotter that reports a pause is waited for
+    /// (it answers `ESC.O` meanwhile, so it is there). Once a sync's `OE`
+    /// is sent, no query can go until it is answered.
     fn wait_out_pause(&mut self, io: &mut Io) -> Result<(), LinkError> {
         while self.pause_status(io)? != 0 {
             super::driver::check_immediate(&self.cancel)?;
@@ -341,8 +344,16 @@ impl Hpgl {
                     let need = rest.len().min(self.block);
                     if self.free < need {
                         if self.slot.is_some() {
-                            // An answer is due: no query until it has come.
-                            self.poll_once(io)?;
+                            // An answer is due: no query until it has
+                            // come; meanwhile what fits goes.
+                            if self.free > 0 {
+                                let n = rest.len().min(self.free);
+                                io.write_all(&rest[..n])?;
+                                self.free -= n;
+                                rest = &rest[n..];
+                            } else {
+                                self.poll_once(io)?;
+                            }
                             continue;
                         }
                         self.free = self.free_space(io)?;
@@ -401,8 +412,18 @@ impl Driver for Hpgl {
 
     fn sync(&mut self, io: &mut Io, tag: usize) -> Result<(), LinkError> {
         self.wait_slot(io)?;
-        self.wait_out_pause(io)?;
-        // The sync's own bytes need room like any others.
+        if !self.synced {
+            // Before the first answer that can take long: a plotter left
+            // paused (paper lever up, VIEW) as the job starts.
+            self.wait_out_pause(io)?;
+            self.synced = true;
+        }
+        // The sync's own bytes need room like any others; and once its OE is
+        // sent no query can go until it is answered, so the room is
+        // refreshed now when much of it is used up.
+        if self.mode == HpglHandshake::Query && self.free < self.buffer / 2 {
+            self.free = self.free_space(io)?;
+        }
         if self.mode == HpglHandshake::Query {
             while self.free < SYNC.len() {
                 self.wait_slot(io)?;

@@ -324,6 +324,10 @@ impl Exec {
 
 impl Firmware for Hpgl {
     fn receive(&mut self, w: &mut Wire, b: u8, t: f64) {
+        if w.halted {
+            // Reset for good: it takes nothing more.
+            return;
+        }
         // The parser first catches up with the time this byte arrives, so
         // that answers go on the line.in the order they are made.
         self.execute(w, t);
@@ -377,6 +381,9 @@ impl Firmware for Hpgl {
     }
 
     fn execute(&mut self, w: &mut Wire, now: f64) {
+        if w.halted {
+            return;
+        }
         // The plotter parses its buffer a byte at a time, one instruction
         // ahead of the one executing; a complete instruction is executed
         // once the one before it is done.
