@@ -14,7 +14,7 @@ use crate::util::link::*;
 use crate::util::{ovoid_in, profile, repo, text};
 use ovoid::device::{Job, Protocol};
 use ovoid::link::file::file_job;
-use ovoid::link::{CancelToken, HpglHandshake, Journal, Plan, Progress};
+use ovoid::link::{CancelToken, HpglHandshake, Journal, LinkError, Plan, Progress};
 use ovoid::simdev::{DEFAULT_PARSE_RATE, Faults, OutputOverlap, PauseKind, SimOptions, SimResult};
 
 const SPEED: f64 = 200.0;
@@ -184,6 +184,79 @@ fn a_pause_at_the_plotter_is_waited_out_and_said_in_words() {
             notes.0.iter().any(|n| n.contains(words)),
             "{what}: not said in words: {:?}",
             notes.0
+        );
+    }
+}
+
+/// An HP-GL file as other programs write it: one `PD` through `points`
+/// points, far longer than the plotter's buffer.
+fn one_long_stroke(points: usize) -> Job {
+    let mut s = String::from("IN;SP1;PU100,100;PD");
+    for i in 0..points {
+        let (x, y) = (100 + (i * 37) % 8000, 100 + (i * 53) % 6000);
+        s.push_str(&format!("{}{x},{y}", if i == 0 { "" } else { "," }));
+    }
+    s.push_str(";PU0,0;SP0;");
+    file_job(s.as_bytes(), Protocol::Hpgl)
+}
+
+#[test]
+fn a_buffer_that_never_makes_room_is_a_stall_that_stops_the_job() {
+    // Issue item 4: a plotter that stops taking bytes (jammed: its buffer
+    // full, ESC.B answering too little for ever, no pause reported) while
+    // a command longer than its buffer goes out. The link stops with a
+    // stall once the timeout has passed, journal written, and the resume
+    // finishes the job — with each handshake (XOFF held, no ACK).
+    let dir = tempfile::tempdir().expect("tempdir");
+    // Longer than the kernel's buffers on the way too, so that XOFF holds the
+    // writes.
+    let job = one_long_stroke(3000);
+    let p = profile("hp7475a");
+    assert!(job.bytes.len() > 3 * p.serial.buffer_bytes);
+    let want = expected(&job, &p);
+    for hs in [
+        HpglHandshake::Query,
+        HpglHandshake::XonXoff,
+        HpglHandshake::EnqAck,
+    ] {
+        let jpath = dir.path().join(format!("{hs:?}.journal"));
+        let mut so = stream_opts(hs, Some(jpath.clone()));
+        so.timeout = Duration::from_millis(800);
+        let faults = Faults {
+            pause_after: Some(job.bytes.len() as u64 / 2),
+            pause_ms: None,
+            pause_kind: PauseKind::Jam,
+            ..Faults::default()
+        };
+        let what = format!("{hs:?} jam");
+        let (r, d1) = run_fresh(&job, &p, plotter(OutputOverlap::Refused, faults), &so);
+        let s = match r {
+            Ok(_) => panic!("{what}: a jammed plotter did not stop the job"),
+            Err(s) => s,
+        };
+        // Under Xon/Xoff the host's writes go on into the line's buffers
+        // while XOFF holds them (the simulated line's are unbounded), so
+        // the link reaches the next sync point, and the jam shows as that
+        // answer not coming.
+        let stall = matches!(s.error, LinkError::Stalled { .. });
+        let silent = hs == HpglHandshake::XonXoff && matches!(s.error, LinkError::Timeout { .. });
+        assert!(stall || silent, "{what}: stopped with {}", s.error);
+        assert!(s.saved, "{what}: journal not written");
+        assert_eq!(d1.overflows, 0, "{what}: overflow");
+        let j = Journal::load(&jpath).expect("journal loads");
+        assert!(
+            silent || j.stopped.contains("took no more bytes"),
+            "{what}: {:?}",
+            j.stopped
+        );
+        let so2 = stream_opts(hs, Some(jpath.clone()));
+        let d2 = resume(&job, &p, SPEED, &so2, j, &what);
+        assert_eq!(d2.overflows, 0);
+        union_redrawn(
+            &want,
+            &strokes(&d1.report.record),
+            &strokes(&d2.report.record),
+            false,
         );
     }
 }
