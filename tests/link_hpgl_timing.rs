@@ -260,3 +260,65 @@ fn a_buffer_that_never_makes_room_is_a_stall_that_stops_the_job() {
         );
     }
 }
+
+/// The contact sheet, rendered once for the property test.
+fn sheet() -> &'static Job {
+    static SHEET: std::sync::OnceLock<Job> = std::sync::OnceLock::new();
+    SHEET.get_or_init(|| {
+        let dir = tempfile::tempdir().expect("tempdir");
+        contact_sheet(dir.path())
+    })
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: 16,
+        failure_persistence: None,
+        ..proptest::prelude::ProptestConfig::default()
+    })]
+
+    /// Every HP-GL handshake that runs on a pty, against the timed plotter
+    /// with random timing — its parse rate, a turnaround delay before each
+    /// answer, answers split into single-byte writes, the baud, overlaps
+    /// refused or queued: no confusion (the job completes), no overflow,
+    /// nothing lost (every stroke of the job drawn, in order). Each run is
+    /// bounded by the link's timeout and the test watchdog.
+    #[test]
+    fn any_timing_no_confusion_no_overflow_nothing_lost(
+        hs in proptest::sample::select(vec![
+            HpglHandshake::Query,
+            HpglHandshake::XonXoff,
+            HpglHandshake::EnqAck,
+        ]),
+        parse_rate in 300.0f64..50_000.0,
+        turnaround_ms in 0.0f64..8.0,
+        split in proptest::bool::ANY,
+        baud in proptest::sample::select(vec![2400u32, 4800, 9600, 19200]),
+        refused in proptest::bool::ANY,
+    ) {
+        let p = profile("hp7475a");
+        let job = sheet();
+        let sim = SimOptions {
+            parse_rate,
+            turnaround_s: turnaround_ms / 1000.0,
+            split_replies: split,
+            baud: Some(baud),
+            ..plotter(
+                if refused { OutputOverlap::Refused } else { OutputOverlap::Queued },
+                Faults::default(),
+            )
+        };
+        let what = format!(
+            "{hs:?}, parse {parse_rate:.0} B/s, turnaround {turnaround_ms:.1} ms, split {split}, \
+             {baud} baud, refused {refused}"
+        );
+        let (r, d) = run_fresh(job, &p, sim, &stream_opts(hs, None));
+        assert_whole(&what, job, r.map(|_| ()).map_err(|s| s.error.to_string()), &d);
+        proptest::prop_assert!(
+            !d.faults_fired.iter().any(|f| f.contains("refused")),
+            "{}: an output request overlapped another: {:?}",
+            what,
+            d.faults_fired
+        );
+    }
+}
