@@ -12,7 +12,7 @@
 //!   port and stream together, as `ovoid plot` and `ovoid send` run it.
 //!
 //! "Accepted" is not "drawn": the link places a sync point before every
-//! stroke (HP-GL `OA;OE;`, Grbl `G4 P0`, Marlin `M400`) and only what the
+//! stroke (HP-GL `OE;`, Grbl `G4 P0`, Marlin `M400`) and only what the
 //! device has confirmed past one counts as drawn. At most one stroke beyond
 //! the confirmed one is queued, so a fault redraws at most the stroke in
 //! flight.
