@@ -27,6 +27,7 @@ mod hidden;
 mod link_cli;
 mod link_faults;
 mod link_journal;
+mod link_marlin;
 mod link_replies;
 mod link_stream;
 mod link_timing;

@@ -54,9 +54,37 @@ pub struct SimDeviceArgs {
     /// Put garbage on the line after this many bytes.
     #[arg(long, value_name = "BYTES")]
     pub garbage_after: Option<u64>,
+    /// Marlin: reboot as the port opens (what arrives while it boots is
+    /// lost), then print the boot banner.
+    #[arg(long)]
+    pub boot_on_open: bool,
+    /// Marlin: answer `ok N<line> P<planner> B<buffer>` (ADVANCED_OK).
+    #[arg(long)]
+    pub advanced_ok: bool,
+    /// Marlin: send a host action command (`pause`, `resume`, `cancel`) as
+    /// the printer's buttons do, once BYTES are received (repeatable).
+    #[arg(long, value_name = "BYTES:NAME", value_parser = parse_host_action)]
+    pub host_action: Vec<(u64, String)>,
     /// Also load every `*.toml` profile in this directory.
     #[arg(long, value_name = "DIR")]
     pub devices: Option<PathBuf>,
+}
+
+/// `BYTES:NAME` of `--host-action`.
+fn parse_host_action(s: &str) -> Result<(u64, String), String> {
+    let (n, name) = s
+        .split_once(':')
+        .ok_or_else(|| format!("{s:?}: expected BYTES:NAME, e.g. 3000:pause"))?;
+    let n = n
+        .trim()
+        .parse()
+        .map_err(|_| format!("{n:?} is not a byte count"))?;
+    match name.trim() {
+        "pause" | "resume" | "cancel" => Ok((n, name.trim().to_string())),
+        other => Err(format!(
+            "{other:?}: the host actions are pause, resume and cancel"
+        )),
+    }
 }
 
 /// Run `ovoid sim-device`.
@@ -78,7 +106,14 @@ pub fn run(args: &SimDeviceArgs) -> Result<()> {
             reset_after: args.reset_after,
             garbage_after: args.garbage_after,
             corrupt: Vec::new(),
+            host_actions: {
+                let mut a = args.host_action.clone();
+                a.sort_by_key(|x| x.0);
+                a
+            },
         },
+        boot_on_open: args.boot_on_open,
+        advanced_ok: args.advanced_ok,
         ..SimOptions::default()
     };
     let dev = SimDevice::spawn(&profile, opts).context("cannot open a pseudo-terminal")?;

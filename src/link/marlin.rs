@@ -16,6 +16,17 @@
 //! (go-back-N). `busy: processing` keeps a long command from timing out.
 //! `M110 N0` sets the line number at start; `M400` is the sync point (its
 //! `ok` comes once the planner is empty).
+//!
+//! Getting in step: every connection starts with an empty line (it ends
+//! any line an earlier connection left half-sent), `M110 N0` and `M115`,
+//! whose `FIRMWARE_NAME:` answer no other line has: every `ok` before it
+//! is an earlier line's, and counting starts after the `ok` that follows
+//! it. Many boards reset as the port opens and print their boot banner
+//! (`start`, the version, `echo:` lines) first, losing what was sent while
+//! the bootloader ran: a banner before the first line of the job is
+//! acknowledged is such a boot, so the link waits until the board has been
+//! quiet for a moment and gets in step again (the job's lines sent so far,
+//! lost, are sent again). A banner later is a reset mid-job.
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -25,8 +36,19 @@ use super::error::LinkError;
 use super::stream::CancelToken;
 use super::transport::Io;
 
-use crate::protocol::marlin::is_transmission_error;
+use crate::protocol::marlin::{FIRMWARE_NAME, IN_STEP, is_transmission_error};
 pub use crate::protocol::marlin::{SYNC, frame};
+
+/// How long a booting board must be quiet before the link gets in step
+/// (less when the timeout is shorter).
+const BOOT_QUIET: Duration = Duration::from_millis(300);
+
+/// Whether `line` is part of Marlin's boot banner (`MarlinCore.cpp`
+/// `setup()`: `start`, then `Marlin <version>`, in older versions
+/// `echo:Marlin <version>`).
+fn is_banner(line: &str) -> bool {
+    line == "start" || line.starts_with("Marlin ") || line.starts_with("echo:Marlin ")
+}
 
 /// A Marlin driver.
 #[derive(Debug)]
@@ -47,6 +69,18 @@ pub struct Marlin {
     cancel: CancelToken,
     done: Vec<usize>,
     kicked: bool,
+    /// A line of this job has been acknowledged: a banner now is a reset.
+    acked: bool,
+    /// The board is booting (its banner came before any line was
+    /// acknowledged): wait until it is quiet, then get in step.
+    booting: bool,
+    /// Getting in step: every answer until [`IN_STEP`]'s is an earlier
+    /// line's.
+    flushing: bool,
+    /// `FIRMWARE_NAME:` came: the next `ok` is [`IN_STEP`]'s.
+    version_seen: bool,
+    /// Once in step, send the frames held again (a boot lost them).
+    replay: bool,
 }
 
 /// How long to wait for every refusal of a bad line to come in: a full
@@ -72,20 +106,84 @@ impl Marlin {
             cancel,
             done: Vec::new(),
             kicked: false,
+            acked: false,
+            booting: false,
+            flushing: false,
+            version_seen: false,
+            replay: false,
         }
     }
 
+    /// Get in step: end a half-sent line, set the line number, ask for the
+    /// firmware's name.
+    fn get_in_step(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        self.flushing = true;
+        self.version_seen = false;
+        self.skip_ok = 0;
+        self.resend = None;
+        io.expect_reply();
+        io.write_all(b"\nM110 N0\n")?;
+        io.write_all(IN_STEP)
+    }
+
+    /// An answer while getting in step.
+    fn handle_flushing(&mut self, io: &mut Io, line: &str) -> Result<(), LinkError> {
+        if line.starts_with(FIRMWARE_NAME) {
+            self.version_seen = true;
+        } else if (line == "ok" || line.starts_with("ok ")) && self.version_seen {
+            self.flushing = false;
+            self.version_seen = false;
+            if std::mem::take(&mut self.replay) {
+                let frames: Vec<Vec<u8>> = self.inflight.iter().map(|f| f.1.clone()).collect();
+                for f in frames {
+                    io.write_all(&f)?;
+                }
+                io.expect_reply();
+            }
+        } else if let Some(e) = line.strip_prefix("Error:")
+            && !is_transmission_error(e)
+        {
+            return Err(LinkError::Device {
+                code: "Error".into(),
+                meaning: e.trim().to_string(),
+            });
+        } else {
+            // An earlier line's answer, its refusal or a resend request.
+            log::debug!("marlin: getting in step: {line}");
+        }
+        Ok(())
+    }
+
     fn handle(&mut self, io: &mut Io, line: &str) -> Result<(), LinkError> {
+        if is_banner(line) {
+            if self.acked {
+                return Err(LinkError::Reset {
+                    banner: line.to_string(),
+                });
+            }
+            // A boot as the port opened: what was sent is lost.
+            log::debug!("marlin: booting: {line}");
+            self.booting = true;
+            return Ok(());
+        }
+        if self.booting {
+            log::debug!("marlin: booting: {line}");
+            return Ok(());
+        }
+        if self.flushing {
+            return self.handle_flushing(io, line);
+        }
         if line == "ok" || line.starts_with("ok ") {
             if self.skip_ok > 0 {
                 self.skip_ok -= 1;
                 return Ok(());
             }
-            let Some((_, f, tag)) = self.inflight.pop_front() else {
+            let Some((n, f, tag)) = self.inflight.pop_front() else {
                 return Err(LinkError::Garbage(format!(
                     "{line} with no line outstanding"
                 )));
             };
+            self.acked |= n > 0;
             self.inflight_bytes -= f.len();
             if let Some(t) = tag {
                 self.syncs -= 1;
@@ -118,14 +216,15 @@ impl Marlin {
                     meaning: e.trim().to_string(),
                 });
             }
-        } else if line.starts_with("busy:") || line.starts_with("echo:") || line.starts_with("//") {
+        } else if line.starts_with("busy:")
+            || line.starts_with("echo:")
+            || line.starts_with("//")
+            || line.starts_with("Cap:")
+            || line.starts_with(FIRMWARE_NAME)
+        {
             log::debug!("marlin: {line}");
         } else if line.starts_with("T:") || line.starts_with(" T:") || line.starts_with("X:") {
             // Temperature or position reports.
-        } else if line == "start" || line.starts_with("Marlin ") {
-            return Err(LinkError::Reset {
-                banner: line.to_string(),
-            });
         } else {
             return Err(LinkError::Garbage(line.to_string()));
         }
@@ -141,6 +240,15 @@ impl Marlin {
         while let Some(line) = io.next_line() {
             self.kicked = false;
             self.handle(io, &line)?;
+        }
+        if self.booting && io.quiet_for() >= BOOT_QUIET.min(io.timeout / 3) {
+            // The banner is over: the board reads lines now.
+            self.booting = false;
+            self.replay = !self.inflight.is_empty();
+            self.get_in_step(io)?;
+        }
+        if self.booting {
+            return Ok(());
         }
         if let Some((n, at)) = self.resend
             && at.elapsed() >= self.settle
@@ -158,7 +266,9 @@ impl Marlin {
             }
             io.expect_reply();
         }
-        if !self.inflight.is_empty() {
+        if self.flushing {
+            io.check_silence("the answer to M115 from Marlin")?;
+        } else if !self.inflight.is_empty() {
             // A newline lost to line noise leaves Marlin waiting for the end
             // of the line: one newline completes it, and Marlin asks for the
             // line again (checksum mismatch, resend).
@@ -179,8 +289,10 @@ impl Marlin {
     ) -> Result<(), LinkError> {
         let n = self.next_n;
         let f = frame(n, cmd);
-        while !self.inflight.is_empty()
-            && (self.resend.is_some() || self.inflight_bytes + f.len() > self.window)
+        while self.booting
+            || self.flushing
+            || !self.inflight.is_empty()
+                && (self.resend.is_some() || self.inflight_bytes + f.len() > self.window)
         {
             self.poll_once(io)?;
         }
@@ -200,12 +312,9 @@ impl Driver for Marlin {
         if let Some(baud) = io.baud() {
             self.settle = settle(self.window, baud);
         }
-        // Unnumbered, so it is accepted whatever line Marlin expects.
-        io.expect_reply();
-        io.write_all(b"M110 N0\n")?;
-        self.inflight.push_back((0, Vec::new(), None));
-        self.inflight_bytes = 0;
-        while !self.inflight.is_empty() {
+        // Unnumbered, so they are accepted whatever line Marlin expects.
+        self.get_in_step(io)?;
+        while self.flushing || self.booting {
             self.poll_once(io)?;
         }
         self.next_n = 1;

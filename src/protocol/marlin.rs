@@ -17,6 +17,50 @@ pub const CHECKSUM_MISMATCH: &str = "checksum mismatch";
 /// Refusal: the line number is not the one expected.
 pub const LINE_NUMBER_MISMATCH: &str = "Line Number is not Last Line Number+1";
 
+/// Sent to get in step after the link opens or the board boots: `M115`
+/// answers a `FIRMWARE_NAME:` line before its `ok`, which no other line's
+/// answer has, so every `ok` before it is known to be an earlier line's.
+pub const IN_STEP: &[u8] = b"M115\n";
+
+/// How the answer to [`IN_STEP`] begins.
+pub const FIRMWARE_NAME: &str = "FIRMWARE_NAME:";
+
+/// How a host action command begins (HOST_ACTION_COMMANDS,
+/// `host_actions.cpp`): `//action:pause`, `//action:resume`,
+/// `//action:cancel`, …
+pub const ACTION: &str = "//action:";
+
+/// The host action a line asks for (`pause`, `resume`, `cancel`, …), if it
+/// is one.
+pub fn host_action(line: &str) -> Option<&str> {
+    line.strip_prefix(ACTION).map(str::trim)
+}
+
+/// The line number an `ok` acknowledges, when Marlin says it (ADVANCED_OK:
+/// `ok N<line> P<planner free> B<queue free>`); `None` for a plain `ok`.
+pub fn ok_line_number(line: &str) -> Option<u64> {
+    let rest = line.strip_prefix("ok")?;
+    rest.split_whitespace()
+        .find_map(|w| w.strip_prefix('N'))
+        .and_then(|n| n.parse().ok())
+}
+
+/// Whether an `Error:` text means Marlin has stopped for good (it needs a
+/// reset): `kill()` and the thermal and stop faults that call it.
+pub fn is_fatal_error(text: &str) -> bool {
+    [
+        "kill()",
+        "halted",
+        "stopped",
+        "MINTEMP",
+        "MAXTEMP",
+        "Thermal Runaway",
+        "Heating failed",
+    ]
+    .iter()
+    .any(|k| text.contains(k))
+}
+
 /// Longest command Marlin keeps (MAX_CMD_SIZE less its terminator).
 pub const MAX_CMD: usize = 95;
 
@@ -153,5 +197,24 @@ mod tests {
         );
         assert!(is_transmission_error(&refusal(LINE_NUMBER_MISMATCH, 0)));
         assert!(!is_transmission_error("Printer halted. kill() called!"));
+    }
+
+    #[test]
+    fn advanced_ok_actions_and_fatal_errors() {
+        // queue.cpp ok_to_send: "ok", then " N<n>" when the line was
+        // numbered, then " P<planner free> B<queue free>".
+        assert_eq!(ok_line_number("ok N12 P15 B3"), Some(12));
+        assert_eq!(ok_line_number("ok P15 B3"), None);
+        assert_eq!(ok_line_number("ok"), None);
+        assert_eq!(ok_line_number("ok T:20.0 /0.0"), None);
+        assert_eq!(host_action("//action:pause"), Some("pause"));
+        assert_eq!(host_action("//action:cancel "), Some("cancel"));
+        assert_eq!(host_action("echo:pause"), None);
+        assert!(is_fatal_error("Printer halted. kill() called!"));
+        assert!(is_fatal_error(
+            "MINTEMP triggered, system stopped! Heater_ID: 0"
+        ));
+        assert!(!is_fatal_error("checksum mismatch, Last Line: 3"));
+        assert!(!is_fatal_error("Invalid extruder"));
     }
 }

@@ -103,6 +103,12 @@ impl Lines {
         ok_at
     }
 
+    /// Planner blocks free at `t` (Marlin's ADVANCED_OK `P`).
+    pub fn planner_free(&self, t: f64) -> usize {
+        let held = self.planner.iter().filter(|&&e| e > t).count();
+        PLANNER_BLOCKS.saturating_sub(held)
+    }
+
     /// A reset at `t`: the planner is emptied (the record goes on).
     pub fn reset(&mut self, t: f64) {
         self.planner.clear();

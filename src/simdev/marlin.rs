@@ -1,7 +1,13 @@
 //! The simulated Marlin: line numbers and checksums checked as
 //! `queue.cpp` does (a bad line is refused, the receive buffer emptied, the
-//! line asked for again), `M110` setting the line number, a kill on an
-//! injected error, and every other line through the shared line stage.
+//! line asked for again), `M110` setting the line number, `M115` answered,
+//! a kill on an injected error, the boot banner of `MarlinCore.cpp`'s
+//! `setup()` after a reboot (and, with [`SimOptions::boot_on_open`], as
+//! the port opens), `ok` plain or with ADVANCED_OK's fields, host action
+//! commands at byte counts, and every other line through the shared line
+//! stage.
+//!
+//! [`SimOptions::boot_on_open`]: super::SimOptions::boot_on_open
 
 use super::device::Firmware;
 use super::lines::Lines;
@@ -10,11 +16,45 @@ use crate::device::{DeviceProfile, GcodeSpec};
 use crate::protocol::marlin;
 use crate::sim::SimReport;
 
+/// The boot banner as Marlin 2.1 prints it (`setup()`: `start`, the reset
+/// reason, the version, then `echo:` lines), before the settings report.
+const BANNER: &[u8] = b"start\nExternal Reset\nMarlin 2.1.2.1\n\
+echo: Last Updated: 2023-08-16 | Author: (default config)\n\
+echo: Compiled: Aug 16 2023\n\
+echo: Free Memory: 4186  PlannerBufferBytes: 1344\n";
+
+/// The settings report that follows (EEPROM read): a moment later.
+const SETTINGS: &[u8] = b"echo:V86 stored settings retrieved (581 bytes; crc 41423)\n\
+echo:; Steps per unit:\n\
+echo: M92 X80.00 Y80.00 Z400.00\n\
+echo:; Max feedrates (units/s):\n\
+echo: M203 X300.00 Y300.00 Z5.00\n\
+echo:; Max Acceleration (units/s2):\n\
+echo: M201 X3000.00 Y3000.00 Z100.00\n\
+echo:No SD card\n";
+
+/// Simulated seconds from the banner to the settings report.
+const SETTINGS_AFTER_S: f64 = 0.05;
+
+/// What `M115` answers before its `ok`.
+const FIRMWARE: &[u8] = b"FIRMWARE_NAME:Marlin 2.1.2.1 (Aug 16 2023) \
+SOURCE_CODE_URL:github.com/MarlinFirmware/Marlin PROTOCOL_VERSION:1.0 \
+MACHINE_TYPE:Plotter EXTRUDER_COUNT:0\nCap:EEPROM:1\nCap:HOST_ACTION_COMMANDS:1\n";
+
+/// Free command-queue slots reported in ADVANCED_OK's `B`: this model
+/// keeps no command queue apart from the receive buffer, so one slot of
+/// Marlin's four (BUFSIZE) is taken, the line being answered.
+const QUEUE_FREE: usize = 3;
+
 /// Marlin's own state.
 #[derive(Debug)]
 pub(super) struct Marlin {
     lines: Lines,
     last_n: i64,
+    /// The boot as the port opened has been done (or is not wanted).
+    opened: bool,
+    /// Host actions sent so far.
+    actions_sent: usize,
 }
 
 impl Marlin {
@@ -22,7 +62,22 @@ impl Marlin {
         Marlin {
             lines: Lines::new(profile, spec),
             last_n: 0,
+            opened: false,
+            actions_sent: 0,
         }
+    }
+
+    /// The `ok` for a line numbered `n` (if it was) parsed at `at`.
+    fn ok(&self, w: &Wire, n: Option<i64>, at: f64, moves: bool) -> Vec<u8> {
+        if !w.opts.advanced_ok {
+            return b"ok\n".to_vec();
+        }
+        let p = self
+            .lines
+            .planner_free(at)
+            .saturating_sub(usize::from(moves));
+        let n = n.map(|n| format!(" N{n}")).unwrap_or_default();
+        format!("ok{n} P{p} B{QUEUE_FREE}\n").into_bytes()
     }
 
     /// Refuse a line: the error and resend request, the buffer emptied.
@@ -35,9 +90,24 @@ impl Marlin {
 impl Firmware for Marlin {
     fn receive(&mut self, w: &mut Wire, b: u8, t: f64) {
         w.push_input(b, t);
+        // The printer's own buttons: host action commands, in the order given.
+        while let Some((at, name)) = w.opts.faults.host_actions.get(self.actions_sent)
+            && *at <= w.received
+        {
+            let text = format!("{}{name}\n", marlin::ACTION);
+            w.fired.push(format!("host action {name}"));
+            w.reply(t, text.as_bytes());
+            self.actions_sent += 1;
+        }
     }
 
     fn execute(&mut self, w: &mut Wire, now: f64) {
+        if !self.opened {
+            self.opened = true;
+            if w.opts.boot_on_open {
+                self.reset(w, now, "boot on open", Reset::Reboot);
+            }
+        }
         while !w.halted {
             let Some(line) = self.lines.next(w, now) else {
                 return;
@@ -48,6 +118,7 @@ impl Firmware for Marlin {
                 continue;
             }
             let mut cmd = line.text.clone();
+            let mut number = None;
             match marlin::unframe(line.text.as_bytes()) {
                 None if line.text.contains('*') => {
                     self.refuse(w, at, marlin::NO_LINE_NUMBER);
@@ -69,12 +140,23 @@ impl Firmware for Marlin {
                         continue;
                     }
                     self.last_n = n;
+                    number = Some(n);
                     cmd = String::from_utf8_lossy(command).trim().to_string();
                 }
             }
             if let Some(n) = marlin::set_line_number(cmd.as_bytes()) {
                 self.last_n = n;
-                w.reply(at, b"ok\n");
+                let ok = self.ok(w, number, at, false);
+                w.reply(at, &ok);
+                continue;
+            }
+            if crate::protocol::gcode::words(cmd.as_bytes())
+                .first()
+                .is_some_and(|w| w.is(b'M', 115.0))
+            {
+                let mut answer = FIRMWARE.to_vec();
+                answer.extend_from_slice(&self.ok(w, number, at, false));
+                w.reply(at, &answer);
                 continue;
             }
             if w.next_command_fails() {
@@ -84,15 +166,18 @@ impl Firmware for Marlin {
                 w.halted = true;
                 continue;
             }
-            self.lines.run(w, &line, &cmd, b"ok\n");
+            let ok = self.ok(w, number, at, !line.sync);
+            self.lines.run(w, &line, &cmd, &ok);
         }
     }
 
     fn reset(&mut self, w: &mut Wire, t: f64, why: &str, kind: Reset) {
         let (t, _) = w.reset(t, why, kind);
-        self.lines.reset(t);
+        // Lines are read only once setup() is done (after the settings).
+        self.lines.reset(t + SETTINGS_AFTER_S);
         self.last_n = 0;
-        w.reply(t, b"start\n");
+        w.reply(t, BANNER);
+        w.reply(t + SETTINGS_AFTER_S, SETTINGS);
     }
 
     fn finish(self: Box<Self>, _w: &Wire) -> (f64, SimReport) {

@@ -52,6 +52,10 @@ pub struct Faults {
     pub garbage_after: Option<u64>,
     /// Flip a bit of these received bytes (1-based counts): line noise.
     pub corrupt: Vec<u64>,
+    /// Marlin: send a host action command (`//action:pause`, `resume`,
+    /// `cancel`: the name given) once this many bytes are received, as the
+    /// printer's own buttons do.
+    pub host_actions: Vec<(u64, String)>,
 }
 
 /// How the simulated device runs.
@@ -70,6 +74,13 @@ pub struct SimOptions {
     pub chatty: bool,
     /// Grbl: come up in alarm state.
     pub start_in_alarm: bool,
+    /// Marlin: reboot as the port opens (bytes arriving while it boots are
+    /// lost, then the boot banner), as boards whose USB-serial chip resets
+    /// them do.
+    pub boot_on_open: bool,
+    /// Marlin: answer `ok N<line> P<planner free> B<queue free>`
+    /// (ADVANCED_OK) instead of `ok`.
+    pub advanced_ok: bool,
 }
 
 impl Default for SimOptions {
@@ -81,6 +92,8 @@ impl Default for SimOptions {
             split_replies: false,
             chatty: false,
             start_in_alarm: false,
+            boot_on_open: false,
+            advanced_ok: false,
         }
     }
 }
