@@ -17,12 +17,7 @@ pub const CHECKSUM_MISMATCH: &str = "checksum mismatch";
 /// Refusal: the line number is not the one expected.
 pub const LINE_NUMBER_MISMATCH: &str = "Line Number is not Last Line Number+1";
 
-/// Sent to get in step after the link opens or the board boots: `M115`
-/// answers a `FIRMWARE_NAME:` line before its `ok`, which no other line's
-/// answer has, so every `ok` before it is known to be an earlier line's.
-pub const IN_STEP: &[u8] = b"M115\n";
-
-/// How the answer to [`IN_STEP`] begins.
+/// How `M115`'s answer (the firmware's name and capabilities) begins.
 pub const FIRMWARE_NAME: &str = "FIRMWARE_NAME:";
 
 /// How a host action command begins (HOST_ACTION_COMMANDS,

@@ -46,6 +46,28 @@ MACHINE_TYPE:Plotter EXTRUDER_COUNT:0\nCap:EEPROM:1\nCap:HOST_ACTION_COMMANDS:1\
 /// Marlin's four (BUFSIZE) is taken, the line being answered.
 const QUEUE_FREE: usize = 3;
 
+/// What `M118 [E1] [A1] text` prints (`M118.cpp`: `E1` puts `echo:`
+/// before the text, `A1` `//`), or `None` for another command.
+fn m118(cmd: &str) -> Option<String> {
+    let rest = cmd.strip_prefix("M118")?;
+    if rest.starts_with(|c: char| c.is_ascii_digit()) {
+        return None;
+    }
+    let mut rest = rest.trim_start();
+    let mut prefix = String::new();
+    loop {
+        let (word, after) = rest.split_once(' ').unwrap_or((rest, ""));
+        match word {
+            "E1" => prefix.push_str("echo:"),
+            "A1" => prefix.insert_str(0, "//"),
+            "P0" | "P1" | "P2" | "E0" | "A0" => {}
+            _ => break,
+        }
+        rest = after.trim_start();
+    }
+    Some(format!("{prefix}{rest}\n"))
+}
+
 /// Marlin's own state.
 #[derive(Debug)]
 pub(super) struct Marlin {
@@ -150,6 +172,12 @@ impl Firmware for Marlin {
                 w.reply(at, &ok);
                 continue;
             }
+            if let Some(text) = m118(&cmd) {
+                let mut answer = text.into_bytes();
+                answer.extend_from_slice(&self.ok(w, number, at, false));
+                w.reply(at, &answer);
+                continue;
+            }
             if crate::protocol::gcode::words(cmd.as_bytes())
                 .first()
                 .is_some_and(|w| w.is(b'M', 115.0))
@@ -182,5 +210,22 @@ impl Firmware for Marlin {
 
     fn finish(self: Box<Self>, _w: &Wire) -> (f64, SimReport) {
         self.lines.finish()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::m118;
+
+    #[test]
+    fn m118_prints_its_text_with_the_prefixes_asked_for() {
+        assert_eq!(m118("M118 E1 ovoid3").as_deref(), Some("echo:ovoid3\n"));
+        assert_eq!(m118("M118 hello").as_deref(), Some("hello\n"));
+        assert_eq!(
+            m118("M118 A1 action:pause").as_deref(),
+            Some("//action:pause\n")
+        );
+        assert_eq!(m118("M1180"), None);
+        assert_eq!(m118("G1 X1"), None);
     }
 }
