@@ -190,3 +190,131 @@ fn line_noise_on_a_slow_marlin_never_overflows_its_buffer() {
     assert_eq!(d.overflows, 0, "bytes lost to a full receive buffer");
     assert_eq!(strokes(&d.report.record), expected(&job, &p));
 }
+
+/// The job's own strokes, from its bytes: each stroke is the travel's end
+/// and then the end of every pen-down move after it (X and Y words read
+/// here, modal as G-code is).
+fn job_strokes(job: &Job) -> Vec<Vec<(f64, f64)>> {
+    use ovoid::device::CommandKind;
+    let (mut x, mut y) = (0.0f64, 0.0f64);
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut current: Option<Vec<(f64, f64)>> = None;
+    for c in &job.commands {
+        let text = String::from_utf8_lossy(job.command_bytes(c)).to_string();
+        for line in text.lines() {
+            let code = line.split(';').next().unwrap_or("");
+            let words: Vec<&str> = code.split_whitespace().collect();
+            if !words.first().is_some_and(|w| *w == "G0" || *w == "G1") {
+                continue;
+            }
+            for w in &words[1..] {
+                let v = w[1..].parse::<f64>();
+                match (w.as_bytes()[0], v) {
+                    (b'X', Ok(v)) => x = v,
+                    (b'Y', Ok(v)) => y = v,
+                    _ => {}
+                }
+            }
+            if c.kind == CommandKind::Draw
+                && let Some(s) = current.as_mut()
+            {
+                s.push((x, y));
+            }
+        }
+        match c.kind {
+            CommandKind::PenDown => current = Some(vec![(x, y)]),
+            CommandKind::PenUp => {
+                if let Some(s) = current.take().filter(|s| s.len() > 1) {
+                    out.push(s);
+                }
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// Whether the record's strokes are the job's, in order (to 1 µm).
+fn same_strokes(record: &ovoid::sim::MotionRecord, job: &[Vec<(f64, f64)>]) -> Result<(), String> {
+    let drawn: Vec<&ovoid::sim::Stroke> = record
+        .strokes
+        .iter()
+        .filter(|s| s.points.len() > 1)
+        .collect();
+    if drawn.len() != job.len() {
+        return Err(format!(
+            "{} strokes drawn, the job has {}",
+            drawn.len(),
+            job.len()
+        ));
+    }
+    for (i, (d, j)) in drawn.iter().zip(job).enumerate() {
+        let pts: Vec<(f64, f64)> = d.points.iter().map(|p| (p.x, p.y)).collect();
+        let close = pts.len() == j.len()
+            && pts
+                .iter()
+                .zip(j)
+                .all(|(a, b)| (a.0 - b.0).abs() < 1e-3 && (a.1 - b.1).abs() < 1e-3);
+        if !close {
+            return Err(format!("stroke {i}: drawn {pts:?}, the job's {j:?}"));
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn the_job_s_own_strokes_are_what_the_simulator_draws() {
+    // The comparison itself, on a clean run.
+    let (p, job) = job(1);
+    let (r, d) = run_fresh(&job, &p, sim_opts(200.0, Faults::default()), &opts());
+    r.unwrap_or_else(|s| panic!("{}", s.error));
+    same_strokes(&d.report.record, &job_strokes(&job)).unwrap();
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: 6,
+        failure_persistence: None,
+        ..proptest::prelude::ProptestConfig::default()
+    })]
+
+    /// Random timing against the simulated Marlin — replies split into
+    /// single bytes or not, its baud and speed, line noise anywhere,
+    /// ADVANCED_OK or plain `ok`, a boot as the port opens or not: the job
+    /// completes, nothing overflows, and every stroke of the job is drawn,
+    /// in order.
+    #[test]
+    fn marlin_link_under_random_timing(
+        split in proptest::bool::ANY,
+        baud in proptest::sample::select(vec![57_600u32, 115_200, 250_000]),
+        speed in 50.0f64..400.0,
+        corrupt in proptest::collection::vec(1u64..11_000, 0..8),
+        advanced_ok in proptest::bool::ANY,
+        boot_on_open in proptest::bool::ANY,
+    ) {
+        let (p, job) = job(1);
+        let mut corrupt = corrupt;
+        corrupt.sort_unstable();
+        corrupt.dedup();
+        let sim = SimOptions {
+            speed,
+            baud: Some(baud),
+            split_replies: split,
+            advanced_ok,
+            boot_on_open,
+            faults: Faults { corrupt, ..Faults::default() },
+            ..SimOptions::default()
+        };
+        let (r, d) = run_fresh(&job, &p, sim, &opts());
+        if let Err(s) = r {
+            return Err(proptest::test_runner::TestCaseError::fail(format!(
+                "{} (fired: {:?})",
+                s.error, d.faults_fired
+            )));
+        }
+        proptest::prop_assert_eq!(d.overflows, 0);
+        if let Err(e) = same_strokes(&d.report.record, &job_strokes(&job)) {
+            return Err(proptest::test_runner::TestCaseError::fail(e));
+        }
+    }
+}
