@@ -327,17 +327,10 @@ impl Marlin {
 
     /// `Resend: n` (its plain `ok` follows).
     fn on_resend(&mut self, io: &mut Io, n: u64) -> Result<(), LinkError> {
-        if !self.inflight.iter().any(|f| f.0 >= n) {
-            if n == self.next_n {
-                // The line after the last one sent: nothing is lost (a
-                // stray newline or a fragment was refused); its ok is not
-                // a line's.
-                self.step_from = n;
-                self.flushing = true;
-                self.resend = Some(Instant::now());
-                io.expect_reply();
-                return Ok(());
-            }
+        // Marlin asks for the line after the last it took: one held, or
+        // the next one to send (a stray newline or fragment was refused).
+        let oldest = self.inflight.front().map_or(self.next_n, |f| f.0);
+        if n < oldest || n > self.next_n {
             return Err(LinkError::Device {
                 code: format!("Resend: {n}"),
                 meaning: "Marlin asked for a line the host no longer holds".into(),
@@ -346,6 +339,7 @@ impl Marlin {
         // Lines sent after it are refused too, or dropped, but may still be
         // in the receive buffer: no ok counts until in step again.
         self.step_from = n;
+        self.step_m110 = false;
         self.flushing = true;
         self.step_seen = false;
         self.resend = Some(Instant::now());
@@ -432,7 +426,7 @@ impl Marlin {
         {
             // Every refusal is in: get in step beside what the buffer
             // still holds.
-            self.get_in_step(io, false)?;
+            self.get_in_step(io, self.step_m110)?;
         }
         if self.flushing && self.resend.is_none() {
             // Noise may have cut the in-step lines: ask once more.
