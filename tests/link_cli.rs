@@ -312,7 +312,11 @@ fn after_an_unplug_the_resume_command_works_as_printed_on_the_same_port() {
     // drops, it comes back as after a power cycle on the same port, and the
     // printed command resumes the job there, with nothing drawn twice but
     // the stroke in flight.
-    for (device, format) in [("hp7475a", "hpgl"), ("grbl-servo", "gcode")] {
+    for (device, format) in [
+        ("hp7475a", "hpgl"),
+        ("grbl-servo", "gcode"),
+        ("marlin-servo", "gcode"),
+    ] {
         let dir = tempfile::tempdir().expect("tempdir");
         let render = ovoid_in(
             &[

@@ -30,6 +30,7 @@ mod link_cli;
 mod link_faults;
 mod link_hpgl_timing;
 mod link_journal;
+mod link_marlin;
 mod link_replies;
 mod link_stream;
 mod link_timing;

@@ -76,6 +76,17 @@ pub struct SimDeviceArgs {
     /// Delay before every reply (the plotter's turnaround delay).
     #[arg(long, value_name = "MS", default_value_t = 0.0)]
     pub turnaround_ms: f64,
+    /// Marlin: reboot as the port opens (what arrives while it boots is
+    /// lost), then print the boot banner.
+    #[arg(long)]
+    pub boot_on_open: bool,
+    /// Marlin: answer `ok N<line> P<planner> B<buffer>` (ADVANCED_OK).
+    #[arg(long)]
+    pub advanced_ok: bool,
+    /// Marlin: send a host action command (`pause`, `resume`, `cancel`) as
+    /// the printer's buttons do, once BYTES are received (repeatable).
+    #[arg(long, value_name = "BYTES:NAME", value_parser = parse_host_action)]
+    pub host_action: Vec<(u64, String)>,
     /// Also load every `*.toml` profile in this directory.
     #[arg(long, value_name = "DIR")]
     pub devices: Option<PathBuf>,
@@ -99,6 +110,23 @@ pub enum OverlapArg {
     Refused,
     /// Each answered in turn.
     Queued,
+}
+
+/// `BYTES:NAME` of `--host-action`.
+fn parse_host_action(s: &str) -> Result<(u64, String), String> {
+    let (n, name) = s
+        .split_once(':')
+        .ok_or_else(|| format!("{s:?}: expected BYTES:NAME, e.g. 3000:pause"))?;
+    let n = n
+        .trim()
+        .parse()
+        .map_err(|_| format!("{n:?} is not a byte count"))?;
+    match name.trim() {
+        "pause" | "resume" | "cancel" => Ok((n, name.trim().to_string())),
+        other => Err(format!(
+            "{other:?}: the host actions are pause, resume and cancel"
+        )),
+    }
 }
 
 /// Run `ovoid sim-device`.
@@ -133,6 +161,11 @@ pub fn run(args: &SimDeviceArgs) -> Result<()> {
                 PauseArg::Lever => PauseKind::PaperLever,
                 PauseArg::Jam => PauseKind::Jam,
             },
+            host_actions: {
+                let mut a = args.host_action.clone();
+                a.sort_by_key(|x| x.0);
+                a
+            },
         },
         parse_rate: args.parse_rate,
         overlap: match args.overlap {
@@ -140,6 +173,8 @@ pub fn run(args: &SimDeviceArgs) -> Result<()> {
             OverlapArg::Queued => OutputOverlap::Queued,
         },
         turnaround_s: args.turnaround_ms / 1000.0,
+        boot_on_open: args.boot_on_open,
+        advanced_ok: args.advanced_ok,
         ..SimOptions::default()
     };
     let dev = SimDevice::spawn(&profile, opts).context("cannot open a pseudo-terminal")?;

@@ -61,6 +61,10 @@ pub struct Faults {
     pub pause_ms: Option<u64>,
     /// … for this reason.
     pub pause_kind: PauseKind,
+    /// Marlin: send a host action command (`//action:pause`, `resume`,
+    /// `cancel`: the name given) once this many bytes are received, as the
+    /// printer's own buttons do.
+    pub host_actions: Vec<(u64, String)>,
 }
 
 /// Why a simulated HP plotter pauses (what `ESC.O` reports).
@@ -121,6 +125,13 @@ pub struct SimOptions {
     /// Simulated seconds between a reply being ready and its first byte
     /// on the line (an HP plotter's `ESC.M` turnaround delay).
     pub turnaround_s: f64,
+    /// Marlin: reboot as the port opens (bytes arriving while it boots are
+    /// lost, then the boot banner), as boards whose USB-serial chip resets
+    /// them do.
+    pub boot_on_open: bool,
+    /// Marlin: answer `ok N<line> P<planner free> B<queue free>`
+    /// (ADVANCED_OK) instead of `ok`.
+    pub advanced_ok: bool,
 }
 
 impl Default for SimOptions {
@@ -135,6 +146,8 @@ impl Default for SimOptions {
             parse_rate: DEFAULT_PARSE_RATE,
             overlap: OutputOverlap::Refused,
             turnaround_s: 0.0,
+            boot_on_open: false,
+            advanced_ok: false,
         }
     }
 }
