@@ -95,8 +95,8 @@ fn main() -> ExitCode {
         })
         .init();
     let result = match &cli.command {
-        Command::Render(args) => cmd::render::run(args),
-        Command::Check(args) => cmd::check::run(args),
+        Command::Render(args) => cmd::render::run(args, cli.quiet),
+        Command::Check(args) => cmd::check::run(args, cli.quiet),
         Command::Devices(args) => cmd::devices::run(args),
         Command::Sim(args) => cmd::sim::run(args),
         Command::Optimize(args) => cmd::optimize::run(args),

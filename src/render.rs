@@ -182,6 +182,22 @@ pub enum RenderError {
     /// hard-clip area, its pens).
     #[error(transparent)]
     Device(#[from] DeviceError),
+    /// More frames than an output that holds them all at once is given
+    /// ([`MAX_HELD_OUTLINES`]).
+    #[error(
+        "{frames} frames of {ellipsoids} ellipsoids are too many to hold at once: a layered SVG, \
+         a contact sheet, the JSON dump, a preview or a device job takes at most {most} frames \
+         of this figure ({MAX_HELD_OUTLINES} outlines); choose fewer with --frames A-B, or render \
+         one SVG file per frame"
+    )]
+    TooManyFrames {
+        /// The frames selected.
+        frames: u64,
+        /// The ellipsoids in each.
+        ellipsoids: usize,
+        /// The most frames of this figure that may be held.
+        most: u64,
+    },
     /// The deck draws nothing (in the range asked for).
     #[error("{what}")]
     NoFrames {
@@ -215,10 +231,307 @@ fn union_bounds<'a>(drawings: impl IntoIterator<Item = &'a Drawing>) -> Option<R
         .reduce(Rect::union)
 }
 
+/// The most outlines (each frame's ellipsoids, summed over the frames) that
+/// an output holding every frame at once is given: a layered SVG, a contact
+/// sheet, the JSON dump, a device job, a preview and [`render_frames`]
+/// itself. At the default detail this is about 150 MB of drawing, well
+/// inside the 300 MB that ovoid keeps to; files written one per frame
+/// ([`FrameStream`]) have no such limit.
+pub const MAX_HELD_OUTLINES: u64 = 50_000;
+
+/// How many frames go into one batch drawn in parallel: a few per thread,
+/// so that memory stays bounded however many frames there are.
+fn batch_size() -> usize {
+    2 * rayon::current_num_threads().max(1)
+}
+
+/// A deck's frames (those in range), drawn lazily, one batch at a time, in
+/// frame order: what [`render_frames`] collects and what a consumer that
+/// needs one frame at a time (files per frame, `check`) iterates, so that
+/// memory does not grow with the number of frames. `repeat` blocks are run,
+/// never unrolled.
+///
+/// ```
+/// use ovoid::deck::{self, MemoryLoader};
+/// use ovoid::render::{FrameStream, RenderOptions};
+///
+/// let deck = deck::parse_str(
+///     "ellipsoid ball 20 30 15\nview 0 0 400\nshift 0 0 400\n\
+///      repeat 1000000000\n  rotate 1 y ball\n  draw\nend\n",
+///     "spin.deck",
+///     &MemoryLoader::new(),
+/// )?;
+/// let opts = RenderOptions {
+///     frames: Some("5-".parse()?),
+///     scaling: ovoid::page::Scaling::Scale(0.5),
+///     ..RenderOptions::default()
+/// };
+/// let stream = FrameStream::new(&deck, &opts)?;
+/// assert_eq!(stream.len(), 999_999_996);
+/// // Too many to hold at once, but each is drawn when it is asked for.
+/// assert!(stream.check_held().is_err());
+/// let first: Vec<_> = stream.iter().take(3).collect::<Result<_, _>>()?;
+/// assert_eq!(first[2].frame.index, 7);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct FrameStream<'a> {
+    deck: &'a Deck,
+    engine: EngineOptions,
+    /// The selected frames, 1-based, inclusive (`first <= last`).
+    first: usize,
+    last: usize,
+    /// Every frame the deck makes.
+    total: u64,
+    ellipsoids: usize,
+}
+
+impl<'a> FrameStream<'a> {
+    /// Check the deck and the range as [`render_frames`] would (the figure,
+    /// a `draw` before any `view`, a deck or range with no frames; all
+    /// without running the cards) and settle the number of points per
+    /// outline. With a tolerance in mm and a fitted scaling the scale
+    /// depends on the drawing, so this makes a first pass over the frames
+    /// at 64 points to find the extent (one batch in memory at a time).
+    pub fn new(deck: &'a Deck, opts: &RenderOptions) -> Result<Self, RenderError> {
+        Self::plan(deck, opts)?.settle(opts)
+    }
+
+    /// [`FrameStream::new`] for an output that holds every frame at once:
+    /// refused ([`FrameStream::check_held`]) before any frame is drawn.
+    pub fn held(deck: &'a Deck, opts: &RenderOptions) -> Result<Self, RenderError> {
+        let stream = Self::plan(deck, opts)?;
+        stream.check_held()?;
+        stream.settle(opts)
+    }
+
+    /// The checks of [`FrameStream::new`] that run no card: the frames
+    /// are counted but the points per outline are not settled yet (64 until
+    /// [`FrameStream::settle`]).
+    pub fn plan(deck: &'a Deck, opts: &RenderOptions) -> Result<Self, RenderError> {
+        let ellipsoids = script::frames(deck)?.figure().ellipsoids().len();
+        let total = script::frame_count(deck);
+        let last_made = usize::try_from(total).unwrap_or(usize::MAX);
+        let (first, last) = match opts.frames {
+            None => (1, last_made),
+            Some(r) => (r.first, r.last.map_or(last_made, |l| l.min(last_made))),
+        };
+        if total == 0 || first > last {
+            let what = match opts.frames {
+                _ if total == 0 => {
+                    "the deck has no `draw` card, so there is nothing to draw; add `draw` after the cards that pose the figure".to_string()
+                }
+                Some(r) => format!(
+                    "the deck has {total} frames; --frames {r} selects none of them: choose frames from 1 to {total}"
+                ),
+                None => "the deck draws no frames".to_string(),
+            };
+            return Err(RenderError::NoFrames { what });
+        }
+        Ok(FrameStream {
+            deck,
+            engine: EngineOptions {
+                method: opts.method,
+                sampling: Sampling::Points(64),
+                ..EngineOptions::default()
+            },
+            first,
+            last,
+            total,
+            ellipsoids,
+        })
+    }
+
+    /// Settle the points per outline that `opts` asks for, found (for a
+    /// tolerance on a fitted page) by a pass over the frames at 64 points.
+    pub fn settle(mut self, opts: &RenderOptions) -> Result<Self, RenderError> {
+        let sampling = match opts.detail {
+            Detail::Points(n) => Sampling::Points(n),
+            Detail::ToleranceMm(mm) => {
+                let scale = match opts.scaling {
+                    Scaling::Scale(s) => s,
+                    Scaling::Fit => {
+                        // The coarse pass, at 64 points.
+                        let bounds = self.bounds()?;
+                        PageMap::new(bounds, drawing_area(opts)?, Scaling::Fit)?.scale
+                    }
+                };
+                // A 64-point polygon under-reaches the outline by at most 0.12 %,
+                // so the fitted scale can only shrink: 1 % headroom keeps the
+                // chord error within the tolerance asked for.
+                Sampling::Tolerance(0.99 * mm / scale)
+            }
+        };
+        self.engine.sampling = sampling;
+        Ok(self)
+    }
+
+    /// How many frames are selected.
+    pub fn len(&self) -> u64 {
+        (self.last - self.first) as u64 + 1
+    }
+
+    /// Always `false`: a deck or range with no frames is refused by
+    /// [`FrameStream::new`].
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The first and last frame selected (1-based, inclusive).
+    pub fn range(&self) -> (usize, usize) {
+        (self.first, self.last)
+    }
+
+    /// Every frame the deck makes (selected or not).
+    pub fn total(&self) -> u64 {
+        self.total
+    }
+
+    /// The ellipsoids in every frame.
+    pub fn ellipsoids(&self) -> usize {
+        self.ellipsoids
+    }
+
+    /// The points per outline the frames are drawn with.
+    pub fn sampling(&self) -> Sampling {
+        self.engine.sampling
+    }
+
+    /// The outlines of every selected frame together.
+    pub fn outlines(&self) -> u64 {
+        self.len().saturating_mul(self.ellipsoids as u64)
+    }
+
+    /// Whether every selected frame may be held in memory at once (no more
+    /// than [`MAX_HELD_OUTLINES`] outlines).
+    pub fn fits_in_memory(&self) -> bool {
+        self.outlines() <= MAX_HELD_OUTLINES
+    }
+
+    /// [`FrameStream::fits_in_memory`], or the error that says how many
+    /// frames there are and how many would fit.
+    pub fn check_held(&self) -> Result<(), RenderError> {
+        if self.fits_in_memory() {
+            return Ok(());
+        }
+        Err(RenderError::TooManyFrames {
+            frames: self.len(),
+            ellipsoids: self.ellipsoids,
+            most: MAX_HELD_OUTLINES / self.ellipsoids.max(1) as u64,
+        })
+    }
+
+    /// The selected frames drawn, in frame order; the first error (in frame
+    /// order) ends them.
+    pub fn iter(&self) -> RenderedFrames<'a> {
+        RenderedFrames {
+            script: script::frames(self.deck).map(|s| s.within(self.first, self.last)),
+            engine: self.engine,
+            batch: std::collections::VecDeque::new(),
+            done: false,
+        }
+    }
+
+    /// The union of every selected frame's visible runs on the picture
+    /// plane: one pass over the frames, keeping only the rectangle.
+    pub fn bounds(&self) -> Result<Option<Rect>, RenderError> {
+        let mut union: Option<Rect> = None;
+        for frame in self.iter() {
+            let frame = frame?;
+            if let Some(b) = union_bounds([&frame.drawing]) {
+                union = Some(union.map_or(b, |u| u.union(b)));
+            }
+        }
+        Ok(union)
+    }
+
+    /// The mapping every frame shares on the page ([`layout`]'s): for a
+    /// fitted scaling, one more pass over the frames ([`FrameStream::bounds`]).
+    pub fn page_map(&self, opts: &RenderOptions) -> Result<PageMap, RenderError> {
+        let bounds = match opts.scaling {
+            Scaling::Fit => self.bounds()?,
+            Scaling::Scale(_) => None,
+        };
+        Ok(PageMap::new(bounds, drawing_area(opts)?, opts.scaling)?)
+    }
+}
+
+/// The iterator of [`FrameStream::iter`]: the cards run on this thread, a
+/// batch of frames at a time drawn in parallel.
+#[derive(Debug)]
+pub struct RenderedFrames<'a> {
+    script: Result<script::Within<'a>, ScriptError>,
+    engine: EngineOptions,
+    batch: std::collections::VecDeque<Result<RenderedFrame, RenderError>>,
+    done: bool,
+}
+
+impl Iterator for RenderedFrames<'_> {
+    type Item = Result<RenderedFrame, RenderError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if let Some(next) = self.batch.pop_front() {
+            if next.is_err() {
+                self.done = true;
+                self.batch.clear();
+            }
+            return Some(next);
+        }
+        if self.done {
+            return None;
+        }
+        let script = match &mut self.script {
+            Ok(s) => s,
+            Err(e) => {
+                self.done = true;
+                return Some(Err(e.clone().into()));
+            }
+        };
+        let mut posed = Vec::with_capacity(batch_size());
+        let mut failed = None;
+        while posed.len() < batch_size() {
+            match script.next() {
+                Some(Ok(frame)) => posed.push(frame),
+                Some(Err(e)) => {
+                    failed = Some(RenderError::from(e));
+                    break;
+                }
+                None => break,
+            }
+        }
+        if posed.is_empty() && failed.is_none() {
+            self.done = true;
+            return None;
+        }
+        if failed.is_some() {
+            self.done = true;
+        }
+        let engine = self.engine;
+        // Frames are independent: drawn in parallel, kept in frame order.
+        let drawn: Vec<_> = posed
+            .into_par_iter()
+            .map(|frame| {
+                let start = std::time::Instant::now();
+                let r = hidden::render(&frame, &engine)?;
+                Ok(RenderedFrame {
+                    frame,
+                    drawing: r.drawing,
+                    warnings: r.warnings,
+                    stats: r.stats,
+                    elapsed: start.elapsed(),
+                })
+            })
+            .collect();
+        self.batch.extend(drawn);
+        self.batch.extend(failed.map(Err));
+        self.next()
+    }
+}
+
 /// Pose the deck's frames (those in range) and draw each with hidden lines
-/// removed. With a tolerance in mm and a fitted scaling the scale depends
-/// on the drawing, so a first pass at 64 points finds the extent and the
-/// second pass uses the tolerance that extent gives.
+/// removed, all of them held in memory: [`FrameStream`] collected, refused
+/// up front ([`RenderError::TooManyFrames`]) when the frames have more
+/// than [`MAX_HELD_OUTLINES`] outlines together.
 ///
 /// ```
 /// use ovoid::deck::{self, MemoryLoader};
@@ -248,77 +561,7 @@ fn union_bounds<'a>(drawings: impl IntoIterator<Item = &'a Drawing>) -> Option<R
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn render_frames(deck: &Deck, opts: &RenderOptions) -> Result<Vec<RenderedFrame>, RenderError> {
-    let total = script::frame_count(deck);
-    let mut frames = Vec::new();
-    for frame in script::frames(deck)? {
-        let frame = frame?;
-        if opts.frames.is_none_or(|r| r.contains(frame.index)) {
-            frames.push(frame);
-        }
-        if opts
-            .frames
-            .and_then(|r| r.last)
-            .is_some_and(|l| frames.last().is_some_and(|f| f.index >= l))
-        {
-            break;
-        }
-    }
-    if frames.is_empty() {
-        let what = match opts.frames {
-            _ if total == 0 => {
-                "the deck has no `draw` card, so there is nothing to draw; add `draw` after the cards that pose the figure".to_string()
-            }
-            Some(r) => format!(
-                "the deck has {total} frames; --frames {r} selects none of them: choose frames from 1 to {total}"
-            ),
-            None => "the deck draws no frames".to_string(),
-        };
-        return Err(RenderError::NoFrames { what });
-    }
-    let engine = |sampling| EngineOptions {
-        method: opts.method,
-        sampling,
-        ..EngineOptions::default()
-    };
-    let sampling = match opts.detail {
-        Detail::Points(n) => Sampling::Points(n),
-        Detail::ToleranceMm(mm) => {
-            let scale = match opts.scaling {
-                Scaling::Scale(s) => s,
-                Scaling::Fit => {
-                    let coarse = frames
-                        .par_iter()
-                        .map(|f| {
-                            hidden::render(f, &engine(Sampling::Points(64))).map(|r| r.drawing)
-                        })
-                        .collect::<Result<Vec<_>, _>>()?;
-                    let map =
-                        PageMap::new(union_bounds(&coarse), drawing_area(opts)?, Scaling::Fit)?;
-                    map.scale
-                }
-            };
-            // A 64-point polygon under-reaches the outline by at most 0.12 %,
-            // so the fitted scale can only shrink: 1 % headroom keeps the
-            // chord error within the tolerance asked for.
-            Sampling::Tolerance(0.99 * mm / scale)
-        }
-    };
-    // Frames are independent: drawn in parallel, collected in frame order
-    // (the first error in frame order is the one returned).
-    frames
-        .into_par_iter()
-        .map(|frame| {
-            let start = std::time::Instant::now();
-            let r = hidden::render(&frame, &engine(sampling))?;
-            Ok(RenderedFrame {
-                frame,
-                drawing: r.drawing,
-                warnings: r.warnings,
-                stats: r.stats,
-                elapsed: start.elapsed(),
-            })
-        })
-        .collect()
+    FrameStream::held(deck, opts)?.iter().collect()
 }
 
 /// Place rendered frames on sheets and, unless `opts.optimize` is `None`,
@@ -364,24 +607,14 @@ pub fn optimize_sheets(sheets: Vec<Sheet>, opts: &RenderOptions) -> (Vec<Sheet>,
 /// is planned across the whole sheet.
 pub fn layout(frames: &[RenderedFrame], opts: &RenderOptions) -> Result<Vec<Sheet>, RenderError> {
     let area = drawing_area(opts)?;
-    let bounds = union_bounds(frames.iter().map(|f| &f.drawing));
-    let map = PageMap::new(bounds, area, opts.scaling)?;
-    let layer = |f: &RenderedFrame, map: &PageMap| Layer {
-        name: format!("frame {:04}", f.frame.index),
-        lines: f
-            .drawing
-            .runs
-            .iter()
-            .map(|r| map.polyline(&r.line))
-            .collect(),
-    };
+    let map = held_page_map(frames, opts)?;
     let sheet = |layers| Sheet {
         paper: opts.paper.clone(),
         layers,
     };
     Ok(match opts.layout {
-        Layout::PerFrame => frames.iter().map(|f| sheet(vec![layer(f, &map)])).collect(),
-        Layout::Layers => vec![sheet(frames.iter().map(|f| layer(f, &map)).collect())],
+        Layout::PerFrame => frames.iter().map(|f| frame_sheet(f, &map, opts)).collect(),
+        Layout::Layers => vec![sheet(frames.iter().map(|f| frame_layer(f, &map)).collect())],
         Layout::Tile(t) => {
             let cells = t.cells(opts.paper.inset(opts.margin)?, opts.gap);
             frames
@@ -396,7 +629,7 @@ pub fn layout(frames: &[RenderedFrame], opts: &RenderOptions) -> Result<Vec<Shee
                                 scale: map.scale,
                                 offset: map.offset + (cell.min - area.min),
                             };
-                            layer(f, &moved).lines
+                            frame_layer(f, &moved).lines
                         })
                         .collect();
                     let (first, last) = (chunk[0].frame.index, chunk[chunk.len() - 1].frame.index);
@@ -408,6 +641,37 @@ pub fn layout(frames: &[RenderedFrame], opts: &RenderOptions) -> Result<Vec<Shee
                 .collect()
         }
     })
+}
+
+/// A frame's visible runs on the page, as the layer `frame NNNN`.
+fn frame_layer(f: &RenderedFrame, map: &PageMap) -> Layer {
+    Layer {
+        name: format!("frame {:04}", f.frame.index),
+        lines: f
+            .drawing
+            .runs
+            .iter()
+            .map(|r| map.polyline(&r.line))
+            .collect(),
+    }
+}
+
+/// The sheet of one frame, as [`layout`] makes it per frame: `map` is the
+/// mapping every frame shares ([`FrameStream::page_map`]).
+pub fn frame_sheet(frame: &RenderedFrame, map: &PageMap, opts: &RenderOptions) -> Sheet {
+    Sheet {
+        paper: opts.paper.clone(),
+        layers: vec![frame_layer(frame, map)],
+    }
+}
+
+/// The mapping [`layout`] gives frames held in memory.
+pub fn held_page_map(
+    frames: &[RenderedFrame],
+    opts: &RenderOptions,
+) -> Result<PageMap, RenderError> {
+    let bounds = union_bounds(frames.iter().map(|f| &f.drawing));
+    Ok(PageMap::new(bounds, drawing_area(opts)?, opts.scaling)?)
 }
 
 /// These options with the margin widened, where needed, to keep the fitted

@@ -30,6 +30,7 @@ mod link_journal;
 mod link_replies;
 mod link_stream;
 mod link_timing;
+mod memory;
 mod optimize_cli;
 mod optimize_input;
 mod optimize_order;

@@ -7,9 +7,10 @@ use anyhow::Result;
 use clap::Args;
 
 use ovoid::figure::Figure;
-use ovoid::render::{self, Detail, RenderOptions};
+use ovoid::render::{Detail, FrameRange, FrameStream, RenderOptions};
 use ovoid::script;
 
+use super::progress::Progress;
 use super::render::load_deck;
 
 /// `ovoid check DECK`
@@ -17,23 +18,36 @@ use super::render::load_deck;
 pub struct CheckArgs {
     /// The deck file.
     pub deck: PathBuf,
+    /// Only check these frames (1-based): A-B, A-, -B or A. The cards before
+    /// them still run, since they pose the figure.
+    #[arg(long, value_name = "A-B", allow_hyphen_values = true)]
+    pub frames: Option<FrameRange>,
 }
 
 /// Run `ovoid check`: parse, build the figure, run every card and pose every
 /// frame through the engine at low detail, so that every error a render
-/// would meet is found here too.
-pub fn run(args: &CheckArgs) -> Result<()> {
+/// would meet is found here too. The frames are drawn one batch at a time
+/// and only their warnings are counted, so memory stays the same however
+/// many frames the deck makes; a long run shows its progress.
+pub fn run(args: &CheckArgs, quiet: bool) -> Result<()> {
     let deck = load_deck(&args.deck)?;
     let figure = Figure::new(&deck)?;
     let count = script::frame_count(&deck);
     let opts = RenderOptions {
         detail: Detail::Points(16),
+        frames: args.frames,
         ..RenderOptions::default()
     };
     // A deck `render` refuses (no `draw`, an empty file) is refused here
     // too, with the same message.
-    let frames = render::render_frames(&deck, &opts)?;
-    let warnings: usize = frames.iter().map(|f| f.warnings.len()).sum();
+    let stream = FrameStream::new(&deck, &opts)?;
+    let mut progress = Progress::new("checking", stream.len(), quiet);
+    let mut warnings = 0usize;
+    for frame in stream.iter() {
+        warnings += frame?.warnings.len();
+        progress.tick();
+    }
+    drop(progress);
     let mut out = String::new();
     let _ = writeln!(out, "{}: ok", args.deck.display());
     let _ = writeln!(out, "ellipsoids: {}", figure.ellipsoids().len());
@@ -67,6 +81,14 @@ pub fn run(args: &CheckArgs) -> Result<()> {
         );
     }
     let _ = writeln!(out, "frames: {count}");
+    if args.frames.is_some() {
+        let (first, last) = stream.range();
+        let _ = writeln!(
+            out,
+            "checked: frames {first}-{last} ({} frames)",
+            stream.len()
+        );
+    }
     if warnings > 0 {
         let _ = writeln!(out, "warnings: {warnings} (run `ovoid render` to see them)");
     }

@@ -14,6 +14,7 @@ mod hints;
 pub mod optimize;
 pub mod plot;
 pub mod preview;
+pub mod progress;
 pub mod render;
 pub mod send;
 pub mod sim;

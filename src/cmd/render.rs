@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 use ovoid::deck;
 use ovoid::device::{DeviceProfile, JobOptions, Protocol};
 use ovoid::hidden::Method;
-use ovoid::output::files::{self, OutputFile};
+use ovoid::output::files::{self, OutputFile, StagedFiles};
 use ovoid::output::{json, svg};
 use ovoid::page::{Paper, Scaling, Tile};
 use ovoid::render::{
@@ -18,6 +18,7 @@ use ovoid::render::{
 use super::UsageError;
 use super::devices::registry;
 use super::optimize::{OptimizeFlags, print_stats};
+use super::progress::Progress;
 
 /// Output formats of `render`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -205,39 +206,68 @@ pub fn load_deck(path: &Path) -> Result<deck::Deck> {
     Ok(deck::parse_file(path)?)
 }
 
-/// Render the deck's frames, printing the engine's warnings.
-pub fn render_deck(path: &Path, opts: &RenderOptions) -> Result<Vec<RenderedFrame>> {
-    let deck = load_deck(path)?;
-    let frames = render::render_frames(&deck, opts)?;
-    report_warnings(&frames);
-    Ok(frames)
-}
-
 /// Print each kind of engine warning once, at the first frame that has it,
 /// with a count of the other frames that have it too.
 pub(crate) fn report_warnings(frames: &[RenderedFrame]) {
-    let mut kinds: Vec<(std::mem::Discriminant<ovoid::hidden::Warning>, usize)> = Vec::new();
-    for w in frames.iter().flat_map(|f| &f.warnings) {
-        let kind = std::mem::discriminant(w);
-        match kinds.iter_mut().find(|(k, _)| *k == kind) {
-            Some((_, n)) => *n += 1,
-            None => {
-                log::warn!("{w}");
-                kinds.push((kind, 1));
+    let mut warnings = Warnings::default();
+    for f in frames {
+        warnings.add(&f.warnings);
+    }
+    warnings.finish();
+}
+
+/// The engine's warnings, frame by frame: each kind printed at its first
+/// frame, and at the end a count of the other frames that had it.
+#[derive(Debug, Default)]
+pub(crate) struct Warnings {
+    kinds: Vec<(std::mem::Discriminant<ovoid::hidden::Warning>, usize)>,
+}
+
+impl Warnings {
+    /// One frame's warnings.
+    pub(crate) fn add(&mut self, warnings: &[ovoid::hidden::Warning]) {
+        for w in warnings {
+            let kind = std::mem::discriminant(w);
+            match self.kinds.iter_mut().find(|(k, _)| *k == kind) {
+                Some((_, n)) => *n += 1,
+                None => {
+                    log::warn!("{w}");
+                    self.kinds.push((kind, 1));
+                }
             }
         }
     }
-    for (_, n) in kinds.into_iter().filter(|(_, n)| *n > 1) {
-        log::warn!("… and the same warning for {} more frame(s)", n - 1);
+
+    /// The counts of the repeated kinds.
+    pub(crate) fn finish(self) {
+        for (_, n) in self.kinds.into_iter().filter(|(_, n)| *n > 1) {
+            log::warn!("… and the same warning for {} more frame(s)", n - 1);
+        }
     }
 }
 
 /// One line per frame on standard error, and a total.
 fn print_engine_stats(frames: &[RenderedFrame]) {
-    let mut total = std::time::Duration::ZERO;
+    let mut total = EngineTotal::default();
     for f in frames {
+        total.add(f);
+    }
+    total.finish();
+}
+
+/// The engine's figures, printed a frame at a time, and their total.
+#[derive(Debug, Default)]
+struct EngineTotal {
+    frames: usize,
+    time: std::time::Duration,
+}
+
+impl EngineTotal {
+    /// Print the frame's line.
+    fn add(&mut self, f: &RenderedFrame) {
         let s = &f.stats;
-        total += f.elapsed;
+        self.frames += 1;
+        self.time += f.elapsed;
         eprintln!(
             "frame {}: {} ellipsoids, {} outline points, {} runs, {} tests, {} transitions, {:.3} ms",
             f.frame.index,
@@ -249,11 +279,15 @@ fn print_engine_stats(frames: &[RenderedFrame]) {
             f.elapsed.as_secs_f64() * 1e3
         );
     }
-    eprintln!(
-        "{} frame(s): {:.3} ms in the hidden-line engine (summed over frames)",
-        frames.len(),
-        total.as_secs_f64() * 1e3
-    );
+
+    /// Print the total.
+    fn finish(self) {
+        eprintln!(
+            "{} frame(s): {:.3} ms in the hidden-line engine (summed over frames)",
+            self.frames,
+            self.time.as_secs_f64() * 1e3
+        );
+    }
 }
 
 /// `OUT` with `.ext` (unless it already has it).
@@ -279,8 +313,8 @@ pub(crate) fn numbered(out: &Path, n: usize, ext: &str) -> PathBuf {
     PathBuf::from(s)
 }
 
-/// Run `ovoid render`.
-pub fn run(args: &RenderArgs) -> Result<()> {
+/// Run `ovoid render`; `quiet` (`-q`) shows no progress.
+pub fn run(args: &RenderArgs, quiet: bool) -> Result<()> {
     let opts = args.draw.options()?;
     if !(args.stroke_width.is_finite() && args.stroke_width > 0.0) {
         return Err(UsageError(format!(
@@ -297,7 +331,23 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if let Some(files) = device_files(args, &out)? {
         return finish(&files, stdout, None);
     }
-    let frames = render_deck(&args.deck, &opts)?;
+    let deck = load_deck(&args.deck)?;
+    if args.format == Format::Svg && opts.layout == Layout::PerFrame {
+        let plan = render::FrameStream::plan(&deck, &opts)?;
+        if !plan.fits_in_memory() && opts.scaling == Scaling::Fit && !quiet {
+            eprintln!(
+                "{} frames: the page is fitted to all of them before the first file is written, \
+                 which takes a while (--scale MM_PER_UNIT or --frames A-B avoid it)",
+                plan.len()
+            );
+        }
+        let stream = plan.settle(&opts)?;
+        return frame_files(args, &opts, &stream, &out, stdout, quiet);
+    }
+    // Every other output holds all its frames at once: refused up front
+    // when they are too many.
+    let frames = render::render_frames(&deck, &opts)?;
+    report_warnings(&frames);
     if args.stats {
         print_engine_stats(&frames);
     }
@@ -316,10 +366,6 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             if args.stats {
                 print_stats(&stats);
             }
-            let style = svg::SvgOptions {
-                stroke_width: args.stroke_width,
-                ..svg::SvgOptions::default()
-            };
             if stdout && sheets.len() > 1 {
                 return Err(UsageError(format!(
                     "{} pages cannot all go to standard output: use --layers, a larger --tile, or -o OUT",
@@ -327,18 +373,120 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 ))
                 .into());
             }
-            let single = sheets.len() == 1 && opts.layout != Layout::PerFrame;
+            let single = sheets.len() == 1;
             sheets
                 .iter()
                 .enumerate()
                 .map(|(i, sheet)| OutputFile {
                     path: output_path(&out, i, single, stdout, "svg"),
-                    bytes: svg::sheet_to_string(sheet, &style).into_bytes(),
+                    bytes: svg::sheet_to_string(sheet, &svg_style(args)).into_bytes(),
                 })
                 .collect()
         }
     };
     finish(&files, stdout, Some(frames.len()))
+}
+
+/// The SVG style `render`'s flags ask for.
+fn svg_style(args: &RenderArgs) -> svg::SvgOptions {
+    svg::SvgOptions {
+        stroke_width: args.stroke_width,
+        ..svg::SvgOptions::default()
+    }
+}
+
+/// An SVG file per frame, each written as its frame is drawn (all of them
+/// appear only once the last is written: [`StagedFiles`]). Frames that fit
+/// in memory are drawn once and kept for the page's fit; more are drawn
+/// once more to find the extent first, so that memory holds one batch of
+/// frames and one sheet whatever the count.
+fn frame_files(
+    args: &RenderArgs,
+    opts: &RenderOptions,
+    stream: &render::FrameStream<'_>,
+    out: &Path,
+    stdout: bool,
+    quiet: bool,
+) -> Result<()> {
+    if stdout && stream.len() > 1 {
+        return Err(UsageError(format!(
+            "{} pages cannot all go to standard output: use --layers, a larger --tile, or -o OUT",
+            stream.len()
+        ))
+        .into());
+    }
+    let held = if stream.fits_in_memory() {
+        let frames = stream.iter().collect::<Result<Vec<_>, _>>()?;
+        report_warnings(&frames);
+        if args.stats {
+            print_engine_stats(&frames);
+        }
+        Some(frames)
+    } else {
+        None
+    };
+    let map = match &held {
+        Some(frames) => render::held_page_map(frames, opts)?,
+        None => stream.page_map(opts)?,
+    };
+    let mut progress = Progress::new("drawing", stream.len(), quiet || held.is_some());
+    let streamed = held.is_none();
+    let frames: Box<dyn Iterator<Item = Result<RenderedFrame, render::RenderError>>> = match held {
+        Some(frames) => Box::new(frames.into_iter().map(Ok)),
+        None => Box::new(stream.iter()),
+    };
+    let style = svg_style(args);
+    let first = output_path(out, 0, false, stdout, "svg");
+    let mut staged = if stdout {
+        None
+    } else {
+        Some(StagedFiles::new(first.parent().unwrap_or(Path::new("")))?)
+    };
+    let mut warnings = Warnings::default();
+    let mut engine = EngineTotal::default();
+    let mut layer_stats = Vec::new();
+    let mut written = 0usize;
+    for (i, frame) in frames.enumerate() {
+        let frame = frame?;
+        if streamed {
+            warnings.add(&frame.warnings);
+            if args.stats {
+                engine.add(&frame);
+            }
+        }
+        let sheet = render::frame_sheet(&frame, &map, opts);
+        let (mut sheets, stats) = render::optimize_sheets(vec![sheet], opts);
+        if args.stats {
+            layer_stats.extend(stats);
+        }
+        let bytes = svg::sheet_to_string(&sheets.remove(0), &style).into_bytes();
+        match &mut staged {
+            Some(staged) => staged.add(&numbered(out, i + 1, "svg"), &bytes)?,
+            None => files::write_all(&[OutputFile {
+                path: out.to_path_buf(),
+                bytes,
+            }])?,
+        }
+        written += 1;
+        progress.tick();
+    }
+    drop(progress);
+    warnings.finish();
+    if args.stats {
+        if streamed {
+            engine.finish();
+        }
+        print_stats(&layer_stats);
+    }
+    if let Some(staged) = staged {
+        staged.commit()?;
+        let more = match written {
+            1 => String::new(),
+            n => format!(" … and {} more", n - 1),
+        };
+        eprintln!("{written} frame(s) → {}{more}", first.display());
+    }
+    Ok(())
 }
 
 /// Where output file `i` (0-based) goes: `out` itself for standard

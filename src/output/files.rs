@@ -6,6 +6,10 @@
 //! was. A target that exists and is not a regular file (`/dev/null`, a
 //! FIFO, a terminal) is written to as it is, after the files, since renaming
 //! over it would replace it.
+//!
+//! [`write_all`] takes the files' contents at once; [`StagedFiles`] takes
+//! them one at a time (a file per frame, however many frames), keeping
+//! none of them in memory, with the same all-or-nothing outcome.
 
 use std::fs;
 use std::io::{self, Write};
@@ -107,6 +111,94 @@ pub fn write_all(files: &[OutputFile]) -> Result<(), WriteError> {
     Ok(())
 }
 
+/// Files written one at a time into one directory, all-or-nothing: each is
+/// written in full into a hidden staging directory inside it
+/// (`.ovoid.PID.partial`), and only [`StagedFiles::commit`] moves them to
+/// their names. Dropped without a commit (a render that failed part-way),
+/// the staging directory is removed and every existing file is left as it
+/// was. Memory does not grow with the number of files: their names are the
+/// staging directory's entries.
+#[derive(Debug)]
+pub struct StagedFiles {
+    dir: PathBuf,
+    stage: PathBuf,
+    committed: bool,
+}
+
+impl StagedFiles {
+    /// Start staging files for `dir` (created, with its parents, as needed).
+    pub fn new(dir: &Path) -> Result<Self, WriteError> {
+        let dir = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
+        let fail = |source| WriteError {
+            path: dir.to_path_buf(),
+            source,
+        };
+        fs::create_dir_all(dir).map_err(fail)?;
+        let stage = dir.join(format!(".ovoid.{}.partial", std::process::id()));
+        // A stale one of this process id (a run killed long ago) goes first.
+        let _ = fs::remove_dir_all(&stage);
+        fs::create_dir(&stage).map_err(fail)?;
+        Ok(StagedFiles {
+            dir: dir.to_path_buf(),
+            stage,
+            committed: false,
+        })
+    }
+
+    /// Write `bytes` as the file `name` of the directory, staged until the
+    /// commit. `name` is a bare file name (a path's directory part is
+    /// ignored).
+    pub fn add(&mut self, name: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+        let file = name.file_name().unwrap_or(name.as_os_str());
+        let fail = |source| WriteError {
+            path: self.dir.join(file),
+            source,
+        };
+        let mut f = fs::File::create(self.stage.join(file)).map_err(fail)?;
+        f.write_all(bytes).and_then(|_| f.sync_all()).map_err(fail)
+    }
+
+    /// Move every staged file to its name. An existing special file of that
+    /// name is written to as it is, not replaced.
+    pub fn commit(mut self) -> Result<(), WriteError> {
+        let fail = |path: PathBuf| {
+            move |source| WriteError {
+                path: path.clone(),
+                source,
+            }
+        };
+        for entry in fs::read_dir(&self.stage).map_err(fail(self.dir.clone()))? {
+            let entry = entry.map_err(fail(self.dir.clone()))?;
+            let target = self.dir.join(entry.file_name());
+            if is_special(&target) {
+                let mut from = fs::File::open(entry.path()).map_err(fail(target.clone()))?;
+                let mut to = fs::OpenOptions::new()
+                    .write(true)
+                    .open(&target)
+                    .map_err(fail(target.clone()))?;
+                io::copy(&mut from, &mut to).map_err(fail(target.clone()))?;
+            } else {
+                fs::rename(entry.path(), &target).map_err(fail(target.clone()))?;
+            }
+        }
+        self.committed = true;
+        let _ = fs::remove_dir_all(&self.stage);
+        Ok(())
+    }
+}
+
+impl Drop for StagedFiles {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = fs::remove_dir_all(&self.stage);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -139,6 +231,46 @@ mod tests {
             .filter_map(|e| e.ok())
             .any(|e| e.file_name().to_string_lossy().starts_with(".null."));
         assert!(!partial);
+    }
+
+    #[test]
+    fn staged_files_appear_only_on_commit() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("sub");
+        let keep = out.join("x-0001.svg");
+        fs::create_dir(&out).unwrap();
+        fs::write(&keep, b"old").unwrap();
+        let names = |d: &Path| -> Vec<String> {
+            let mut v: Vec<String> = fs::read_dir(d)
+                .unwrap()
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect();
+            v.sort();
+            v
+        };
+        // Abandoned half-way: the old file stays, nothing new, nothing left.
+        let mut staged = StagedFiles::new(&out).unwrap();
+        staged.add(&out.join("x-0001.svg"), b"new 1").unwrap();
+        staged.add(Path::new("x-0002.svg"), b"new 2").unwrap();
+        assert_eq!(fs::read(&keep).unwrap(), b"old");
+        drop(staged);
+        assert_eq!(names(&out), ["x-0001.svg"]);
+        assert_eq!(fs::read(&keep).unwrap(), b"old");
+        // Committed: both, and no staging directory.
+        let mut staged = StagedFiles::new(&out).unwrap();
+        staged.add(Path::new("x-0001.svg"), b"new 1").unwrap();
+        staged.add(Path::new("x-0002.svg"), b"new 2").unwrap();
+        staged.commit().unwrap();
+        assert_eq!(names(&out), ["x-0001.svg", "x-0002.svg"]);
+        assert_eq!(fs::read(&keep).unwrap(), b"new 1");
+        assert_eq!(fs::read(out.join("x-0002.svg")).unwrap(), b"new 2");
+        // A directory that does not exist yet is created.
+        let deep = dir.path().join("a/b");
+        let mut staged = StagedFiles::new(&deep).unwrap();
+        staged.add(Path::new("y.svg"), b"y").unwrap();
+        staged.commit().unwrap();
+        assert_eq!(names(&deep), ["y.svg"]);
     }
 
     #[test]

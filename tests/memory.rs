@@ -1,0 +1,250 @@
+//! Bounded memory: the real binary under a memory ceiling of 300 MB,
+//! on every bundled deck and on a billion-frame `repeat`.
+//!
+//! The ceiling is the data limit of the child (`ulimit -d`, which counts
+//! the heap and every private writable mapping): past it an allocation
+//! fails and the process aborts. Long runs are also watched through
+//! `/proc/PID/status` (the resident high-water mark, `VmHWM`) and stopped
+//! after a few seconds: what is asserted is that memory stayed bounded while
+//! they ran, not how far they got.
+
+use std::path::Path;
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+use crate::util::bin::text;
+use crate::util::decks;
+
+/// The ceiling, in KiB (the unit of `ulimit -d` and of `VmHWM`).
+const CEILING_KIB: u64 = 300 * 1024;
+
+/// A figure of one ball drawn a billion times.
+const BILLION: &str = "ellipsoid ball 20 30 15\n\
+                       view 0 0 400\n\
+                       shift 0 0 400\n\
+                       repeat 1000000000\n\
+                       \x20 rotate 1 y ball\n\
+                       \x20 draw\n\
+                       end\n";
+
+/// `ovoid args` in `dir` under the ceiling, its output piped.
+fn spawn_capped(args: &[&str], dir: &Path) -> Child {
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!("ulimit -d {CEILING_KIB} && exec \"$0\" \"$@\""))
+        .arg(env!("CARGO_BIN_EXE_ovoid"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("sh runs the ovoid binary")
+}
+
+/// The child's resident high-water mark in KiB, while it lives.
+fn high_water(child: &Child) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{}/status", child.id())).ok()?;
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+}
+
+/// How a watched run ended.
+struct Watched {
+    /// The exit status, or `None` when it was still running at the end
+    /// of the watch and was killed.
+    status: Option<ExitStatus>,
+    /// The largest high-water mark seen, KiB.
+    peak: u64,
+    stdout: String,
+    stderr: String,
+}
+
+/// Runs `ovoid args` under the ceiling for at most `watch`, sampling its
+/// memory, and kills it if it is still running then.
+fn watch(args: &[&str], dir: &Path, watch: Duration) -> Watched {
+    let mut child = spawn_capped(args, dir);
+    let start = Instant::now();
+    let mut peak = 0;
+    let status = loop {
+        if let Some(kib) = high_water(&child) {
+            peak = peak.max(kib);
+        }
+        if let Some(status) = child.try_wait().expect("wait for ovoid") {
+            break Some(status);
+        }
+        if start.elapsed() > watch {
+            child.kill().expect("kill ovoid");
+            child.wait().expect("reap ovoid");
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let out = child.wait_with_output().expect("ovoid's output");
+    Watched {
+        status,
+        peak,
+        stdout: text(&out.stdout),
+        stderr: text(&out.stderr),
+    }
+}
+
+/// Asserts that a watched run neither broke the ceiling nor failed.
+fn assert_bounded(run: &Watched, what: &str) {
+    assert!(
+        run.peak < CEILING_KIB,
+        "{what}: {} MiB resident, over the ceiling\n{}",
+        run.peak / 1024,
+        run.stderr
+    );
+    if let Some(status) = run.status {
+        assert!(
+            status.success(),
+            "{what} failed under the ceiling ({status}):\n{}{}",
+            run.stdout,
+            run.stderr
+        );
+    }
+}
+
+fn billion_deck() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("billion.deck"), BILLION).unwrap();
+    dir
+}
+
+#[test]
+fn check_of_a_billion_frames_stays_under_the_ceiling() {
+    let dir = billion_deck();
+    let run = watch(
+        &["check", "billion.deck"],
+        dir.path(),
+        Duration::from_secs(4),
+    );
+    assert_bounded(&run, "check of a billion frames");
+    assert!(run.status.is_none(), "a billion frames checked in 4 s?");
+}
+
+#[test]
+fn check_of_a_frame_range_of_a_billion_checks_only_those() {
+    let dir = billion_deck();
+    let run = watch(
+        &["check", "billion.deck", "--frames", "2-5"],
+        dir.path(),
+        Duration::from_secs(60),
+    );
+    assert_eq!(
+        run.status.map(|s| s.success()),
+        Some(true),
+        "{}",
+        run.stderr
+    );
+    assert!(
+        run.stdout.contains("frames: 1000000000"),
+        "the deck's frame count: {}",
+        run.stdout
+    );
+    assert!(
+        run.stdout.contains("checked: frames 2-5 (4 frames)"),
+        "{}",
+        run.stdout
+    );
+}
+
+#[test]
+fn render_of_a_billion_frames_to_files_stays_under_the_ceiling() {
+    let dir = billion_deck();
+    // Fitting the page needs every frame's extent first: this pass runs
+    // for hours on a billion frames, and must stay small while it does.
+    let run = watch(
+        &["render", "billion.deck", "-o", "out/b"],
+        dir.path(),
+        Duration::from_secs(4),
+    );
+    assert_bounded(&run, "render of a billion frames");
+    assert!(run.status.is_none(), "a billion frames rendered in 4 s?");
+    // With a fixed scale the files are written as the frames are drawn.
+    let run = watch(
+        &["render", "billion.deck", "--scale", "0.5", "-o", "out/s"],
+        dir.path(),
+        Duration::from_secs(4),
+    );
+    assert_bounded(&run, "render --scale of a billion frames");
+    assert!(run.status.is_none(), "a billion frames rendered in 4 s?");
+    // Killed half-way: nothing appears under the final names.
+    let out = dir.path().join("out");
+    let finals: Vec<_> = std::fs::read_dir(&out)
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(".svg"))
+                .collect()
+        })
+        .unwrap_or_default();
+    assert!(finals.is_empty(), "files of a killed render: {finals:?}");
+    // A range is drawn and written, one file per frame (numbered from 1,
+    // each holding its frame's layer).
+    let run = watch(
+        &["render", "billion.deck", "--frames", "7-9", "-o", "out/r"],
+        dir.path(),
+        Duration::from_secs(60),
+    );
+    assert_eq!(
+        run.status.map(|s| s.success()),
+        Some(true),
+        "{}",
+        run.stderr
+    );
+    assert_bounded(&run, "render --frames 7-9 of a billion frames");
+    for (file, frame) in (1..=3).zip(7..=9) {
+        let svg = std::fs::read_to_string(out.join(format!("r-{file:04}.svg"))).unwrap();
+        assert!(
+            svg.contains(&format!("frame {frame:04}")),
+            "frame {frame}'s layer"
+        );
+    }
+    assert!(!out.join("r-0004.svg").exists());
+}
+
+#[test]
+fn a_contact_sheet_or_layers_of_a_billion_frames_is_refused_up_front() {
+    let dir = billion_deck();
+    for (flag, value) in [("--tile", Some("4x3")), ("--layers", None)] {
+        let mut args = vec!["render", "billion.deck", "-o", "out/t.svg", flag];
+        args.extend(value);
+        let run = watch(&args, dir.path(), Duration::from_secs(30));
+        let status = run.status.unwrap_or_else(|| {
+            panic!("{flag}: still running after 30 s instead of refusing at once")
+        });
+        assert_eq!(status.code(), Some(1), "{flag}: {}", run.stderr);
+        assert!(
+            run.stderr.contains("1000000000 frames"),
+            "{flag}: the count is not said: {}",
+            run.stderr
+        );
+        assert!(run.stderr.contains("--frames"), "{}", run.stderr);
+        assert!(!dir.path().join("out").exists(), "{flag} wrote something");
+    }
+}
+
+#[test]
+fn every_bundled_deck_renders_under_the_ceiling() {
+    let out = tempfile::tempdir().unwrap();
+    for deck in decks::decks() {
+        let d = deck.to_str().unwrap();
+        let stem = out.path().join(deck.file_stem().unwrap());
+        let stem = stem.to_str().unwrap();
+        let tile = format!("{stem}-tile.svg");
+        for args in [
+            vec!["check", d],
+            vec!["render", d, "-o", stem],
+            vec!["render", d, "--tile", "4x3", "-o", &tile],
+        ] {
+            let run = watch(&args, &decks::repo(), Duration::from_secs(300));
+            assert!(run.status.is_some(), "{args:?} took over 5 minutes");
+            assert_bounded(&run, &format!("{args:?}"));
+        }
+    }
+}
