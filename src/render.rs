@@ -793,6 +793,92 @@ pub fn device_job(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::deck::{self, MemoryLoader};
+
+    /// Two balls, the front one moving right: `frames` frames.
+    fn moving(frames: u64) -> Deck {
+        deck::parse_str(
+            &format!(
+                "ellipsoid back 20 20 20\n\
+                 ellipsoid front 12 12 12\n\
+                 joint j back 0 0 -20 front 0 0 0\n\
+                 view 0 0 300\n\
+                 shift 0 0 300\n\
+                 repeat {frames}\n  shift 3 0 0\n  draw\nend\n"
+            ),
+            "moving.deck",
+            &MemoryLoader::new(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn the_stream_draws_what_render_frames_holds() {
+        let deck = moving(11);
+        for frames in [None, Some("3-8".parse().unwrap())] {
+            let opts = RenderOptions {
+                frames,
+                ..RenderOptions::default()
+            };
+            let held = render_frames(&deck, &opts).unwrap();
+            let stream = FrameStream::new(&deck, &opts).unwrap();
+            let streamed: Vec<_> = stream.iter().collect::<Result<_, _>>().unwrap();
+            assert_eq!(stream.len(), held.len() as u64);
+            let key = |f: &RenderedFrame| (f.frame.clone(), f.drawing.clone(), f.warnings.clone());
+            assert_eq!(
+                streamed.iter().map(key).collect::<Vec<_>>(),
+                held.iter().map(key).collect::<Vec<_>>()
+            );
+            // The page map found by a pass is the one laid out from the held
+            // frames, and so is each frame's sheet.
+            let map = stream.page_map(&opts).unwrap();
+            assert_eq!(map, held_page_map(&held, &opts).unwrap());
+            let sheets = layout(&held, &opts).unwrap();
+            for (f, sheet) in streamed.iter().zip(&sheets) {
+                assert_eq!(&frame_sheet(f, &map, &opts), sheet);
+            }
+        }
+    }
+
+    #[test]
+    fn frames_past_the_limit_are_refused_before_any_is_drawn() {
+        // 2 ellipsoids a frame: one frame past the limit.
+        let deck = moving(MAX_HELD_OUTLINES / 2 + 1);
+        let opts = RenderOptions::default();
+        let err = FrameStream::held(&deck, &opts).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                RenderError::TooManyFrames {
+                    frames,
+                    ellipsoids: 2,
+                    most,
+                } if frames == MAX_HELD_OUTLINES / 2 + 1 && most == MAX_HELD_OUTLINES / 2
+            ),
+            "{err}"
+        );
+        assert!(err.to_string().contains("25001 frames"), "{err}");
+        // A range of them is held.
+        let opts = RenderOptions {
+            frames: Some("2-4".parse().unwrap()),
+            ..opts
+        };
+        assert_eq!(render_frames(&deck, &opts).unwrap().len(), 3);
+    }
+
+    #[test]
+    fn a_range_past_the_end_is_refused_without_running_a_card() {
+        let deck = moving(1_000_000_000);
+        let opts = RenderOptions {
+            frames: Some("1000000001-".parse().unwrap()),
+            ..RenderOptions::default()
+        };
+        let err = FrameStream::new(&deck, &opts).unwrap_err();
+        assert!(
+            err.to_string().contains("the deck has 1000000000 frames"),
+            "{err}"
+        );
+    }
 
     #[test]
     fn frame_ranges_parse() {

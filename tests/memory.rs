@@ -125,6 +125,12 @@ fn check_of_a_billion_frames_stays_under_the_ceiling() {
     );
     assert_bounded(&run, "check of a billion frames");
     assert!(run.status.is_none(), "a billion frames checked in 4 s?");
+    // Not silent: after two seconds it says what it is doing.
+    assert!(
+        run.stderr.contains("checking 1000000000 frames"),
+        "no progress: {}",
+        run.stderr
+    );
 }
 
 #[test]
@@ -165,6 +171,12 @@ fn render_of_a_billion_frames_to_files_stays_under_the_ceiling() {
     );
     assert_bounded(&run, "render of a billion frames");
     assert!(run.status.is_none(), "a billion frames rendered in 4 s?");
+    assert!(
+        run.stderr
+            .contains("1000000000 frames: the page is fitted to all of them"),
+        "{}",
+        run.stderr
+    );
     // With a fixed scale the files are written as the frames are drawn.
     let run = watch(
         &["render", "billion.deck", "--scale", "0.5", "-o", "out/s"],
@@ -173,6 +185,11 @@ fn render_of_a_billion_frames_to_files_stays_under_the_ceiling() {
     );
     assert_bounded(&run, "render --scale of a billion frames");
     assert!(run.status.is_none(), "a billion frames rendered in 4 s?");
+    assert!(
+        run.stderr.contains("drawing 1000000000 frames"),
+        "no progress: {}",
+        run.stderr
+    );
     // Killed half-way: nothing appears under the final names.
     let out = dir.path().join("out");
     let finals: Vec<_> = std::fs::read_dir(&out)
@@ -211,22 +228,76 @@ fn render_of_a_billion_frames_to_files_stays_under_the_ceiling() {
 #[test]
 fn a_contact_sheet_or_layers_of_a_billion_frames_is_refused_up_front() {
     let dir = billion_deck();
-    for (flag, value) in [("--tile", Some("4x3")), ("--layers", None)] {
-        let mut args = vec!["render", "billion.deck", "-o", "out/t.svg", flag];
-        args.extend(value);
-        let run = watch(&args, dir.path(), Duration::from_secs(30));
+    let cases: [&[&str]; 6] = [
+        &["render", "billion.deck", "-o", "out/t.svg", "--tile", "4x3"],
+        &["render", "billion.deck", "-o", "out/t.svg", "--layers"],
+        &["render", "billion.deck", "-o", "out/t", "--format", "json"],
+        &["preview", "billion.deck", "-o", "out/p.png"],
+        &["preview", "billion.deck", "-o", "out/p.apng"],
+        &[
+            "render",
+            "billion.deck",
+            "-o",
+            "out/t",
+            "--format",
+            "hpgl",
+            "--device",
+            "hp7475a",
+        ],
+    ];
+    for args in cases {
+        let run = watch(args, dir.path(), Duration::from_secs(30));
         let status = run.status.unwrap_or_else(|| {
-            panic!("{flag}: still running after 30 s instead of refusing at once")
+            panic!("{args:?}: still running after 30 s instead of refusing at once")
         });
-        assert_eq!(status.code(), Some(1), "{flag}: {}", run.stderr);
+        assert_eq!(status.code(), Some(1), "{args:?}: {}", run.stderr);
         assert!(
             run.stderr.contains("1000000000 frames"),
-            "{flag}: the count is not said: {}",
+            "{args:?}: the count is not said: {}",
             run.stderr
         );
         assert!(run.stderr.contains("--frames"), "{}", run.stderr);
-        assert!(!dir.path().join("out").exists(), "{flag} wrote something");
+        assert!(!dir.path().join("out").exists(), "{args:?} wrote something");
     }
+}
+
+#[test]
+fn an_animation_too_large_to_hold_is_refused_with_its_size() {
+    // 48 frames of A4 at 150 dpi: 8 MB a picture, 398 MB in all.
+    let out = tempfile::tempdir().unwrap();
+    let apng = out.path().join("walk.apng");
+    let run = watch(
+        &[
+            "preview",
+            "decks/walk.deck",
+            "--dpi",
+            "150",
+            "-o",
+            apng.to_str().unwrap(),
+        ],
+        &decks::repo(),
+        Duration::from_secs(120),
+    );
+    assert_eq!(run.status.and_then(|s| s.code()), Some(1), "{}", run.stderr);
+    assert!(
+        run.stderr.contains("an animation of 48 frames at 150 dpi"),
+        "{}",
+        run.stderr
+    );
+    assert!(run.stderr.contains("a lower --dpi"), "{}", run.stderr);
+    assert!(!apng.exists());
+    // The same at the default resolution is drawn, under the ceiling.
+    let run = watch(
+        &["preview", "decks/walk.deck", "-o", apng.to_str().unwrap()],
+        &decks::repo(),
+        Duration::from_secs(300),
+    );
+    assert!(
+        run.status.is_some(),
+        "preview --animate took over 5 minutes"
+    );
+    assert_bounded(&run, "preview --animate of walk");
+    assert!(apng.exists());
 }
 
 #[test]
@@ -237,10 +308,15 @@ fn every_bundled_deck_renders_under_the_ceiling() {
         let stem = out.path().join(deck.file_stem().unwrap());
         let stem = stem.to_str().unwrap();
         let tile = format!("{stem}-tile.svg");
+        let png = format!("{stem}.png");
+        let apng = format!("{stem}.apng");
         for args in [
             vec!["check", d],
             vec!["render", d, "-o", stem],
             vec!["render", d, "--tile", "4x3", "-o", &tile],
+            vec!["render", d, "--layers", "-o", &tile],
+            vec!["preview", d, "-o", &png],
+            vec!["preview", d, "-o", &apng],
         ] {
             let run = watch(&args, &decks::repo(), Duration::from_secs(300));
             assert!(run.status.is_some(), "{args:?} took over 5 minutes");

@@ -134,6 +134,48 @@ impl PreviewArgs {
     }
 }
 
+/// The most memory a deck's preview gives its pictures, bytes: they are all
+/// drawn (4 bytes a pixel) before any is encoded, so an animation of many
+/// frames, or at a high --dpi, is refused up front instead.
+pub const MAX_PICTURE_BYTES: u64 = 200 << 20;
+
+/// Refuse a preview of several pictures (one per frame with `animate`, else
+/// one per contact sheet) that would take more than [`MAX_PICTURE_BYTES`].
+fn check_pictures(
+    frames: usize,
+    opts: &render::RenderOptions,
+    animate: bool,
+    style: &PreviewOptions,
+) -> Result<()> {
+    let pictures = match opts.layout {
+        _ if animate => frames,
+        Layout::Tile(t) => frames.div_ceil((t.cols * t.rows).max(1)),
+        Layout::PerFrame | Layout::Layers => 1,
+    } as u64;
+    let px = |mm: f64| (mm / style.pixel_mm()).ceil().max(1.0) as u64;
+    let each = px(opts.paper.width)
+        .saturating_mul(px(opts.paper.height))
+        .saturating_mul(4);
+    // A single picture has the rasterizer's own limit (and its hint).
+    if pictures <= 1 || pictures.saturating_mul(each) <= MAX_PICTURE_BYTES {
+        return Ok(());
+    }
+    let most = MAX_PICTURE_BYTES / each.max(1);
+    let what = if animate {
+        format!("an animation of {frames} frames")
+    } else {
+        format!("{pictures} contact sheets of {frames} frames")
+    };
+    anyhow::bail!(
+        "{what} at {} dpi would hold {} MB of pictures at once; at most {most} picture(s) of \
+         this size fit in {} MB: choose fewer frames with --frames A-B{}, or a lower --dpi",
+        style.dpi,
+        pictures.saturating_mul(each) >> 20,
+        MAX_PICTURE_BYTES >> 20,
+        if animate { "" } else { ", or a larger --tile" }
+    )
+}
+
 /// The contact sheet's grid: a quick pass at 16 points an outline finds the
 /// frames' extent, and the grid that draws them largest on the paper wins.
 fn contact_layout(deck: &ovoid::deck::Deck, opts: &render::RenderOptions) -> Result<Tile> {
@@ -182,6 +224,12 @@ pub fn run(args: &PreviewArgs) -> Result<()> {
         }
         _ => {}
     }
+    check_pictures(
+        selected(script::frame_count(&deck), opts.frames),
+        &opts,
+        animate,
+        &style,
+    )?;
     let frames = render::render_frames(&deck, &opts)?;
     report_warnings(&frames);
     let sheets = render::compose(&frames, &opts)?;
