@@ -234,7 +234,7 @@ fn union_bounds<'a>(drawings: impl IntoIterator<Item = &'a Drawing>) -> Option<R
 /// The most outlines (each frame's ellipsoids, summed over the frames) that
 /// an output holding every frame at once is given: a layered SVG, a contact
 /// sheet, the JSON dump, a device job, a preview and [`render_frames`]
-/// itself. At the default detail this is about 150 MB of drawing, well
+/// itself. At the default detail this is about 160 MB of drawing, well
 /// inside the 300 MB that ovoid keeps to; files written one per frame
 /// ([`FrameStream`]) have no such limit.
 pub const MAX_HELD_OUTLINES: u64 = 50_000;
