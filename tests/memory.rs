@@ -262,8 +262,9 @@ fn a_contact_sheet_or_layers_of_a_billion_frames_is_refused_up_front() {
 }
 
 #[test]
-fn an_animation_too_large_to_hold_is_refused_with_its_size() {
-    // 48 frames of A4 at 150 dpi: 8 MB a picture, 398 MB in all.
+fn an_animation_is_encoded_a_picture_at_a_time() {
+    // 48 frames of A4 at 150 dpi: 8.7 MB a picture, 418 MB had they all
+    // been held; one at a time they fit.
     let out = tempfile::tempdir().unwrap();
     let apng = out.path().join("walk.apng");
     let run = watch(
@@ -276,28 +277,20 @@ fn an_animation_too_large_to_hold_is_refused_with_its_size() {
             apng.to_str().unwrap(),
         ],
         &decks::repo(),
-        Duration::from_secs(120),
-    );
-    assert_eq!(run.status.and_then(|s| s.code()), Some(1), "{}", run.stderr);
-    assert!(
-        run.stderr.contains("an animation of 48 frames at 150 dpi"),
-        "{}",
-        run.stderr
-    );
-    assert!(run.stderr.contains("a lower --dpi"), "{}", run.stderr);
-    assert!(!apng.exists());
-    // The same at the default resolution is drawn, under the ceiling.
-    let run = watch(
-        &["preview", "decks/walk.deck", "-o", apng.to_str().unwrap()],
-        &decks::repo(),
-        Duration::from_secs(300),
+        Duration::from_secs(600),
     );
     assert!(
         run.status.is_some(),
-        "preview --animate took over 5 minutes"
+        "preview --animate took over 10 minutes"
     );
-    assert_bounded(&run, "preview --animate of walk");
-    assert!(apng.exists());
+    assert_bounded(&run, "preview --animate --dpi 150 of walk");
+    let bytes = std::fs::read(&apng).unwrap();
+    let reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    let info = reader.info();
+    assert_eq!((info.width, info.height), (1240, 1754));
+    assert_eq!(info.animation_control().map(|a| a.num_frames), Some(48));
 }
 
 #[test]

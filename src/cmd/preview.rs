@@ -12,7 +12,7 @@ use ovoid::device::{DeviceProfile, JobOptions};
 use ovoid::geom::Rect;
 use ovoid::input::svg::read_svg_file;
 use ovoid::output::files::{self, OutputFile};
-use ovoid::output::preview::{self, Image, PreviewOptions, travel};
+use ovoid::output::preview::{self, ApngEncoder, Image, PreviewOptions, travel};
 use ovoid::page::{Sheet, Tile};
 use ovoid::render::{self, Detail, Layout};
 use ovoid::script;
@@ -134,48 +134,6 @@ impl PreviewArgs {
     }
 }
 
-/// The most memory a deck's preview gives its pictures, bytes: they are all
-/// drawn (4 bytes a pixel) before any is encoded, so an animation of many
-/// frames, or at a high --dpi, is refused up front instead.
-pub const MAX_PICTURE_BYTES: u64 = 200 << 20;
-
-/// Refuse a preview of several pictures (one per frame with `animate`, else
-/// one per contact sheet) that would take more than [`MAX_PICTURE_BYTES`].
-fn check_pictures(
-    frames: usize,
-    opts: &render::RenderOptions,
-    animate: bool,
-    style: &PreviewOptions,
-) -> Result<()> {
-    let pictures = match opts.layout {
-        _ if animate => frames,
-        Layout::Tile(t) => frames.div_ceil((t.cols * t.rows).max(1)),
-        Layout::PerFrame | Layout::Layers => 1,
-    } as u64;
-    let px = |mm: f64| (mm / style.pixel_mm()).ceil().max(1.0) as u64;
-    let each = px(opts.paper.width)
-        .saturating_mul(px(opts.paper.height))
-        .saturating_mul(4);
-    // A single picture has the rasterizer's own limit (and its hint).
-    if pictures <= 1 || pictures.saturating_mul(each) <= MAX_PICTURE_BYTES {
-        return Ok(());
-    }
-    let most = MAX_PICTURE_BYTES / each.max(1);
-    let what = if animate {
-        format!("an animation of {frames} frames")
-    } else {
-        format!("{pictures} contact sheets of {frames} frames")
-    };
-    anyhow::bail!(
-        "{what} at {} dpi would hold {} MB of pictures at once; at most {most} picture(s) of \
-         this size fit in {} MB: choose fewer frames with --frames A-B{}, or a lower --dpi",
-        style.dpi,
-        pictures.saturating_mul(each) >> 20,
-        MAX_PICTURE_BYTES >> 20,
-        if animate { "" } else { ", or a larger --tile" }
-    )
-}
-
 /// The contact sheet's grid: a quick pass at 16 points an outline finds the
 /// frames' extent, and the grid that draws them largest on the paper wins.
 fn contact_layout(deck: &ovoid::deck::Deck, opts: &render::RenderOptions) -> Result<Tile> {
@@ -224,59 +182,68 @@ pub fn run(args: &PreviewArgs) -> Result<()> {
         }
         _ => {}
     }
-    check_pictures(
-        selected(script::frame_count(&deck), opts.frames),
-        &opts,
-        animate,
-        &style,
-    )?;
     let frames = render::render_frames(&deck, &opts)?;
     report_warnings(&frames);
     let sheets = render::compose(&frames, &opts)?;
-    let images = sheet_images(&sheets, profile.as_ref(), args, &style)?;
+    // The pictures are drawn and encoded one at a time: only the one being
+    // encoded is held as pixels.
+    let mut size = None;
     let files = if animate {
+        let mut apng: Option<ApngEncoder> = None;
+        draw_sheets(&sheets, profile.as_ref(), args, &style, |img| {
+            let mut enc = match apng.take() {
+                Some(enc) => enc,
+                None => ApngEncoder::new(img.width, img.height, sheets.len(), args.fps)?,
+            };
+            size.get_or_insert((img.width, img.height));
+            enc.add(&img)?;
+            apng = Some(enc);
+            Ok(())
+        })?;
+        let apng = apng.ok_or(preview::PreviewError::NoFrames)?;
         vec![OutputFile {
             path: out.clone(),
-            bytes: preview::encode_apng(&images, args.fps)?,
+            bytes: apng.finish()?,
         }]
     } else {
-        if out.as_os_str() == "-" && images.len() > 1 {
+        if out.as_os_str() == "-" && sheets.len() > 1 {
             return Err(UsageError(format!(
                 "{} pictures cannot all go to standard output: use a larger --tile, or -o OUT.png",
-                images.len()
+                sheets.len()
             ))
             .into());
         }
-        let single = images.len() == 1;
-        images
-            .iter()
-            .enumerate()
-            .map(|(i, img)| {
-                Ok(OutputFile {
-                    path: if single {
-                        out.clone()
-                    } else {
-                        numbered(&out, i + 1, "png")
-                    },
-                    bytes: preview::encode_png(img)?,
-                })
-            })
-            .collect::<Result<Vec<_>>>()?
+        let single = sheets.len() == 1;
+        let mut files = Vec::with_capacity(sheets.len());
+        draw_sheets(&sheets, profile.as_ref(), args, &style, |img| {
+            size.get_or_insert((img.width, img.height));
+            files.push(OutputFile {
+                path: if single {
+                    out.clone()
+                } else {
+                    numbered(&out, files.len() + 1, "png")
+                },
+                bytes: preview::encode_png(&img)?,
+            });
+            Ok(())
+        })?;
+        files
     };
     files::write_all(&files)?;
-    announce(&files, &images, &format!("{} frame(s)", frames.len()));
+    announce(&files, size, &format!("{} frame(s)", frames.len()));
     Ok(())
 }
 
 /// The sheets as the simulated `profile` draws them, each with its plot
-/// time; the total time and distances are printed too.
+/// time, given to `each` one at a time; the total time and distances are
+/// printed too.
 fn plotted_images(
     sheets: &[Sheet],
     profile: &DeviceProfile,
     job: &JobOptions,
     style: &PreviewOptions,
-) -> Result<Vec<Image>> {
-    let mut images = Vec::with_capacity(sheets.len());
+    mut each: impl FnMut(Image) -> Result<()>,
+) -> Result<()> {
     let (mut time, mut down, mut up) = (0.0, 0.0, 0.0);
     for sheet in sheets {
         let plot = preview::device::simulate_sheet(sheet, profile, job)?;
@@ -286,7 +253,7 @@ fn plotted_images(
         time += plot.time_s;
         down += plot.pen_down_mm;
         up += plot.pen_up_mm;
-        images.push(preview::device::plot_image(&plot, style)?);
+        each(preview::device::plot_image(&plot, style)?)?;
     }
     let each = if sheets.len() > 1 { " in all" } else { "" };
     eprintln!(
@@ -294,7 +261,7 @@ fn plotted_images(
         profile.model,
         preview::device::clock(time)
     );
-    Ok(images)
+    Ok(())
 }
 
 /// The device profile `--device` names (with `--devices DIR` loaded).
@@ -306,21 +273,23 @@ fn load_profile(args: &PreviewArgs) -> Result<Option<DeviceProfile>> {
     Ok(Some(registry.get(name)?.clone()))
 }
 
-/// The pictures of `sheets`: as drawn, or as the simulated plotter draws
-/// them; with --travel, the pen-up distance is printed too.
-fn sheet_images(
+/// The pictures of `sheets`, given to `each` one at a time: as drawn, or
+/// as the simulated plotter draws them; with --travel, the pen-up distance
+/// is printed too (before the first picture).
+fn draw_sheets(
     sheets: &[Sheet],
     profile: Option<&DeviceProfile>,
     args: &PreviewArgs,
     style: &PreviewOptions,
-) -> Result<Vec<Image>> {
+    mut each: impl FnMut(Image) -> Result<()>,
+) -> Result<()> {
     if let Some(profile) = profile {
         let job = JobOptions {
             clip: args.target.clip,
             pen_per_layer: args.target.pen_per_layer,
             ..JobOptions::default()
         };
-        return plotted_images(sheets, profile, &job, style);
+        return plotted_images(sheets, profile, &job, style, each);
     }
     if style.travel {
         let (mut length, mut moves) = (0.0, 0);
@@ -331,10 +300,10 @@ fn sheet_images(
         }
         eprintln!("pen-up travel: {length:.0} mm in {moves} moves, from the lower-left corner");
     }
-    Ok(sheets
-        .iter()
-        .map(|s| preview::sheet_image(s, style))
-        .collect::<Result<Vec<Image>, _>>()?)
+    for sheet in sheets {
+        each(preview::sheet_image(sheet, style)?)?;
+    }
+    Ok(())
 }
 
 /// Render an SVG file: as it is, or, with --travel or --device, read as
@@ -354,8 +323,18 @@ fn preview_svg(
     let img = if args.travel || args.target.device.is_some() {
         let sheet = read_svg_file(&args.input, args.draw.tolerance)?;
         let profile = load_profile(args)?;
-        let mut images = sheet_images(std::slice::from_ref(&sheet), profile.as_ref(), args, style)?;
-        images.pop().context("no picture was drawn")?
+        let mut drawn = None;
+        draw_sheets(
+            std::slice::from_ref(&sheet),
+            profile.as_ref(),
+            args,
+            style,
+            |img| {
+                drawn = Some(img);
+                Ok(())
+            },
+        )?;
+        drawn.context("no picture was drawn")?
     } else {
         let data = fs::read(&args.input)
             .map_err(|e| anyhow::anyhow!("cannot read {shown}: {e}; check the path"))?;
@@ -366,19 +345,18 @@ fn preview_svg(
         bytes: preview::encode_png(&img)?,
     }];
     files::write_all(&files)?;
-    announce(&files, std::slice::from_ref(&img), &shown.to_string());
+    announce(&files, Some((img.width, img.height)), &shown.to_string());
     Ok(())
 }
 
 /// Say what was written (on standard error, unless it went to standard output).
-fn announce(files: &[OutputFile], images: &[Image], what: &str) {
+fn announce(files: &[OutputFile], size: Option<(u32, u32)>, what: &str) {
     let Some(first) = files.first() else { return };
     if first.path.as_os_str() == "-" {
         return;
     }
-    let size = images
-        .first()
-        .map(|i| format!(" ({} x {} px)", i.width, i.height))
+    let size = size
+        .map(|(w, h)| format!(" ({w} x {h} px)"))
         .unwrap_or_default();
     let more = match files.len() {
         1 => String::new(),

@@ -21,7 +21,7 @@ use crate::geom::Polyline;
 use crate::output::svg::{SvgOptions, path_data, sheet_document};
 use crate::page::Sheet;
 
-pub use apng::encode_apng;
+pub use apng::{ApngEncoder, encode_apng};
 pub use contact::{best_tile, contact_tile};
 pub use travel::TravelOverlay;
 
@@ -290,7 +290,7 @@ pub(crate) fn samples(image: &Image, grey: bool) -> Vec<u8> {
 }
 
 /// The PNG colour type for samples made with `grey`.
-fn colour_type(grey: bool) -> png::ColorType {
+pub(crate) fn colour_type(grey: bool) -> png::ColorType {
     if grey {
         png::ColorType::Grayscale
     } else {
@@ -298,34 +298,21 @@ fn colour_type(grey: bool) -> png::ColorType {
     }
 }
 
-/// The PNG bytes of `frames` (all `width` × `height`), 8-bit greyscale when
-/// every pixel of every frame is grey, else 8-bit RGB, compressed hard;
-/// with `animation` = (frame count, frames a second) an APNG that loops
-/// forever. Every PNG and APNG preview is written by this.
-pub(crate) fn png_bytes(
-    frames: &[Image],
-    width: u32,
-    height: u32,
-    animation: Option<(u32, u16)>,
-) -> Result<Vec<u8>, PreviewError> {
+/// The PNG bytes of `image`: 8-bit greyscale when every pixel is grey, else
+/// 8-bit RGB, compressed hard. (Animations: [`ApngEncoder`].)
+fn png_bytes(image: &Image) -> Result<Vec<u8>, PreviewError> {
     let png_err = |e: png::EncodingError| PreviewError::Png(e.to_string());
-    let grey = frames.iter().all(Image::is_grey);
+    let grey = image.is_grey();
     let mut out = Vec::new();
     {
-        let mut enc = png::Encoder::new(&mut out, width, height);
+        let mut enc = png::Encoder::new(&mut out, image.width, image.height);
         enc.set_color(colour_type(grey));
         enc.set_depth(png::BitDepth::Eight);
         enc.set_compression(png::Compression::High);
-        if let Some((count, fps)) = animation {
-            enc.set_animated(count, 0).map_err(png_err)?;
-            enc.set_frame_delay(1, fps.max(1)).map_err(png_err)?;
-        }
         let mut writer = enc.write_header().map_err(png_err)?;
-        for f in frames {
-            writer
-                .write_image_data(&samples(f, grey))
-                .map_err(png_err)?;
-        }
+        writer
+            .write_image_data(&samples(image, grey))
+            .map_err(png_err)?;
         writer.finish().map_err(png_err)?;
     }
     Ok(out)
@@ -334,7 +321,7 @@ pub(crate) fn png_bytes(
 /// A PNG file of the image: 8-bit greyscale when every pixel is grey (a
 /// third of the data), else 8-bit RGB.
 pub fn encode_png(image: &Image) -> Result<Vec<u8>, PreviewError> {
-    png_bytes(std::slice::from_ref(image), image.width, image.height, None)
+    png_bytes(image)
 }
 
 #[cfg(test)]
