@@ -182,6 +182,21 @@ pub enum RenderError {
     /// hard-clip area, its pens).
     #[error(transparent)]
     Device(#[from] DeviceError),
+    /// More outline points than an output that holds every frame at once
+    /// is given ([`MAX_HELD_POINTS`]).
+    #[error(
+        "{frames} frames with at least {points} outline points are too many to hold at once: \
+         a layered SVG, a contact sheet, the JSON dump, a preview or a device job takes at most \
+         {MAX_HELD_POINTS} outline points; choose fewer frames with --frames A-B, fewer --points \
+         or a larger --tolerance, or render one SVG file per frame"
+    )]
+    TooManyPoints {
+        /// The frames selected.
+        frames: u64,
+        /// Their outline points: counted so far, or (with `--points`)
+        /// foreseen.
+        points: u64,
+    },
     /// More frames than an output that holds them all at once is given
     /// ([`MAX_HELD_OUTLINES`]).
     #[error(
@@ -239,6 +254,14 @@ fn union_bounds<'a>(drawings: impl IntoIterator<Item = &'a Drawing>) -> Option<R
 /// ([`FrameStream`]) have no such limit.
 pub const MAX_HELD_OUTLINES: u64 = 50_000;
 
+/// The most outline points (every outline's points, visible or not, summed
+/// over the frames) that an output holding every frame at once is given,
+/// the other half of [`MAX_HELD_OUTLINES`]: at the default detail an
+/// outline has about 45 points and the outlines run out first, but with
+/// many `--points` (or a fine `--tolerance`) the points do. About 65 bytes
+/// a point are held (the drawing, its sheet and the file's text).
+pub const MAX_HELD_POINTS: u64 = 3_000_000;
+
 /// How many frames go into one batch drawn in parallel: a few per thread,
 /// so that memory stays bounded however many frames there are.
 fn batch_size() -> usize {
@@ -278,6 +301,8 @@ fn batch_size() -> usize {
 pub struct FrameStream<'a> {
     deck: &'a Deck,
     engine: EngineOptions,
+    /// The detail asked for (a fixed count of points is known up front).
+    detail: Detail,
     /// The selected frames, 1-based, inclusive (`first <= last`).
     first: usize,
     last: usize,
@@ -335,6 +360,7 @@ impl<'a> FrameStream<'a> {
                 sampling: Sampling::Points(64),
                 ..EngineOptions::default()
             },
+            detail: opts.detail,
             first,
             last,
             total,
@@ -402,23 +428,60 @@ impl<'a> FrameStream<'a> {
         self.len().saturating_mul(self.ellipsoids as u64)
     }
 
-    /// Whether every selected frame may be held in memory at once (no more
-    /// than [`MAX_HELD_OUTLINES`] outlines).
+    /// The outline points of every selected frame together, when they are
+    /// known before drawing (a fixed `--points`).
+    fn foreseen_points(&self) -> Option<u64> {
+        match self.detail {
+            Detail::Points(n) => Some(self.outlines().saturating_mul(n as u64)),
+            Detail::ToleranceMm(_) => None,
+        }
+    }
+
+    /// Whether every selected frame may be held in memory at once, as far
+    /// as can be told before drawing: no more than [`MAX_HELD_OUTLINES`]
+    /// outlines, nor (with a fixed count of points) [`MAX_HELD_POINTS`]
+    /// points. Holding them ([`render_frames`]) also counts the points
+    /// drawn.
     pub fn fits_in_memory(&self) -> bool {
-        self.outlines() <= MAX_HELD_OUTLINES
+        self.check_held().is_ok()
     }
 
     /// [`FrameStream::fits_in_memory`], or the error that says how many
     /// frames there are and how many would fit.
     pub fn check_held(&self) -> Result<(), RenderError> {
-        if self.fits_in_memory() {
-            return Ok(());
+        if self.outlines() > MAX_HELD_OUTLINES {
+            return Err(RenderError::TooManyFrames {
+                frames: self.len(),
+                ellipsoids: self.ellipsoids,
+                most: MAX_HELD_OUTLINES / self.ellipsoids.max(1) as u64,
+            });
         }
-        Err(RenderError::TooManyFrames {
-            frames: self.len(),
-            ellipsoids: self.ellipsoids,
-            most: MAX_HELD_OUTLINES / self.ellipsoids.max(1) as u64,
-        })
+        match self.foreseen_points() {
+            Some(points) if points > MAX_HELD_POINTS => Err(RenderError::TooManyPoints {
+                frames: self.len(),
+                points,
+            }),
+            _ => Ok(()),
+        }
+    }
+
+    /// Every selected frame drawn and held, refused ([`RenderError::TooManyPoints`])
+    /// as soon as their outline points pass [`MAX_HELD_POINTS`].
+    pub fn hold(&self) -> Result<Vec<RenderedFrame>, RenderError> {
+        let mut points = 0u64;
+        let mut held = Vec::new();
+        for frame in self.iter() {
+            let frame = frame?;
+            points = points.saturating_add(frame.stats.points as u64);
+            if points > MAX_HELD_POINTS {
+                return Err(RenderError::TooManyPoints {
+                    frames: self.len(),
+                    points,
+                });
+            }
+            held.push(frame);
+        }
+        Ok(held)
     }
 
     /// The selected frames drawn, in frame order; the first error (in frame
@@ -531,7 +594,8 @@ impl Iterator for RenderedFrames<'_> {
 /// Pose the deck's frames (those in range) and draw each with hidden lines
 /// removed, all of them held in memory: [`FrameStream`] collected, refused
 /// up front ([`RenderError::TooManyFrames`]) when the frames have more
-/// than [`MAX_HELD_OUTLINES`] outlines together.
+/// than [`MAX_HELD_OUTLINES`] outlines together, and as soon as they pass
+/// [`MAX_HELD_POINTS`] outline points ([`RenderError::TooManyPoints`]).
 ///
 /// ```
 /// use ovoid::deck::{self, MemoryLoader};
@@ -561,7 +625,7 @@ impl Iterator for RenderedFrames<'_> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn render_frames(deck: &Deck, opts: &RenderOptions) -> Result<Vec<RenderedFrame>, RenderError> {
-    FrameStream::held(deck, opts)?.iter().collect()
+    FrameStream::held(deck, opts)?.hold()
 }
 
 /// Place rendered frames on sheets and, unless `opts.optimize` is `None`,
@@ -864,6 +928,42 @@ mod tests {
             ..opts
         };
         assert_eq!(render_frames(&deck, &opts).unwrap().len(), 3);
+    }
+
+    #[test]
+    fn held_points_past_the_limit_are_refused() {
+        // Up front with a fixed count: 100 frames × 2 outlines × 20 000.
+        let deck = moving(100);
+        let opts = RenderOptions {
+            detail: Detail::Points(20_000),
+            ..RenderOptions::default()
+        };
+        let err = FrameStream::held(&deck, &opts).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                RenderError::TooManyPoints {
+                    frames: 100,
+                    points: 4_000_000
+                }
+            ),
+            "{err}"
+        );
+        // As they are drawn with a tolerance: every outline gets the most
+        // points, 2 × 100 000 a frame, so the 16th frame passes the limit.
+        let deck = moving(16);
+        let opts = RenderOptions {
+            detail: Detail::ToleranceMm(1e-12),
+            ..RenderOptions::default()
+        };
+        let err = render_frames(&deck, &opts).unwrap_err();
+        assert!(
+            matches!(err, RenderError::TooManyPoints { frames: 16, points } if points > MAX_HELD_POINTS),
+            "{err}"
+        );
+        // Streamed, the same frames are drawn.
+        let stream = FrameStream::new(&deck, &opts).unwrap();
+        assert_eq!(stream.iter().count(), 16);
     }
 
     #[test]

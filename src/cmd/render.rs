@@ -415,15 +415,17 @@ fn frame_files(
         ))
         .into());
     }
-    let held = if stream.fits_in_memory() {
-        let frames = stream.iter().collect::<Result<Vec<_>, _>>()?;
-        report_warnings(&frames);
-        if args.stats {
-            print_engine_stats(&frames);
+    let held = match stream.fits_in_memory().then(|| stream.hold()) {
+        Some(Ok(frames)) => {
+            report_warnings(&frames);
+            if args.stats {
+                print_engine_stats(&frames);
+            }
+            Some(frames)
         }
-        Some(frames)
-    } else {
-        None
+        // More points than memory holds: streamed after all.
+        Some(Err(render::RenderError::TooManyPoints { .. })) | None => None,
+        Some(Err(e)) => return Err(e.into()),
     };
     let map = match &held {
         Some(frames) => render::held_page_map(frames, opts)?,
