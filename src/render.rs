@@ -370,7 +370,17 @@ impl<'a> FrameStream<'a> {
 
     /// Settle the points per outline that `opts` asks for, found (for a
     /// tolerance on a fitted page) by a pass over the frames at 64 points.
-    pub fn settle(mut self, opts: &RenderOptions) -> Result<Self, RenderError> {
+    pub fn settle(self, opts: &RenderOptions) -> Result<Self, RenderError> {
+        self.settle_with(opts, &mut || {})
+    }
+
+    /// [`FrameStream::settle`], calling `tick` after each frame of the
+    /// pass (to show progress).
+    pub fn settle_with(
+        mut self,
+        opts: &RenderOptions,
+        tick: &mut dyn FnMut(),
+    ) -> Result<Self, RenderError> {
         let sampling = match opts.detail {
             Detail::Points(n) => Sampling::Points(n),
             Detail::ToleranceMm(mm) => {
@@ -378,7 +388,7 @@ impl<'a> FrameStream<'a> {
                     Scaling::Scale(s) => s,
                     Scaling::Fit => {
                         // The coarse pass, at 64 points.
-                        let bounds = self.bounds()?;
+                        let bounds = self.bounds_with(tick)?;
                         PageMap::new(bounds, drawing_area(opts)?, Scaling::Fit)?.scale
                     }
                 };
@@ -498,9 +508,15 @@ impl<'a> FrameStream<'a> {
     /// The union of every selected frame's visible runs on the picture
     /// plane: one pass over the frames, keeping only the rectangle.
     pub fn bounds(&self) -> Result<Option<Rect>, RenderError> {
+        self.bounds_with(&mut || {})
+    }
+
+    /// [`FrameStream::bounds`], calling `tick` after each frame.
+    pub fn bounds_with(&self, tick: &mut dyn FnMut()) -> Result<Option<Rect>, RenderError> {
         let mut union: Option<Rect> = None;
         for frame in self.iter() {
             let frame = frame?;
+            tick();
             if let Some(b) = union_bounds([&frame.drawing]) {
                 union = Some(union.map_or(b, |u| u.union(b)));
             }
@@ -511,8 +527,18 @@ impl<'a> FrameStream<'a> {
     /// The mapping every frame shares on the page ([`layout`]'s): for a
     /// fitted scaling, one more pass over the frames ([`FrameStream::bounds`]).
     pub fn page_map(&self, opts: &RenderOptions) -> Result<PageMap, RenderError> {
+        self.page_map_with(opts, &mut || {})
+    }
+
+    /// [`FrameStream::page_map`], calling `tick` after each frame of the
+    /// pass.
+    pub fn page_map_with(
+        &self,
+        opts: &RenderOptions,
+        tick: &mut dyn FnMut(),
+    ) -> Result<PageMap, RenderError> {
         let bounds = match opts.scaling {
-            Scaling::Fit => self.bounds()?,
+            Scaling::Fit => self.bounds_with(tick)?,
             Scaling::Scale(_) => None,
         };
         Ok(PageMap::new(bounds, drawing_area(opts)?, opts.scaling)?)

@@ -334,14 +334,17 @@ pub fn run(args: &RenderArgs, quiet: bool) -> Result<()> {
     let deck = load_deck(&args.deck)?;
     if args.format == Format::Svg && opts.layout == Layout::PerFrame {
         let plan = render::FrameStream::plan(&deck, &opts)?;
-        if !plan.fits_in_memory() && opts.scaling == Scaling::Fit && !quiet {
+        let passes = !plan.fits_in_memory() && opts.scaling == Scaling::Fit;
+        if passes && !quiet {
             eprintln!(
                 "{} frames: the page is fitted to all of them before the first file is written, \
                  which takes a while (--scale MM_PER_UNIT or --frames A-B avoid it)",
                 plan.len()
             );
         }
-        let stream = plan.settle(&opts)?;
+        let mut progress = Progress::new("measuring", plan.len(), quiet || !passes);
+        let stream = plan.settle_with(&opts, &mut || progress.tick())?;
+        drop(progress);
         return frame_files(args, &opts, &stream, &out, stdout, quiet);
     }
     // Every other output holds all its frames at once: refused up front
@@ -429,7 +432,10 @@ fn frame_files(
     };
     let map = match &held {
         Some(frames) => render::held_page_map(frames, opts)?,
-        None => stream.page_map(opts)?,
+        None => {
+            let mut progress = Progress::new("fitting", stream.len(), quiet);
+            stream.page_map_with(opts, &mut || progress.tick())?
+        }
     };
     let mut progress = Progress::new("drawing", stream.len(), quiet || held.is_some());
     let streamed = held.is_none();
