@@ -27,8 +27,9 @@ const BILLION: &str = "ellipsoid ball 20 30 15\n\
                        \x20 draw\n\
                        end\n";
 
-/// `ovoid args` in `dir` under the ceiling, its output piped.
-fn spawn_capped(args: &[&str], dir: &Path) -> Child {
+/// `ovoid args` in `dir` under the ceiling, its standard output piped and
+/// its standard error into `stderr`.
+fn spawn_capped(args: &[&str], dir: &Path, stderr: std::fs::File) -> Child {
     Command::new("sh")
         .arg("-c")
         .arg(format!("ulimit -d {CEILING_KIB} && exec \"$0\" \"$@\""))
@@ -37,7 +38,7 @@ fn spawn_capped(args: &[&str], dir: &Path) -> Child {
         .current_dir(dir)
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
+        .stderr(stderr)
         .spawn()
         .expect("sh runs the ovoid binary")
 }
@@ -65,9 +66,22 @@ struct Watched {
 /// Runs `ovoid args` under the ceiling for at most `watch`, sampling its
 /// memory, and kills it if it is still running then.
 fn watch(args: &[&str], dir: &Path, watch: Duration) -> Watched {
-    let mut child = spawn_capped(args, dir);
+    watch_until(args, dir, watch, |_| false)
+}
+
+/// [`watch`], but the run is also stopped as soon as its standard error
+/// so far satisfies `enough` (no fixed wait on a loaded machine).
+fn watch_until(
+    args: &[&str],
+    dir: &Path,
+    watch: Duration,
+    enough: impl Fn(&str) -> bool,
+) -> Watched {
+    let log = tempfile::NamedTempFile::new().unwrap();
+    let mut child = spawn_capped(args, dir, log.reopen().unwrap());
     let start = Instant::now();
     let mut peak = 0;
+    let stderr = || text(&std::fs::read(log.path()).unwrap_or_default());
     let status = loop {
         if let Some(kib) = high_water(&child) {
             peak = peak.max(kib);
@@ -75,7 +89,7 @@ fn watch(args: &[&str], dir: &Path, watch: Duration) -> Watched {
         if let Some(status) = child.try_wait().expect("wait for ovoid") {
             break Some(status);
         }
-        if start.elapsed() > watch {
+        if start.elapsed() > watch || enough(&stderr()) {
             child.kill().expect("kill ovoid");
             child.wait().expect("reap ovoid");
             break None;
@@ -87,7 +101,7 @@ fn watch(args: &[&str], dir: &Path, watch: Duration) -> Watched {
         status,
         peak,
         stdout: text(&out.stdout),
-        stderr: text(&out.stderr),
+        stderr: stderr(),
     }
 }
 
@@ -118,13 +132,16 @@ fn billion_deck() -> tempfile::TempDir {
 #[test]
 fn check_of_a_billion_frames_stays_under_the_ceiling() {
     let dir = billion_deck();
-    let run = watch(
+    // Stopped once it has shown its progress (after two seconds), or
+    // after a minute.
+    let run = watch_until(
         &["check", "billion.deck"],
         dir.path(),
-        Duration::from_secs(4),
+        Duration::from_secs(60),
+        |err| err.contains("checking 1000000000 frames"),
     );
     assert_bounded(&run, "check of a billion frames");
-    assert!(run.status.is_none(), "a billion frames checked in 4 s?");
+    assert!(run.status.is_none(), "a billion frames checked so soon?");
     // Not silent: after two seconds it says what it is doing.
     assert!(
         run.stderr.contains("checking 1000000000 frames"),
@@ -164,13 +181,14 @@ fn render_of_a_billion_frames_to_files_stays_under_the_ceiling() {
     let dir = billion_deck();
     // Fitting the page needs every frame's extent first: this pass runs
     // for hours on a billion frames, and must stay small while it does.
-    let run = watch(
+    let run = watch_until(
         &["render", "billion.deck", "-o", "out/b"],
         dir.path(),
-        Duration::from_secs(4),
+        Duration::from_secs(60),
+        |err| err.contains("measuring 1000000000 frames"),
     );
     assert_bounded(&run, "render of a billion frames");
-    assert!(run.status.is_none(), "a billion frames rendered in 4 s?");
+    assert!(run.status.is_none(), "a billion frames rendered so soon?");
     assert!(
         run.stderr
             .contains("1000000000 frames: the page is fitted to all of them"),
@@ -178,13 +196,14 @@ fn render_of_a_billion_frames_to_files_stays_under_the_ceiling() {
         run.stderr
     );
     // With a fixed scale the files are written as the frames are drawn.
-    let run = watch(
+    let run = watch_until(
         &["render", "billion.deck", "--scale", "0.5", "-o", "out/s"],
         dir.path(),
-        Duration::from_secs(4),
+        Duration::from_secs(60),
+        |err| err.contains("drawing 1000000000 frames"),
     );
     assert_bounded(&run, "render --scale of a billion frames");
-    assert!(run.status.is_none(), "a billion frames rendered in 4 s?");
+    assert!(run.status.is_none(), "a billion frames rendered so soon?");
     assert!(
         run.stderr.contains("drawing 1000000000 frames"),
         "no progress: {}",
