@@ -182,6 +182,37 @@ pub enum RenderError {
     /// hard-clip area, its pens).
     #[error(transparent)]
     Device(#[from] DeviceError),
+    /// More outline points than an output that holds every frame at once
+    /// is given ([`MAX_HELD_POINTS`]).
+    #[error(
+        "{frames} frames with at least {points} outline points are too many to hold at once: \
+         a layered SVG, a contact sheet, the JSON dump, a preview or a device job takes at most \
+         {MAX_HELD_POINTS} outline points; choose fewer frames with --frames A-B, fewer --points \
+         or a larger --tolerance, or render one SVG file per frame"
+    )]
+    TooManyPoints {
+        /// The frames selected.
+        frames: u64,
+        /// Their outline points: counted so far, or (with `--points`)
+        /// foreseen.
+        points: u64,
+    },
+    /// More frames than an output that holds them all at once is given
+    /// ([`MAX_HELD_OUTLINES`]).
+    #[error(
+        "{frames} frames of {ellipsoids} ellipsoids are too many to hold at once: a layered SVG, \
+         a contact sheet, the JSON dump, a preview or a device job takes at most {most} frames \
+         of this figure ({MAX_HELD_OUTLINES} outlines); choose fewer with --frames A-B, or render \
+         one SVG file per frame"
+    )]
+    TooManyFrames {
+        /// The frames selected.
+        frames: u64,
+        /// The ellipsoids in each.
+        ellipsoids: usize,
+        /// The most frames of this figure that may be held.
+        most: u64,
+    },
     /// The deck draws nothing (in the range asked for).
     #[error("{what}")]
     NoFrames {
@@ -215,10 +246,382 @@ fn union_bounds<'a>(drawings: impl IntoIterator<Item = &'a Drawing>) -> Option<R
         .reduce(Rect::union)
 }
 
+/// The most outlines (each frame's ellipsoids, summed over the frames) that
+/// an output holding every frame at once is given: a layered SVG, a contact
+/// sheet, the JSON dump, a device job, a preview and [`render_frames`]
+/// itself. At the default detail this is about 160 MB of drawing, well
+/// inside the 300 MB that ovoid keeps to; files written one per frame
+/// ([`FrameStream`]) have no such limit.
+pub const MAX_HELD_OUTLINES: u64 = 50_000;
+
+/// The most outline points (every outline's points, visible or not, summed
+/// over the frames) that an output holding every frame at once is given,
+/// the other half of [`MAX_HELD_OUTLINES`]: at the default detail an
+/// outline has about 45 points and the outlines run out first, but with
+/// many `--points` (or a fine `--tolerance`) the points do. About 65 bytes
+/// a point are held (the drawing, its sheet and the file's text).
+pub const MAX_HELD_POINTS: u64 = 3_000_000;
+
+/// How many frames go into one batch drawn in parallel: a few per thread,
+/// so that memory stays bounded however many frames there are.
+fn batch_size() -> usize {
+    2 * rayon::current_num_threads().max(1)
+}
+
+/// A deck's frames (those in range), drawn lazily, one batch at a time, in
+/// frame order: what [`render_frames`] collects and what a consumer that
+/// needs one frame at a time (files per frame, `check`) iterates, so that
+/// memory does not grow with the number of frames. `repeat` blocks are run,
+/// never unrolled.
+///
+/// ```
+/// use ovoid::deck::{self, MemoryLoader};
+/// use ovoid::render::{FrameStream, RenderOptions};
+///
+/// let deck = deck::parse_str(
+///     "ellipsoid ball 20 30 15\nview 0 0 400\nshift 0 0 400\n\
+///      repeat 1000000000\n  rotate 1 y ball\n  draw\nend\n",
+///     "spin.deck",
+///     &MemoryLoader::new(),
+/// )?;
+/// let opts = RenderOptions {
+///     frames: Some("5-".parse()?),
+///     scaling: ovoid::page::Scaling::Scale(0.5),
+///     ..RenderOptions::default()
+/// };
+/// let stream = FrameStream::new(&deck, &opts)?;
+/// assert_eq!(stream.len(), 999_999_996);
+/// // Too many to hold at once, but each is drawn when it is asked for.
+/// assert!(stream.check_held().is_err());
+/// let first: Vec<_> = stream.iter().take(3).collect::<Result<_, _>>()?;
+/// assert_eq!(first[2].frame.index, 7);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct FrameStream<'a> {
+    deck: &'a Deck,
+    engine: EngineOptions,
+    /// The detail asked for (a fixed count of points is known up front).
+    detail: Detail,
+    /// The selected frames, 1-based, inclusive (`first <= last`).
+    first: usize,
+    last: usize,
+    /// Every frame the deck makes.
+    total: u64,
+    ellipsoids: usize,
+}
+
+impl<'a> FrameStream<'a> {
+    /// Check the deck and the range as [`render_frames`] would (the figure,
+    /// a `draw` before any `view`, a deck or range with no frames; all
+    /// without running the cards) and settle the number of points per
+    /// outline. With a tolerance in mm and a fitted scaling the scale
+    /// depends on the drawing, so this makes a first pass over the frames
+    /// at 64 points to find the extent (one batch in memory at a time).
+    pub fn new(deck: &'a Deck, opts: &RenderOptions) -> Result<Self, RenderError> {
+        Self::plan(deck, opts)?.settle(opts)
+    }
+
+    /// [`FrameStream::new`] for an output that holds every frame at once:
+    /// refused ([`FrameStream::check_held`]) before any frame is drawn.
+    pub fn held(deck: &'a Deck, opts: &RenderOptions) -> Result<Self, RenderError> {
+        let stream = Self::plan(deck, opts)?;
+        stream.check_held()?;
+        stream.settle(opts)
+    }
+
+    /// The checks of [`FrameStream::new`] that run no card: the frames
+    /// are counted but the points per outline are not settled yet (64 until
+    /// [`FrameStream::settle`]).
+    pub fn plan(deck: &'a Deck, opts: &RenderOptions) -> Result<Self, RenderError> {
+        let ellipsoids = script::frames(deck)?.figure().ellipsoids().len();
+        let total = script::frame_count(deck);
+        let last_made = usize::try_from(total).unwrap_or(usize::MAX);
+        let (first, last) = match opts.frames {
+            None => (1, last_made),
+            Some(r) => (r.first, r.last.map_or(last_made, |l| l.min(last_made))),
+        };
+        if total == 0 || first > last {
+            let what = match opts.frames {
+                _ if total == 0 => {
+                    "the deck has no `draw` card, so there is nothing to draw; add `draw` after the cards that pose the figure".to_string()
+                }
+                Some(r) => format!(
+                    "the deck has {total} frames; --frames {r} selects none of them: choose frames from 1 to {total}"
+                ),
+                None => "the deck draws no frames".to_string(),
+            };
+            return Err(RenderError::NoFrames { what });
+        }
+        Ok(FrameStream {
+            deck,
+            engine: EngineOptions {
+                method: opts.method,
+                sampling: Sampling::Points(64),
+                ..EngineOptions::default()
+            },
+            detail: opts.detail,
+            first,
+            last,
+            total,
+            ellipsoids,
+        })
+    }
+
+    /// Settle the points per outline that `opts` asks for, found (for a
+    /// tolerance on a fitted page) by a pass over the frames at 64 points.
+    pub fn settle(self, opts: &RenderOptions) -> Result<Self, RenderError> {
+        self.settle_with(opts, &mut || {})
+    }
+
+    /// [`FrameStream::settle`], calling `tick` after each frame of the
+    /// pass (to show progress).
+    pub fn settle_with(
+        mut self,
+        opts: &RenderOptions,
+        tick: &mut dyn FnMut(),
+    ) -> Result<Self, RenderError> {
+        let sampling = match opts.detail {
+            Detail::Points(n) => Sampling::Points(n),
+            Detail::ToleranceMm(mm) => {
+                let scale = match opts.scaling {
+                    Scaling::Scale(s) => s,
+                    Scaling::Fit => {
+                        // The coarse pass, at 64 points.
+                        let bounds = self.bounds_with(tick)?;
+                        PageMap::new(bounds, drawing_area(opts)?, Scaling::Fit)?.scale
+                    }
+                };
+                // A 64-point polygon under-reaches the outline by at most 0.12 %,
+                // so the fitted scale can only shrink: 1 % headroom keeps the
+                // chord error within the tolerance asked for.
+                Sampling::Tolerance(0.99 * mm / scale)
+            }
+        };
+        self.engine.sampling = sampling;
+        Ok(self)
+    }
+
+    /// How many frames are selected.
+    pub fn len(&self) -> u64 {
+        (self.last - self.first) as u64 + 1
+    }
+
+    /// Always `false`: a deck or range with no frames is refused by
+    /// [`FrameStream::new`].
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The first and last frame selected (1-based, inclusive).
+    pub fn range(&self) -> (usize, usize) {
+        (self.first, self.last)
+    }
+
+    /// Every frame the deck makes (selected or not).
+    pub fn total(&self) -> u64 {
+        self.total
+    }
+
+    /// The ellipsoids in every frame.
+    pub fn ellipsoids(&self) -> usize {
+        self.ellipsoids
+    }
+
+    /// The points per outline the frames are drawn with.
+    pub fn sampling(&self) -> Sampling {
+        self.engine.sampling
+    }
+
+    /// The outlines of every selected frame together.
+    pub fn outlines(&self) -> u64 {
+        self.len().saturating_mul(self.ellipsoids as u64)
+    }
+
+    /// The outline points of every selected frame together, when they are
+    /// known before drawing (a fixed `--points`).
+    fn foreseen_points(&self) -> Option<u64> {
+        match self.detail {
+            Detail::Points(n) => Some(self.outlines().saturating_mul(n as u64)),
+            Detail::ToleranceMm(_) => None,
+        }
+    }
+
+    /// Whether every selected frame may be held in memory at once, as far
+    /// as can be told before drawing: no more than [`MAX_HELD_OUTLINES`]
+    /// outlines, nor (with a fixed count of points) [`MAX_HELD_POINTS`]
+    /// points. Holding them ([`render_frames`]) also counts the points
+    /// drawn.
+    pub fn fits_in_memory(&self) -> bool {
+        self.check_held().is_ok()
+    }
+
+    /// [`FrameStream::fits_in_memory`], or the error that says how many
+    /// frames there are and how many would fit.
+    pub fn check_held(&self) -> Result<(), RenderError> {
+        if self.outlines() > MAX_HELD_OUTLINES {
+            return Err(RenderError::TooManyFrames {
+                frames: self.len(),
+                ellipsoids: self.ellipsoids,
+                most: MAX_HELD_OUTLINES / self.ellipsoids.max(1) as u64,
+            });
+        }
+        match self.foreseen_points() {
+            Some(points) if points > MAX_HELD_POINTS => Err(RenderError::TooManyPoints {
+                frames: self.len(),
+                points,
+            }),
+            _ => Ok(()),
+        }
+    }
+
+    /// Every selected frame drawn and held, refused ([`RenderError::TooManyPoints`])
+    /// as soon as their outline points pass [`MAX_HELD_POINTS`].
+    pub fn hold(&self) -> Result<Vec<RenderedFrame>, RenderError> {
+        let mut points = 0u64;
+        let mut held = Vec::new();
+        for frame in self.iter() {
+            let frame = frame?;
+            points = points.saturating_add(frame.stats.points as u64);
+            if points > MAX_HELD_POINTS {
+                return Err(RenderError::TooManyPoints {
+                    frames: self.len(),
+                    points,
+                });
+            }
+            held.push(frame);
+        }
+        Ok(held)
+    }
+
+    /// The selected frames drawn, in frame order; the first error (in frame
+    /// order) ends them.
+    pub fn iter(&self) -> RenderedFrames<'a> {
+        RenderedFrames {
+            script: script::frames(self.deck).map(|s| s.within(self.first, self.last)),
+            engine: self.engine,
+            batch: std::collections::VecDeque::new(),
+            done: false,
+        }
+    }
+
+    /// The union of every selected frame's visible runs on the picture
+    /// plane: one pass over the frames, keeping only the rectangle.
+    pub fn bounds(&self) -> Result<Option<Rect>, RenderError> {
+        self.bounds_with(&mut || {})
+    }
+
+    /// [`FrameStream::bounds`], calling `tick` after each frame.
+    pub fn bounds_with(&self, tick: &mut dyn FnMut()) -> Result<Option<Rect>, RenderError> {
+        let mut union: Option<Rect> = None;
+        for frame in self.iter() {
+            let frame = frame?;
+            tick();
+            if let Some(b) = union_bounds([&frame.drawing]) {
+                union = Some(union.map_or(b, |u| u.union(b)));
+            }
+        }
+        Ok(union)
+    }
+
+    /// The mapping every frame shares on the page ([`layout`]'s): for a
+    /// fitted scaling, one more pass over the frames ([`FrameStream::bounds`]).
+    pub fn page_map(&self, opts: &RenderOptions) -> Result<PageMap, RenderError> {
+        self.page_map_with(opts, &mut || {})
+    }
+
+    /// [`FrameStream::page_map`], calling `tick` after each frame of the
+    /// pass.
+    pub fn page_map_with(
+        &self,
+        opts: &RenderOptions,
+        tick: &mut dyn FnMut(),
+    ) -> Result<PageMap, RenderError> {
+        let bounds = match opts.scaling {
+            Scaling::Fit => self.bounds_with(tick)?,
+            Scaling::Scale(_) => None,
+        };
+        Ok(PageMap::new(bounds, drawing_area(opts)?, opts.scaling)?)
+    }
+}
+
+/// The iterator of [`FrameStream::iter`]: the cards run on this thread, a
+/// batch of frames at a time drawn in parallel.
+#[derive(Debug)]
+pub struct RenderedFrames<'a> {
+    script: Result<script::Within<'a>, ScriptError>,
+    engine: EngineOptions,
+    batch: std::collections::VecDeque<Result<RenderedFrame, RenderError>>,
+    done: bool,
+}
+
+impl Iterator for RenderedFrames<'_> {
+    type Item = Result<RenderedFrame, RenderError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if let Some(next) = self.batch.pop_front() {
+            if next.is_err() {
+                self.done = true;
+                self.batch.clear();
+            }
+            return Some(next);
+        }
+        if self.done {
+            return None;
+        }
+        let script = match &mut self.script {
+            Ok(s) => s,
+            Err(e) => {
+                self.done = true;
+                return Some(Err(e.clone().into()));
+            }
+        };
+        let mut posed = Vec::with_capacity(batch_size());
+        let mut failed = None;
+        while posed.len() < batch_size() {
+            match script.next() {
+                Some(Ok(frame)) => posed.push(frame),
+                Some(Err(e)) => {
+                    failed = Some(RenderError::from(e));
+                    break;
+                }
+                None => break,
+            }
+        }
+        if posed.is_empty() && failed.is_none() {
+            self.done = true;
+            return None;
+        }
+        if failed.is_some() {
+            self.done = true;
+        }
+        let engine = self.engine;
+        // Frames are independent: drawn in parallel, kept in frame order.
+        let drawn: Vec<_> = posed
+            .into_par_iter()
+            .map(|frame| {
+                let start = std::time::Instant::now();
+                let r = hidden::render(&frame, &engine)?;
+                Ok(RenderedFrame {
+                    frame,
+                    drawing: r.drawing,
+                    warnings: r.warnings,
+                    stats: r.stats,
+                    elapsed: start.elapsed(),
+                })
+            })
+            .collect();
+        self.batch.extend(drawn);
+        self.batch.extend(failed.map(Err));
+        self.next()
+    }
+}
+
 /// Pose the deck's frames (those in range) and draw each with hidden lines
-/// removed. With a tolerance in mm and a fitted scaling the scale depends
-/// on the drawing, so a first pass at 64 points finds the extent and the
-/// second pass uses the tolerance that extent gives.
+/// removed, all of them held in memory: [`FrameStream`] collected, refused
+/// up front ([`RenderError::TooManyFrames`]) when the frames have more
+/// than [`MAX_HELD_OUTLINES`] outlines together, and as soon as they pass
+/// [`MAX_HELD_POINTS`] outline points ([`RenderError::TooManyPoints`]).
 ///
 /// ```
 /// use ovoid::deck::{self, MemoryLoader};
@@ -248,77 +651,7 @@ fn union_bounds<'a>(drawings: impl IntoIterator<Item = &'a Drawing>) -> Option<R
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn render_frames(deck: &Deck, opts: &RenderOptions) -> Result<Vec<RenderedFrame>, RenderError> {
-    let total = script::frame_count(deck);
-    let mut frames = Vec::new();
-    for frame in script::frames(deck)? {
-        let frame = frame?;
-        if opts.frames.is_none_or(|r| r.contains(frame.index)) {
-            frames.push(frame);
-        }
-        if opts
-            .frames
-            .and_then(|r| r.last)
-            .is_some_and(|l| frames.last().is_some_and(|f| f.index >= l))
-        {
-            break;
-        }
-    }
-    if frames.is_empty() {
-        let what = match opts.frames {
-            _ if total == 0 => {
-                "the deck has no `draw` card, so there is nothing to draw; add `draw` after the cards that pose the figure".to_string()
-            }
-            Some(r) => format!(
-                "the deck has {total} frames; --frames {r} selects none of them: choose frames from 1 to {total}"
-            ),
-            None => "the deck draws no frames".to_string(),
-        };
-        return Err(RenderError::NoFrames { what });
-    }
-    let engine = |sampling| EngineOptions {
-        method: opts.method,
-        sampling,
-        ..EngineOptions::default()
-    };
-    let sampling = match opts.detail {
-        Detail::Points(n) => Sampling::Points(n),
-        Detail::ToleranceMm(mm) => {
-            let scale = match opts.scaling {
-                Scaling::Scale(s) => s,
-                Scaling::Fit => {
-                    let coarse = frames
-                        .par_iter()
-                        .map(|f| {
-                            hidden::render(f, &engine(Sampling::Points(64))).map(|r| r.drawing)
-                        })
-                        .collect::<Result<Vec<_>, _>>()?;
-                    let map =
-                        PageMap::new(union_bounds(&coarse), drawing_area(opts)?, Scaling::Fit)?;
-                    map.scale
-                }
-            };
-            // A 64-point polygon under-reaches the outline by at most 0.12 %,
-            // so the fitted scale can only shrink: 1 % headroom keeps the
-            // chord error within the tolerance asked for.
-            Sampling::Tolerance(0.99 * mm / scale)
-        }
-    };
-    // Frames are independent: drawn in parallel, collected in frame order
-    // (the first error in frame order is the one returned).
-    frames
-        .into_par_iter()
-        .map(|frame| {
-            let start = std::time::Instant::now();
-            let r = hidden::render(&frame, &engine(sampling))?;
-            Ok(RenderedFrame {
-                frame,
-                drawing: r.drawing,
-                warnings: r.warnings,
-                stats: r.stats,
-                elapsed: start.elapsed(),
-            })
-        })
-        .collect()
+    FrameStream::held(deck, opts)?.hold()
 }
 
 /// Place rendered frames on sheets and, unless `opts.optimize` is `None`,
@@ -364,24 +697,14 @@ pub fn optimize_sheets(sheets: Vec<Sheet>, opts: &RenderOptions) -> (Vec<Sheet>,
 /// is planned across the whole sheet.
 pub fn layout(frames: &[RenderedFrame], opts: &RenderOptions) -> Result<Vec<Sheet>, RenderError> {
     let area = drawing_area(opts)?;
-    let bounds = union_bounds(frames.iter().map(|f| &f.drawing));
-    let map = PageMap::new(bounds, area, opts.scaling)?;
-    let layer = |f: &RenderedFrame, map: &PageMap| Layer {
-        name: format!("frame {:04}", f.frame.index),
-        lines: f
-            .drawing
-            .runs
-            .iter()
-            .map(|r| map.polyline(&r.line))
-            .collect(),
-    };
+    let map = held_page_map(frames, opts)?;
     let sheet = |layers| Sheet {
         paper: opts.paper.clone(),
         layers,
     };
     Ok(match opts.layout {
-        Layout::PerFrame => frames.iter().map(|f| sheet(vec![layer(f, &map)])).collect(),
-        Layout::Layers => vec![sheet(frames.iter().map(|f| layer(f, &map)).collect())],
+        Layout::PerFrame => frames.iter().map(|f| frame_sheet(f, &map, opts)).collect(),
+        Layout::Layers => vec![sheet(frames.iter().map(|f| frame_layer(f, &map)).collect())],
         Layout::Tile(t) => {
             let cells = t.cells(opts.paper.inset(opts.margin)?, opts.gap);
             frames
@@ -396,7 +719,7 @@ pub fn layout(frames: &[RenderedFrame], opts: &RenderOptions) -> Result<Vec<Shee
                                 scale: map.scale,
                                 offset: map.offset + (cell.min - area.min),
                             };
-                            layer(f, &moved).lines
+                            frame_layer(f, &moved).lines
                         })
                         .collect();
                     let (first, last) = (chunk[0].frame.index, chunk[chunk.len() - 1].frame.index);
@@ -408,6 +731,37 @@ pub fn layout(frames: &[RenderedFrame], opts: &RenderOptions) -> Result<Vec<Shee
                 .collect()
         }
     })
+}
+
+/// A frame's visible runs on the page, as the layer `frame NNNN`.
+fn frame_layer(f: &RenderedFrame, map: &PageMap) -> Layer {
+    Layer {
+        name: format!("frame {:04}", f.frame.index),
+        lines: f
+            .drawing
+            .runs
+            .iter()
+            .map(|r| map.polyline(&r.line))
+            .collect(),
+    }
+}
+
+/// The sheet of one frame, as [`layout`] makes it per frame: `map` is the
+/// mapping every frame shares ([`FrameStream::page_map`]).
+pub fn frame_sheet(frame: &RenderedFrame, map: &PageMap, opts: &RenderOptions) -> Sheet {
+    Sheet {
+        paper: opts.paper.clone(),
+        layers: vec![frame_layer(frame, map)],
+    }
+}
+
+/// The mapping [`layout`] gives frames held in memory.
+pub fn held_page_map(
+    frames: &[RenderedFrame],
+    opts: &RenderOptions,
+) -> Result<PageMap, RenderError> {
+    let bounds = union_bounds(frames.iter().map(|f| &f.drawing));
+    Ok(PageMap::new(bounds, drawing_area(opts)?, opts.scaling)?)
 }
 
 /// These options with the margin widened, where needed, to keep the fitted
@@ -529,6 +883,128 @@ pub fn device_job(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::deck::{self, MemoryLoader};
+
+    /// Two balls, the front one moving right: `frames` frames.
+    fn moving(frames: u64) -> Deck {
+        deck::parse_str(
+            &format!(
+                "ellipsoid back 20 20 20\n\
+                 ellipsoid front 12 12 12\n\
+                 joint j back 0 0 -20 front 0 0 0\n\
+                 view 0 0 300\n\
+                 shift 0 0 300\n\
+                 repeat {frames}\n  shift 3 0 0\n  draw\nend\n"
+            ),
+            "moving.deck",
+            &MemoryLoader::new(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn the_stream_draws_what_render_frames_holds() {
+        let deck = moving(11);
+        for frames in [None, Some("3-8".parse().unwrap())] {
+            let opts = RenderOptions {
+                frames,
+                ..RenderOptions::default()
+            };
+            let held = render_frames(&deck, &opts).unwrap();
+            let stream = FrameStream::new(&deck, &opts).unwrap();
+            let streamed: Vec<_> = stream.iter().collect::<Result<_, _>>().unwrap();
+            assert_eq!(stream.len(), held.len() as u64);
+            let key = |f: &RenderedFrame| (f.frame.clone(), f.drawing.clone(), f.warnings.clone());
+            assert_eq!(
+                streamed.iter().map(key).collect::<Vec<_>>(),
+                held.iter().map(key).collect::<Vec<_>>()
+            );
+            // The page map found by a pass is the one laid out from the held
+            // frames, and so is each frame's sheet.
+            let map = stream.page_map(&opts).unwrap();
+            assert_eq!(map, held_page_map(&held, &opts).unwrap());
+            let sheets = layout(&held, &opts).unwrap();
+            for (f, sheet) in streamed.iter().zip(&sheets) {
+                assert_eq!(&frame_sheet(f, &map, &opts), sheet);
+            }
+        }
+    }
+
+    #[test]
+    fn frames_past_the_limit_are_refused_before_any_is_drawn() {
+        // 2 ellipsoids a frame: one frame past the limit.
+        let deck = moving(MAX_HELD_OUTLINES / 2 + 1);
+        let opts = RenderOptions::default();
+        let err = FrameStream::held(&deck, &opts).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                RenderError::TooManyFrames {
+                    frames,
+                    ellipsoids: 2,
+                    most,
+                } if frames == MAX_HELD_OUTLINES / 2 + 1 && most == MAX_HELD_OUTLINES / 2
+            ),
+            "{err}"
+        );
+        assert!(err.to_string().contains("25001 frames"), "{err}");
+        // A range of them is held.
+        let opts = RenderOptions {
+            frames: Some("2-4".parse().unwrap()),
+            ..opts
+        };
+        assert_eq!(render_frames(&deck, &opts).unwrap().len(), 3);
+    }
+
+    #[test]
+    fn held_points_past_the_limit_are_refused() {
+        // Up front with a fixed count: 100 frames × 2 outlines × 20 000.
+        let deck = moving(100);
+        let opts = RenderOptions {
+            detail: Detail::Points(20_000),
+            ..RenderOptions::default()
+        };
+        let err = FrameStream::held(&deck, &opts).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                RenderError::TooManyPoints {
+                    frames: 100,
+                    points: 4_000_000
+                }
+            ),
+            "{err}"
+        );
+        // As they are drawn with a tolerance: every outline gets the most
+        // points, 2 × 100 000 a frame, so the 16th frame passes the limit.
+        let deck = moving(16);
+        let opts = RenderOptions {
+            detail: Detail::ToleranceMm(1e-12),
+            ..RenderOptions::default()
+        };
+        let err = render_frames(&deck, &opts).unwrap_err();
+        assert!(
+            matches!(err, RenderError::TooManyPoints { frames: 16, points } if points > MAX_HELD_POINTS),
+            "{err}"
+        );
+        // Streamed, the same frames are drawn.
+        let stream = FrameStream::new(&deck, &opts).unwrap();
+        assert_eq!(stream.iter().count(), 16);
+    }
+
+    #[test]
+    fn a_range_past_the_end_is_refused_without_running_a_card() {
+        let deck = moving(1_000_000_000);
+        let opts = RenderOptions {
+            frames: Some("1000000001-".parse().unwrap()),
+            ..RenderOptions::default()
+        };
+        let err = FrameStream::new(&deck, &opts).unwrap_err();
+        assert!(
+            err.to_string().contains("the deck has 1000000000 frames"),
+            "{err}"
+        );
+    }
 
     #[test]
     fn frame_ranges_parse() {

@@ -34,6 +34,7 @@ mod link_marlin;
 mod link_replies;
 mod link_stream;
 mod link_timing;
+mod memory;
 mod optimize_cli;
 mod optimize_input;
 mod optimize_order;
