@@ -212,7 +212,7 @@ pub(super) fn run(
             }
             d.fired.push("plugged back in".into());
             connected = true;
-            last = Instant::now();
+            // The clock ran on while it was unplugged: it is booted by now.
             continue;
         }
         if !d.halted {
