@@ -87,6 +87,42 @@ fn plot(
     Ok(d)
 }
 
+/// The plot time of an ideal sender on a line of `baud` into a buffer of
+/// `buffer` bytes: bytes go at the line rate whenever the buffer has room
+/// (a command's bytes leave it when the command starts), each command
+/// starts when it has all arrived and the one before is done, and takes
+/// the time model's seconds. No flow control, round trip or journal can do
+/// better; unlike max(motion, bytes ÷ rate) it counts the stretches where
+/// the buffer cannot hold enough short moves to cover the line's pace.
+fn fed_bound(job: &ovoid::device::Job, p: &ovoid::device::DeviceProfile, baud: u32) -> f64 {
+    let byte = 10.0 / f64::from(baud);
+    let before = ovoid::sim::time_before(job, p);
+    let cap = p.serial.buffer_bytes as f64;
+    // Cumulative byte ends and start times of the commands so far.
+    let mut ends: Vec<f64> = Vec::with_capacity(job.commands.len());
+    let mut starts: Vec<f64> = Vec::with_capacity(job.commands.len());
+    let (mut arrived, mut done, mut total) = (0.0f64, 0.0f64, 0.0f64);
+    for (i, c) in job.commands.iter().enumerate() {
+        let len = job.command_bytes(c).len() as f64;
+        total += len;
+        // Room for its last byte once the commands up to `total - cap`
+        // have started.
+        let need = total - cap;
+        let room = if need <= 0.0 {
+            0.0
+        } else {
+            let k = ends.partition_point(|&e| e < need);
+            starts.get(k).copied().unwrap_or(done)
+        };
+        arrived = (arrived + len * byte).max(room + len.min(cap) * byte);
+        let start = arrived.max(done);
+        done = start + (before[i + 1] - before[i]).max(0.0);
+        ends.push(total);
+        starts.push(start);
+    }
+    done
+}
+
 fn main() {
     let reg = DeviceRegistry::builtin().expect("profiles");
     let deck =
@@ -105,12 +141,23 @@ fn main() {
     let sheets = render::compose(&frames, &ropts).expect("compose");
     println!(
         "journal fsync {} ms (simulated), clock x{SPEED}; bound = max(motion, bytes ÷ link rate); \
-         idle = time the device was not moving; excess = plot time over the bound",
+         fed = an ideal sender's plot time (fed_bound); idle = time the device was not moving; \
+         excess = plot time over the bound",
         FSYNC.as_millis()
     );
     println!(
-        "{:<12} {:<8} {:>6} {:>8} {:>8} {:>8} {:>7} {:>8} {:>9}",
-        "device", "hs", "baud", "plot s", "motion s", "link s", "idle %", "excess %", "vs no-jnl"
+        "{:<12} {:<8} {:>6} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>9}",
+        "device",
+        "hs",
+        "baud",
+        "plot s",
+        "motion s",
+        "link s",
+        "fed s",
+        "idle %",
+        "excess %",
+        "over fed",
+        "vs no-jnl"
     );
     let cases = [
         ("hp7475a", HpglHandshake::Query),
@@ -120,6 +167,7 @@ fn main() {
         ("marlin-servo", HpglHandshake::Query),
     ];
     let mut worst = (0.0f64, 0.0f64);
+    let mut worst_fed = 0.0f64;
     for (dev, hs) in cases {
         let p = reg.get(dev).expect("profile").clone();
         let job = write_job(
@@ -149,6 +197,9 @@ fn main() {
             };
             let link = d.received as f64 * 10.0 / f64::from(baud);
             let bound = d.busy_s.max(link);
+            let fed = fed_bound(&job, &p, baud);
+            let over_fed = 100.0 * (d.elapsed_s / fed - 1.0);
+            worst_fed = worst_fed.max(over_fed);
             let idle = 100.0 * (d.elapsed_s - d.busy_s).max(0.0) / d.elapsed_s;
             let excess = 100.0 * (d.elapsed_s / bound - 1.0);
             // Idle the link forces (bytes take longer than the moves) is
@@ -156,22 +207,25 @@ fn main() {
             let idle_own = 100.0 * (d.elapsed_s - bound).max(0.0) / d.elapsed_s;
             worst = (worst.0.max(idle_own), worst.1.max(excess));
             println!(
-                "{:<12} {:<8} {:>6} {:>8.2} {:>8.2} {:>8.2} {:>6.1}% {:>7.2}% {:>8.3}x   overflows {}",
+                "{:<12} {:<8} {:>6} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>6.1}% {:>7.2}% {:>7.2}% {:>8.3}x   overflows {}",
                 dev,
                 hs_name,
                 baud,
                 d.elapsed_s,
                 d.busy_s,
                 link,
+                fed,
                 idle,
                 excess,
+                over_fed,
                 d.elapsed_s / base.elapsed_s,
                 d.overflows
             );
         }
     }
     println!(
-        "worst: device idle beyond what the link rate forces {:.2}% (target ≤ 1%), plot time over the bound {:.2}% (target ≤ 2%)",
-        worst.0, worst.1
+        "worst: device idle beyond what the link rate forces {:.2}% (target ≤ 1%), plot time over \
+         max(motion, link) {:.2}%, over the ideal sender's time {:.2}% (target ≤ 2%)",
+        worst.0, worst.1, worst_fed
     );
 }
