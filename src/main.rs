@@ -77,22 +77,33 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    env_logger::Builder::new()
-        .filter_level(if cli.quiet {
-            log::LevelFilter::Error
-        } else {
-            log::LevelFilter::Warn
-        })
+    // What was written is said (info) unless -q; OVOID_LOG=debug says what
+    // was read, drawn, optimized and written, with timings (OVOID_LOG, when
+    // set, decides alone).
+    let ours = if cli.quiet {
+        log::LevelFilter::Error
+    } else {
+        log::LevelFilter::Info
+    };
+    let mut logger = env_logger::Builder::new();
+    match std::env::var("OVOID_LOG") {
+        Ok(spec) if !spec.trim().is_empty() => logger.parse_filters(&spec),
+        _ => logger
+            .filter_level(ours.min(log::LevelFilter::Warn))
+            .filter_module("ovoid", ours),
+    };
+    logger
         // What the SVG reader's own messages say, ovoid says in its words
         // (`input::svg::Skipped`).
         .filter_module("usvg", log::LevelFilter::Error)
-        .parse_env("OVOID_LOG")
         .format(|buf, record| {
             use std::io::Write as _;
             let level = match record.level() {
                 log::Level::Error => "error",
                 log::Level::Warn => "warning",
-                _ => "note",
+                // What the command did: said as it is.
+                log::Level::Info => return writeln!(buf, "{}", record.args()),
+                _ => "debug",
             };
             let text = record.args().to_string();
             // A message about a card starts with its place, as errors do:

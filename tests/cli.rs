@@ -528,3 +528,50 @@ fn an_action_error_is_said_once() {
     );
     assert!(err.contains("grow.deck:4:1: error: `grow`"), "{err}");
 }
+
+#[test]
+fn quiet_says_nothing_and_ovoid_log_debug_says_what_was_done_with_timings() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let deck = crate::util::repo().join("decks/bow.deck");
+    let deck = deck.to_str().unwrap();
+    // By default the summary; with -q nothing at all.
+    let o = crate::util::ovoid_in(&["render", deck, "--frames", "1-2", "-o", "b"], dir.path());
+    assert!(o.status.success());
+    assert!(crate::util::text(&o.stderr).contains("2 frame(s) → "));
+    let o = crate::util::ovoid_in(
+        &["-q", "render", deck, "--frames", "1-2", "-o", "q"],
+        dir.path(),
+    );
+    assert!(o.status.success());
+    assert_eq!(crate::util::text(&o.stderr), "", "-q prints nothing");
+    // OVOID_LOG=debug: what was read, drawn, optimized and written, timed.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ovoid"))
+        .current_dir(dir.path())
+        .env("OVOID_LOG", "debug")
+        .args(["render", deck, "--frames", "1-2", "-o", "d"])
+        .output()
+        .expect("ovoid runs");
+    let err = crate::util::text(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    crate::util::assert_mentions(
+        &err,
+        &[
+            "debug: read ",
+            "18 ellipsoid(s)",
+            "debug: frame 1: ",
+            "optimized in ",
+            "moved 2 file(s) into place in ",
+            " ms",
+        ],
+    );
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ovoid"))
+        .current_dir(dir.path())
+        .env("OVOID_LOG", "debug")
+        .args(["check", deck])
+        .output()
+        .expect("ovoid runs");
+    crate::util::assert_mentions(
+        &crate::util::text(&o.stderr),
+        &["debug: read ", "debug: posed and drew 20 frame(s)"],
+    );
+}

@@ -140,7 +140,9 @@ fn private(port: TTYPort) -> TTYPort {
 
 /// A pty pair, both ends private to this process.
 fn pty_pair() -> (TTYPort, TTYPort) {
-    let (master, slave) = TTYPort::pair().expect("pty");
+    // One pair at a time with the simulated devices of other tests (the
+    // slave's name is not thread-safe to get).
+    let (master, slave) = ovoid::simdev::pty_pair().expect("pty");
     (private(master), private(slave))
 }
 
@@ -254,10 +256,8 @@ impl Grbl {
             while !s.load(Ordering::SeqCst) {
                 match host_rx.read(&mut buf) {
                     Ok(n) => {
-                        grbl.lock()
-                            .expect("grbl port")
-                            .write_all(&buf[..n])
-                            .expect("write to Grbl");
+                        let mut port = grbl.lock().expect("grbl port");
+                        pass_on(&mut *port, &buf[..n], &s);
                     }
                     Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
                     Err(_) => std::thread::sleep(Duration::from_millis(5)),
@@ -280,11 +280,7 @@ impl Grbl {
             let mut buf = [0u8; 256];
             while !s.load(Ordering::SeqCst) {
                 match grbl_rx.read(&mut buf) {
-                    Ok(n) => {
-                        // Nobody reading (between connections): lost, as
-                        // on a real line.
-                        let _ = host_tx.write_all(&buf[..n]);
-                    }
+                    Ok(n) => pass_on(&mut host_tx, &buf[..n], &s),
                     Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
                     Err(_) => std::thread::sleep(Duration::from_millis(5)),
                 }
@@ -691,4 +687,29 @@ fn an_unplug_half_way_then_a_resume_draws_every_move() {
     let got = grbl.executed();
     let (first, resumed) = got.split_at(first_run.min(got.len()));
     check_runs(&want, &[first, resumed], 2);
+}
+
+/// Write all of `bytes` on, as a wire carries every byte: a port that is
+/// momentarily not writable (its buffer full while the reader is slow, on
+/// a loaded machine) is waited for, never cut short — a short write here
+/// split Grbl's lines ("…Pn:PXYZ" / "RHS>"). Only a port nobody holds open
+/// (between connections) loses them, as a real line does.
+fn pass_on(to: &mut impl std::io::Write, mut bytes: &[u8], stop: &AtomicBool) {
+    while !bytes.is_empty() && !stop.load(Ordering::SeqCst) {
+        match to.write(bytes) {
+            Ok(0) => std::thread::sleep(Duration::from_millis(1)),
+            Ok(n) => bytes = &bytes[n..],
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::TimedOut
+                        | std::io::ErrorKind::WouldBlock
+                        | std::io::ErrorKind::Interrupted
+                ) =>
+            {
+                std::thread::sleep(Duration::from_millis(1))
+            }
+            Err(_) => return,
+        }
+    }
 }

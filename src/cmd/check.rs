@@ -43,11 +43,17 @@ pub fn run(args: &CheckArgs, quiet: bool) -> Result<()> {
     let stream = FrameStream::new(&deck, &opts)?;
     let mut progress = Progress::new("checking", stream.len(), quiet);
     let mut warnings = 0usize;
+    let t0 = std::time::Instant::now();
     for frame in stream.iter() {
         warnings += frame?.warnings.len();
         progress.tick();
     }
     drop(progress);
+    log::debug!(
+        "posed and drew {} frame(s) at 16 points an outline in {:.1} ms",
+        stream.len(),
+        t0.elapsed().as_secs_f64() * 1e3
+    );
     let mut out = String::new();
     let _ = writeln!(out, "{}: ok", args.deck.display());
     let _ = writeln!(out, "ellipsoids: {}", figure.ellipsoids().len());

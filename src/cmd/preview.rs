@@ -255,7 +255,7 @@ fn plotted_images(
         each(preview::device::plot_image(&plot, style)?)?;
     }
     let each = if sheets.len() > 1 { " in all" } else { "" };
-    eprintln!(
+    log::info!(
         "{}: estimated plot time {}{each} (pen down {down:.0} mm, pen up {up:.0} mm)",
         profile.model,
         preview::device::clock(time)
@@ -297,7 +297,7 @@ fn draw_sheets(
             length += travel::total_length(&m);
             moves += m.len();
         }
-        eprintln!("pen-up travel: {length:.0} mm in {moves} moves, from the lower-left corner");
+        log::info!("pen-up travel: {length:.0} mm in {moves} moves, from the lower-left corner");
     }
     for sheet in sheets {
         each(preview::sheet_image(sheet, style)?)?;
@@ -361,7 +361,7 @@ fn announce(files: &[OutputFile], size: Option<(u32, u32)>, what: &str) {
         1 => String::new(),
         n => format!(" … and {} more", n - 1),
     };
-    eprintln!("{what} → {}{size}{more}", first.path.display());
+    log::info!("{what} → {}{size}{more}", first.path.display());
 }
 
 #[cfg(test)]

@@ -203,7 +203,18 @@ pub struct RenderArgs {
 
 /// Parse a deck, with the file named in the error.
 pub fn load_deck(path: &Path) -> Result<deck::Deck> {
-    Ok(deck::parse_file(path)?)
+    let t0 = std::time::Instant::now();
+    let d = deck::parse_file(path)?;
+    log::debug!(
+        "read {}: {} ellipsoid(s), {} joint(s), {} action card(s), {} frame(s), in {:.1} ms",
+        path.display(),
+        d.ellipsoids.len(),
+        d.joints.len(),
+        d.actions.len(),
+        ovoid::script::frame_count(&d),
+        t0.elapsed().as_secs_f64() * 1e3
+    );
+    Ok(d)
 }
 
 /// Print each kind of engine warning once, at the first frame that has it,
@@ -335,8 +346,8 @@ pub fn run(args: &RenderArgs, quiet: bool) -> Result<()> {
     if args.format == Format::Svg && opts.layout == Layout::PerFrame {
         let plan = render::FrameStream::plan(&deck, &opts)?;
         let passes = !plan.fits_in_memory() && opts.scaling == Scaling::Fit;
-        if passes && !quiet {
-            eprintln!(
+        if passes {
+            log::info!(
                 "{} frames: the page is fitted to all of them before the first file is written, \
                  which takes a while (--scale MM_PER_UNIT or --frames A-B avoid it)",
                 plan.len()
@@ -463,7 +474,15 @@ fn frame_files(
             }
         }
         let sheet = render::frame_sheet(&frame, &map, opts);
+        let t_opt = std::time::Instant::now();
         let (mut sheets, stats) = render::optimize_sheets(vec![sheet], opts);
+        log::debug!(
+            "frame {}: {} run(s) drawn in {:.1} ms, optimized in {:.1} ms",
+            frame.frame.index,
+            frame.drawing.runs.len(),
+            frame.elapsed.as_secs_f64() * 1e3,
+            t_opt.elapsed().as_secs_f64() * 1e3
+        );
         if args.stats {
             layer_stats.extend(stats);
         }
@@ -487,12 +506,17 @@ fn frame_files(
         print_stats(&layer_stats);
     }
     if let Some(staged) = staged {
+        let t_commit = std::time::Instant::now();
         staged.commit()?;
+        log::debug!(
+            "moved {written} file(s) into place in {:.1} ms",
+            t_commit.elapsed().as_secs_f64() * 1e3
+        );
         let more = match written {
             1 => String::new(),
             n => format!(" … and {} more", n - 1),
         };
-        eprintln!("{written} frame(s) → {}{more}", first.display());
+        log::info!("{written} frame(s) → {}{more}", first.display());
     }
     Ok(())
 }
@@ -510,7 +534,14 @@ fn output_path(out: &Path, i: usize, single: bool, stdout: bool, ext: &str) -> P
 
 /// Write the files and say where they went.
 fn finish(files: &[OutputFile], stdout: bool, frames: Option<usize>) -> Result<()> {
+    let t0 = std::time::Instant::now();
     files::write_all(files)?;
+    log::debug!(
+        "wrote {} file(s), {} bytes, in {:.1} ms",
+        files.len(),
+        files.iter().map(|f| f.bytes.len()).sum::<usize>(),
+        t0.elapsed().as_secs_f64() * 1e3
+    );
     if !stdout {
         let first = files
             .first()
@@ -521,8 +552,8 @@ fn finish(files: &[OutputFile], stdout: bool, frames: Option<usize>) -> Result<(
             n => format!(" … and {} more", n - 1),
         };
         match frames {
-            Some(n) => eprintln!("{n} frame(s) → {first}{more}"),
-            None => eprintln!("→ {first}{more}"),
+            Some(n) => log::info!("{n} frame(s) → {first}{more}"),
+            None => log::info!("→ {first}{more}"),
         }
     }
     Ok(())
@@ -567,7 +598,7 @@ fn device_files(args: &RenderArgs, out: &Path) -> Result<Option<Vec<OutputFile>>
         ))
         .into());
     }
-    eprintln!(
+    log::info!(
         "{} frame(s) on {} sheet(s) for {} ({} strokes)",
         frames.len(),
         job.sheets.len(),

@@ -190,7 +190,15 @@ pub struct SimHandle {
 
 static PAIR_LOCK: Mutex<()> = Mutex::new(());
 
-/// A new pty pair.
+/// A new pseudo-terminal pair (master, slave). Every pair this process
+/// opens should come from here: `TTYPort::pair` names the slave with
+/// `ptsname`, which is not thread-safe, so two threads opening pairs at
+/// once can each be given the other's name (and talk on the other's line).
+pub fn pty_pair() -> std::io::Result<(TTYPort, TTYPort)> {
+    pair()
+}
+
+/// A new pty pair, one at a time.
 fn pair() -> std::io::Result<(TTYPort, TTYPort)> {
     // TTYPort::pair is not thread-safe (ptsname).
     let _g = PAIR_LOCK.lock().unwrap_or_else(|e| e.into_inner());
