@@ -43,6 +43,19 @@ impl Sheet {
         self.layers.iter().flat_map(|l| l.lines.iter())
     }
 
+    /// How far the drawing reaches past each edge of the paper, in mm
+    /// (zero where it stays on it): left, right, bottom, top.
+    pub fn off_paper(&self) -> [f64; 4] {
+        let mut out = [0.0f64; 4];
+        for p in self.lines().flat_map(|l| l.points.iter()) {
+            out[0] = out[0].max(-p.x);
+            out[1] = out[1].max(p.x - self.paper.width);
+            out[2] = out[2].max(-p.y);
+            out[3] = out[3].max(p.y - self.paper.height);
+        }
+        out
+    }
+
     /// The bounding rectangle of everything drawn, or `None` when blank.
     pub fn bounds(&self) -> Option<Rect> {
         self.lines()

@@ -696,6 +696,16 @@ pub fn optimize_sheets(sheets: Vec<Sheet>, opts: &RenderOptions) -> (Vec<Sheet>,
 /// layer of its own; a contact sheet is one layer, so that the pen's order
 /// is planned across the whole sheet.
 pub fn layout(frames: &[RenderedFrame], opts: &RenderOptions) -> Result<Vec<Sheet>, RenderError> {
+    layout_as(frames, opts, false)
+}
+
+/// [`layout`], with each frame of a contact sheet a layer of its own when
+/// `frame_layers` (for a pen per frame: a layer is what a pen draws).
+fn layout_as(
+    frames: &[RenderedFrame],
+    opts: &RenderOptions,
+    frame_layers: bool,
+) -> Result<Vec<Sheet>, RenderError> {
     let area = drawing_area(opts)?;
     let map = held_page_map(frames, opts)?;
     let sheet = |layers| Sheet {
@@ -710,17 +720,25 @@ pub fn layout(frames: &[RenderedFrame], opts: &RenderOptions) -> Result<Vec<Shee
             frames
                 .chunks(cells.len())
                 .map(|chunk| {
+                    let moved = |cell: &Rect| PageMap {
+                        scale: map.scale,
+                        offset: map.offset + (cell.min - area.min),
+                    };
+                    if frame_layers {
+                        return sheet(
+                            chunk
+                                .iter()
+                                .zip(&cells)
+                                .map(|(f, cell)| frame_layer(f, &moved(cell)))
+                                .collect(),
+                        );
+                    }
                     let lines = chunk
                         .iter()
                         .zip(&cells)
-                        .flat_map(|(f, cell)| {
-                            // Same scale in every cell; the first cell's offset moved to this one.
-                            let moved = PageMap {
-                                scale: map.scale,
-                                offset: map.offset + (cell.min - area.min),
-                            };
-                            frame_layer(f, &moved).lines
-                        })
+                        // Same scale in every cell; the first cell's offset
+                        // moved to this one.
+                        .flat_map(|(f, cell)| frame_layer(f, &moved(cell)).lines)
                         .collect();
                     let (first, last) = (chunk[0].frame.index, chunk[chunk.len() - 1].frame.index);
                     sheet(vec![Layer {
@@ -837,7 +855,13 @@ impl<'a> DeviceRender<'a> {
     /// device's language ([`layout`], [`optimize_sheets`],
     /// [`device::write_job`]).
     pub fn job(&self, frames: Vec<RenderedFrame>) -> Result<DeviceJob, RenderError> {
-        let (sheets, stats) = optimize_sheets(layout(&frames, &self.options)?, &self.options);
+        // A pen per layer: each frame of a contact sheet is a layer, so that
+        // each gets the next pen as it does with --layers.
+        let frame_layers = self.job_options.pen_per_layer;
+        let (sheets, stats) = optimize_sheets(
+            layout_as(&frames, &self.options, frame_layers)?,
+            &self.options,
+        );
         let job = device::write_job(&sheets, self.profile, self.job_options)?;
         Ok(DeviceJob {
             frames,

@@ -575,3 +575,37 @@ fn quiet_says_nothing_and_ovoid_log_debug_says_what_was_done_with_timings() {
         &["debug: read ", "debug: posed and drew 20 frame(s)"],
     );
 }
+
+#[test]
+fn a_drawing_scaled_off_its_paper_is_a_warning_with_the_overflow_in_mm() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let deck = crate::util::repo().join("decks/walk.deck");
+    let deck = deck.to_str().unwrap();
+    for layout in [&[][..], &["--layers"][..]] {
+        let mut args = vec![
+            "render", deck, "--frames", "1-2", "--scale", "100", "-o", "w",
+        ];
+        args.extend(layout);
+        let o = crate::util::ovoid_in(&args, dir.path());
+        let err = crate::util::text(&o.stderr);
+        assert!(o.status.success(), "{err}");
+        crate::util::assert_mentions(
+            &err,
+            &[
+                "warning: the drawing goes off the a4 paper: ",
+                " mm past the ",
+                "smaller --scale",
+            ],
+        );
+    }
+    // Fitted to the paper (no --scale), or a scale that fits: no word.
+    for extra in [&[][..], &["--scale", "0.5"][..]] {
+        let mut args = vec!["render", deck, "--frames", "1-2", "-o", "f"];
+        args.extend(extra);
+        let o = crate::util::ovoid_in(&args, dir.path());
+        assert!(
+            !crate::util::text(&o.stderr).contains("off the"),
+            "{extra:?}"
+        );
+    }
+}

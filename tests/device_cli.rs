@@ -176,3 +176,35 @@ fn sim_shows_each_kind_of_device_error_a_few_times_and_counts_the_rest() {
         "{text}"
     );
 }
+
+#[test]
+fn pen_per_layer_gives_each_frame_of_a_contact_sheet_the_next_pen() {
+    // README and guide: with --pen-per-layer each frame (of --layers or
+    // --tile) is drawn with the next pen.
+    let dir = tempfile::tempdir().unwrap();
+    for layout in [["--tile", "2x2"], ["--layers", "--clip"]] {
+        let out = dir.path().join("t");
+        let mut args = vec!["render", "decks/bow.deck", "--frames", "1-4"];
+        args.extend(layout);
+        args.extend([
+            "--format",
+            "hpgl",
+            "--device",
+            "hp7475a",
+            "--pen-per-layer",
+            "-o",
+        ]);
+        args.push(out.to_str().unwrap());
+        let o = ovoid(&args);
+        assert!(
+            o.status.success(),
+            "{layout:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let hpgl = std::fs::read(dir.path().join("t.hpgl")).unwrap();
+        let record = ovoid::sim::simulate(&hpgl, &profile("hp7475a")).record;
+        let mut pens: Vec<u32> = record.strokes.iter().map(|s| s.pen).collect();
+        pens.dedup();
+        assert_eq!(pens, [1, 2, 3, 4], "{layout:?}: the pens in drawing order");
+    }
+}

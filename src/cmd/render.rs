@@ -387,6 +387,9 @@ pub fn run(args: &RenderArgs, quiet: bool) -> Result<()> {
                 ))
                 .into());
             }
+            let mut off = OffPaper::default();
+            sheets.iter().for_each(|s| off.add(s));
+            off.finish();
             let single = sheets.len() == 1;
             sheets
                 .iter()
@@ -399,6 +402,45 @@ pub fn run(args: &RenderArgs, quiet: bool) -> Result<()> {
         }
     };
     finish(&files, stdout, Some(frames.len()))
+}
+
+/// The drawing's reach past the paper's edges over every sheet written
+/// (left, right, bottom, top, mm), said once as a warning at the end: with
+/// a fixed `--scale` a drawing can be larger than its paper.
+#[derive(Debug, Default)]
+struct OffPaper {
+    most: [f64; 4],
+    paper: String,
+}
+
+impl OffPaper {
+    fn add(&mut self, sheet: &ovoid::page::Sheet) {
+        let o = sheet.off_paper();
+        for (m, v) in self.most.iter_mut().zip(o) {
+            *m = m.max(v);
+        }
+        self.paper = sheet.paper.name.clone();
+    }
+
+    /// Say it (once), if the drawing left the paper by more than 0.01 mm.
+    fn finish(&self) {
+        let sides = ["left", "right", "bottom", "top"];
+        let past: Vec<String> = self
+            .most
+            .iter()
+            .zip(sides)
+            .filter(|(m, _)| **m > 0.01)
+            .map(|(m, side)| format!("{m:.1} mm past the {side} edge"))
+            .collect();
+        if !past.is_empty() {
+            log::warn!(
+                "the drawing goes off the {} paper: {} (use a smaller --scale, or none to fit \
+                 the drawing to the paper)",
+                self.paper,
+                past.join(", ")
+            );
+        }
+    }
 }
 
 /// The SVG style `render`'s flags ask for.
@@ -462,6 +504,7 @@ fn frame_files(
         Some(StagedFiles::new(first.parent().unwrap_or(Path::new("")))?)
     };
     let mut warnings = Warnings::default();
+    let mut off = OffPaper::default();
     let mut engine = EngineTotal::default();
     let mut layer_stats = Vec::new();
     let mut written = 0usize;
@@ -474,6 +517,7 @@ fn frame_files(
             }
         }
         let sheet = render::frame_sheet(&frame, &map, opts);
+        off.add(&sheet);
         let t_opt = std::time::Instant::now();
         let (mut sheets, stats) = render::optimize_sheets(vec![sheet], opts);
         log::debug!(
@@ -499,6 +543,7 @@ fn frame_files(
     }
     drop(progress);
     warnings.finish();
+    off.finish();
     if args.stats {
         if streamed {
             engine.finish();
