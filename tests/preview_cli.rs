@@ -365,7 +365,8 @@ fn device_preview_matches_the_rendered_job() {
     let sim = ovoid_in(&["sim", "job.hpgl", "--device", "hp7475a"], dir.path());
     assert!(sim.status.success(), "{}", text(&sim.stderr));
     let sim = text(&sim.stdout);
-    let mut preview = vec!["-q", "preview", walk.as_str(), "--dpi", "12", "-o", "p.png"];
+    // Not -q: the estimate is one of the lines -q silences.
+    let mut preview = vec!["preview", walk.as_str(), "--dpi", "12", "-o", "p.png"];
     preview.extend(common);
     let out = ovoid_in(&preview, dir.path());
     assert!(out.status.success(), "{}", text(&out.stderr));
