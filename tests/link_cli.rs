@@ -62,6 +62,28 @@ fn deck() -> PathBuf {
     repo().join("decks/bow.deck")
 }
 
+/// `ovoid render` of the bow deck's frames `frames` for `device` in
+/// `format` (with `extra` flags), into `dir/bow.FORMAT`; the file and the
+/// strokes the simulator draws from it.
+fn rendered(
+    dir: &Path,
+    device: &str,
+    format: &str,
+    frames: &str,
+    extra: &[&str],
+) -> (PathBuf, usize) {
+    let deck = deck();
+    let mut args = vec!["render", deck.to_str().unwrap(), "--frames", frames];
+    args.extend(extra);
+    args.extend(["--format", format, "--device", device, "-o", "bow"]);
+    let render = ovoid_in(&args, dir);
+    assert!(render.status.success(), "{}", text(&render.stderr));
+    let file = dir.join(format!("bow.{format}"));
+    let bytes = std::fs::read(&file).expect("the rendered file");
+    let n = strokes(&ovoid::sim::simulate(&bytes, &profile(device)).record).len();
+    (file, n)
+}
+
 const DRAW: [&str; 6] = ["--frames", "1-2", "--layers", "--margin", "15", "--clip"];
 
 #[test]
@@ -192,26 +214,8 @@ fn plot_fits_the_drawing_to_the_device_as_render_does() {
     // With default options the page margin lies inside the HP 7475A's hard
     // clip; plot must widen it as render does, and draw what render writes.
     let dir = tempfile::tempdir().expect("tempdir");
-    let render = ovoid_in(
-        &[
-            "render",
-            deck().to_str().unwrap(),
-            "--frames",
-            "1",
-            "--format",
-            "hpgl",
-            "--device",
-            "hp7475a",
-            "-o",
-            "bow",
-        ],
-        dir.path(),
-    );
-    assert!(render.status.success(), "{}", text(&render.stderr));
-    let hpgl = std::fs::read(dir.path().join("bow.hpgl")).expect("bow.hpgl");
-    let p = profile("hp7475a");
-    let want = strokes(&ovoid::sim::simulate(&hpgl, &p).record);
-    assert!(!want.is_empty());
+    let (_, want) = rendered(dir.path(), "hp7475a", "hpgl", "1", &[]);
+    assert!(want > 0);
     let rec = dir.path().join("r.json");
     let mut d = sim_device("hp7475a", 200.0, &[], &rec);
     let out = ovoid_in(
@@ -229,31 +233,13 @@ fn plot_fits_the_drawing_to_the_device_as_render_does() {
     );
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(d.stop().success());
-    assert_eq!(recorded_strokes(&rec), want.len());
+    assert_eq!(recorded_strokes(&rec), want);
 }
 
 #[test]
 fn the_handshake_is_the_profiles_unless_overridden_and_the_first_line_says_which() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let render = ovoid_in(
-        &[
-            "render",
-            deck().to_str().unwrap(),
-            "--frames",
-            "1",
-            "--format",
-            "hpgl",
-            "--device",
-            "hp7470a",
-            "-o",
-            "bow",
-        ],
-        dir.path(),
-    );
-    assert!(render.status.success(), "{}", text(&render.stderr));
-    let file = dir.path().join("bow.hpgl");
-    let want =
-        strokes(&ovoid::sim::simulate(&std::fs::read(&file).unwrap(), &profile("hp7470a")).record);
+    let (file, want) = rendered(dir.path(), "hp7470a", "hpgl", "1", &[]);
     // The HP 7470A profile says Xon/Xoff: that is what runs, and the first
     // line says so and where it came from.
     for (extra, says) in [
@@ -278,7 +264,7 @@ fn the_handshake_is_the_profiles_unless_overridden_and_the_first_line_says_which
         assert!(first.starts_with("HP 7470A on /dev/pts/"), "{first}");
         assert!(first.contains(says), "{first}");
         assert!(d.stop().success());
-        assert_eq!(recorded_strokes(&rec), want.len());
+        assert_eq!(recorded_strokes(&rec), want);
     }
     // A G-code device has its own: --handshake is refused before the port
     // is opened.
@@ -318,29 +304,9 @@ fn after_an_unplug_the_resume_command_works_as_printed_on_the_same_port() {
         ("marlin-servo", "gcode"),
     ] {
         let dir = tempfile::tempdir().expect("tempdir");
-        let render = ovoid_in(
-            &[
-                "render",
-                deck().to_str().unwrap(),
-                "--frames",
-                "1-2",
-                "--layers",
-                "--margin",
-                "15",
-                "--clip",
-                "--format",
-                format,
-                "--device",
-                device,
-                "-o",
-                "bow",
-            ],
-            dir.path(),
-        );
-        assert!(render.status.success(), "{}", text(&render.stderr));
-        let file = dir.path().join(format!("bow.{format}"));
+        let clip = ["--layers", "--margin", "15", "--clip"];
+        let (file, n) = rendered(dir.path(), device, format, "1-2", &clip);
         let bytes = std::fs::read(&file).unwrap();
-        let n = strokes(&ovoid::sim::simulate(&bytes, &profile(device)).record).len();
         let rec = dir.path().join("r.json");
         let cut = (bytes.len() / 3).to_string();
         let mut d = sim_device(device, 200.0, &["--disconnect-after", &cut], &rec);
