@@ -72,7 +72,9 @@ pub struct LinkArgs {
     #[arg(long, value_name = "S", default_value_t = 10.0)]
     pub timeout: f64,
     /// Strokes queued beyond the last one confirmed drawn (0: a fault
-    /// redraws at most the stroke in flight; 1: no pause between strokes).
+    /// redraws at most the stroke in flight; 1: the next stroke is sent
+    /// while one is drawn; more keeps a slow line ahead of short strokes,
+    /// and a fault may redraw as many more).
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub lookahead: u32,
     /// Go on at paper changes without asking.

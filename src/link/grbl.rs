@@ -147,7 +147,7 @@ impl Grbl {
                 self.inflight.clear();
                 self.inflight_bytes = 0;
             } else {
-                log::info!("grbl: {line} (before this connection's first line)");
+                log::debug!("grbl: {line} (before this connection's first line)");
             }
             return Ok(());
         }
@@ -186,7 +186,14 @@ impl Grbl {
             }
             self.state = Some(state);
         } else if line.starts_with('[') {
-            log::info!("grbl: {line}");
+            log::debug!("grbl: {line}");
+        } else if is_status_fragment(line) {
+            // A status report that lost its head on the line: it carries no
+            // answer (the character count is the `ok`s'), so it is let go,
+            // and the next report asked for is whole. A damaged `ok` or
+            // `error:` stays an error: counting on would be a guess.
+            log::debug!("grbl: a damaged status report let go: {line:?}");
+            self.status_sent = None;
         } else {
             return Err(LinkError::Garbage(line.to_string()));
         }
@@ -354,5 +361,47 @@ impl Driver for Grbl {
         std::thread::sleep(Duration::from_millis(50));
         let _ = io.write_all(&[SOFT_RESET]);
         let _ = io.drain();
+    }
+}
+
+/// Whether `line` is the tail of a status report whose head was lost on
+/// the line (`|MPos:…|FS:0,0>`, `RHS>`): it ends a report (`>`) or carries
+/// a report's fields, and is no answer Grbl gives otherwise.
+fn is_status_fragment(line: &str) -> bool {
+    let fields = [
+        "MPos:", "WPos:", "FS:", "Pn:", "Ov:", "WCO:", "Bf:", "Ln:", "F:",
+    ];
+    !line.starts_with('<')
+        && !line.starts_with("ok")
+        && !line.starts_with("error")
+        && (line.ends_with('>') || fields.iter().any(|f| line.contains(&format!("|{f}"))))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_status_fragment;
+
+    #[test]
+    fn only_the_tail_of_a_status_report_is_taken_for_one() {
+        for tail in [
+            "|MPos:0.000,0.000,0.000|FS:0,0|Pn:PXYZRHS|WCO:0.000,0.000,0.000>",
+            "e|MPos:172.200,106.156,0.000|FS:0,0|Pn:PXYZRHS|Ov:100,100,100>",
+            "RHS>",
+            "00,100>",
+        ] {
+            assert!(is_status_fragment(tail), "{tail}");
+        }
+        for other in [
+            "ok",
+            "okk",
+            "oo",
+            "o1",
+            "error:2",
+            "<Idle|MPos:0,0,0>",
+            "Grbl 1.1h",
+            "?",
+        ] {
+            assert!(!is_status_fragment(other), "{other}");
+        }
     }
 }
