@@ -256,8 +256,10 @@ impl Grbl {
             while !s.load(Ordering::SeqCst) {
                 match host_rx.read(&mut buf) {
                     Ok(n) => {
-                        let mut port = grbl.lock().expect("grbl port");
-                        pass_on(&mut *port, &buf[..n], &s);
+                        grbl.lock()
+                            .expect("grbl port")
+                            .write_all(&buf[..n])
+                            .expect("write to Grbl");
                     }
                     Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
                     Err(_) => std::thread::sleep(Duration::from_millis(5)),
@@ -280,7 +282,11 @@ impl Grbl {
             let mut buf = [0u8; 256];
             while !s.load(Ordering::SeqCst) {
                 match grbl_rx.read(&mut buf) {
-                    Ok(n) => pass_on(&mut host_tx, &buf[..n], &s),
+                    Ok(n) => {
+                        // Nobody reading (between connections): lost, as
+                        // on a real line.
+                        let _ = host_tx.write_all(&buf[..n]);
+                    }
                     Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
                     Err(_) => std::thread::sleep(Duration::from_millis(5)),
                 }
@@ -654,7 +660,10 @@ fn an_unplug_half_way_then_a_resume_draws_every_move() {
     let port = grbl.port().to_string();
     let d = dir.path().to_path_buf();
     let f = file.clone();
-    let sender = std::thread::spawn(move || send(&d, &f, &port, &[]));
+    // A long timeout: this test is about the unplug, and grbl-sim (unlike
+    // real Grbl, which takes `?` at once) reads `?` only when its receive
+    // ring has room, so a status can wait behind a full ring.
+    let sender = std::thread::spawn(move || send(&d, &f, &port, &["--timeout", "30"]));
     grbl.wait_blocks(want.len() / 2, Duration::from_secs(60));
     grbl.unplug();
     let o = sender.join().expect("sender");
@@ -687,29 +696,4 @@ fn an_unplug_half_way_then_a_resume_draws_every_move() {
     let got = grbl.executed();
     let (first, resumed) = got.split_at(first_run.min(got.len()));
     check_runs(&want, &[first, resumed], 2);
-}
-
-/// Write all of `bytes` on, as a wire carries every byte: a port that is
-/// momentarily not writable (its buffer full while the reader is slow, on
-/// a loaded machine) is waited for, never cut short — a short write here
-/// split Grbl's lines ("…Pn:PXYZ" / "RHS>"). Only a port nobody holds open
-/// (between connections) loses them, as a real line does.
-fn pass_on(to: &mut impl std::io::Write, mut bytes: &[u8], stop: &AtomicBool) {
-    while !bytes.is_empty() && !stop.load(Ordering::SeqCst) {
-        match to.write(bytes) {
-            Ok(0) => std::thread::sleep(Duration::from_millis(1)),
-            Ok(n) => bytes = &bytes[n..],
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    std::io::ErrorKind::TimedOut
-                        | std::io::ErrorKind::WouldBlock
-                        | std::io::ErrorKind::Interrupted
-                ) =>
-            {
-                std::thread::sleep(Duration::from_millis(1))
-            }
-            Err(_) => return,
-        }
-    }
 }
