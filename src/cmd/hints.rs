@@ -26,15 +26,11 @@ pub fn next_step(err: &anyhow::Error) -> Option<&'static str> {
     if let Some(RenderError::Page(PageError::NoRoom { .. })) = err.downcast_ref::<RenderError>() {
         return Some("use a smaller --margin or a larger --paper");
     }
-    let clipped_away = err.chain().any(|e| {
-        matches!(
-            e.downcast_ref::<DeviceError>(),
-            Some(DeviceError::ClippedAway { .. })
-        ) || matches!(
-            e.downcast_ref::<RenderError>(),
-            Some(RenderError::Device(DeviceError::ClippedAway { .. }))
-        )
+    let device = super::cause(err, |r| match r {
+        RenderError::Device(d) => Some(d),
+        _ => None,
     });
+    let clipped_away = matches!(device, Some(DeviceError::ClippedAway { .. }));
     if clipped_away {
         return Some("use a smaller --scale, or none: the drawing is then fitted to the paper");
     }
@@ -52,12 +48,9 @@ pub fn next_step(err: &anyhow::Error) -> Option<&'static str> {
 
 /// The script error in `err`'s chain, directly or inside a render error.
 fn script_error(err: &anyhow::Error) -> Option<&ScriptError> {
-    err.chain().find_map(|e| {
-        e.downcast_ref::<ScriptError>()
-            .or(match e.downcast_ref::<RenderError>() {
-                Some(RenderError::Script(s)) => Some(&**s),
-                _ => None,
-            })
+    super::cause(err, |r| match r {
+        RenderError::Script(s) => Some(&**s),
+        _ => None,
     })
 }
 

@@ -50,14 +50,24 @@ pub fn located_prefix(text: &str) -> Option<usize> {
     (digits(col) && digits(line) && !file.is_empty() && !file.contains(' ')).then_some(end)
 }
 
+/// The first cause of type `T` in `err`'s chain, standing alone or inside
+/// a transparent [`RenderError`] variant (which `inside` picks out; the
+/// chain skips past those to their sources' causes).
+pub(crate) fn cause<'a, T: std::error::Error + 'static>(
+    err: &'a anyhow::Error,
+    inside: impl Fn(&'a RenderError) -> Option<&'a T>,
+) -> Option<&'a T> {
+    err.chain().find_map(|e| {
+        e.downcast_ref::<T>()
+            .or_else(|| e.downcast_ref::<RenderError>().and_then(&inside))
+    })
+}
+
 /// The engine's error, if that is what stopped the command.
 fn hidden_error(err: &anyhow::Error) -> Option<&HiddenError> {
-    err.chain().find_map(|e| {
-        e.downcast_ref::<HiddenError>()
-            .or(match e.downcast_ref::<RenderError>() {
-                Some(RenderError::Hidden(h)) => Some(h),
-                _ => None,
-            })
+    cause(err, |r| match r {
+        RenderError::Hidden(h) => Some(h),
+        _ => None,
     })
 }
 
