@@ -2,7 +2,11 @@
 //! 9600 and 115200 baud, with the journal on a disk whose fsync takes
 //! 50 ms: device idle time, and the plot time against the bound
 //! max(motion time, bytes ÷ link rate). Each run is paired with one without
-//! a journal in the same run (the baseline). `cargo bench --bench link`.
+//! a journal in the same run (the baseline). `cargo bench --bench link`;
+//! `OVOID_LINK_BENCH=hp7475a` runs only the cases whose device or
+//! handshake contains the text, and `OVOID_LINK_BENCH_SPEED=5` runs the
+//! simulated clock slower than the default ×20 (less noise on a loaded
+//! machine, longer runs).
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -17,8 +21,14 @@ use ovoid::link::{
 use ovoid::render::{self, FrameRange, Layout, RenderOptions};
 use ovoid::simdev::{SimDevice, SimOptions, SimResult};
 
-/// Simulated seconds per real second.
-const SPEED: f64 = 20.0;
+/// Simulated seconds per real second, unless `OVOID_LINK_BENCH_SPEED` says.
+fn speed() -> f64 {
+    std::env::var("OVOID_LINK_BENCH_SPEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .filter(|s: &f64| s.is_finite() && *s > 0.0)
+        .unwrap_or(20.0)
+}
 /// A slow disk's fsync, in simulated time.
 const FSYNC: Duration = Duration::from_millis(50);
 
@@ -28,7 +38,7 @@ struct SlowDisk(FileStore);
 impl JournalStore for SlowDisk {
     fn store(&mut self, journal: &Journal) -> Result<(), LinkError> {
         // The device's clock runs SPEED times faster than the real one.
-        std::thread::sleep(FSYNC.div_f64(SPEED));
+        std::thread::sleep(FSYNC.div_f64(speed()));
         self.0.store(journal)
     }
 }
@@ -47,7 +57,7 @@ fn plot(
     let sim = SimDevice::spawn(
         p,
         SimOptions {
-            speed: SPEED,
+            speed: speed(),
             baud: Some(baud),
             ..SimOptions::default()
         },
@@ -88,37 +98,41 @@ fn plot(
 }
 
 /// The plot time of an ideal sender on a line of `baud` into a buffer of
-/// `buffer` bytes: bytes go at the line rate whenever the buffer has room
-/// (a command's bytes leave it when the command starts), each command
-/// starts when it has all arrived and the one before is done, and takes
-/// the time model's seconds. No flow control, round trip or journal can do
-/// better; unlike max(motion, bytes ÷ rate) it counts the stretches where
-/// the buffer cannot hold enough short moves to cover the line's pace.
+/// `buffer` bytes, with the plotter's parser as the simulated one: bytes go
+/// at the line rate whenever the buffer has room; a command's bytes leave
+/// the buffer when the parser reads it, once it has all arrived and the
+/// command before it has started (the parser holds one instruction ahead of
+/// the one executing); each command starts when it is read and the one
+/// before is done, and takes the time model's seconds. No flow control,
+/// round trip or journal can do better; unlike max(motion, bytes ÷ rate) it
+/// counts the stretches where the buffer cannot hold enough short moves to
+/// cover the line's pace.
 fn fed_bound(job: &ovoid::device::Job, p: &ovoid::device::DeviceProfile, baud: u32) -> f64 {
     let byte = 10.0 / f64::from(baud);
     let before = ovoid::sim::time_before(job, p);
     let cap = p.serial.buffer_bytes as f64;
-    // Cumulative byte ends and start times of the commands so far.
+    // Cumulative byte ends and read times of the commands so far.
     let mut ends: Vec<f64> = Vec::with_capacity(job.commands.len());
-    let mut starts: Vec<f64> = Vec::with_capacity(job.commands.len());
-    let (mut arrived, mut done, mut total) = (0.0f64, 0.0f64, 0.0f64);
+    let mut read: Vec<f64> = Vec::with_capacity(job.commands.len());
+    let (mut arrived, mut done, mut started, mut total) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for (i, c) in job.commands.iter().enumerate() {
         let len = job.command_bytes(c).len() as f64;
         total += len;
         // Room for its last byte once the commands up to `total - cap`
-        // have started.
+        // have been read.
         let need = total - cap;
         let room = if need <= 0.0 {
             0.0
         } else {
             let k = ends.partition_point(|&e| e < need);
-            starts.get(k).copied().unwrap_or(done)
+            read.get(k).copied().unwrap_or(started)
         };
         arrived = (arrived + len * byte).max(room + len.min(cap) * byte);
-        let start = arrived.max(done);
-        done = start + (before[i + 1] - before[i]).max(0.0);
+        let parsed = arrived.max(started);
+        started = parsed.max(done);
+        done = started + (before[i + 1] - before[i]).max(0.0);
         ends.push(total);
-        starts.push(start);
+        read.push(parsed);
     }
     done
 }
@@ -140,10 +154,11 @@ fn main() {
     let frames = render::render_frames(&deck, &ropts).expect("render");
     let sheets = render::compose(&frames, &ropts).expect("compose");
     println!(
-        "journal fsync {} ms (simulated), clock x{SPEED}; bound = max(motion, bytes ÷ link rate); \
+        "journal fsync {} ms (simulated), clock x{}; bound = max(motion, bytes ÷ link rate); \
          fed = an ideal sender's plot time (fed_bound); idle = time the device was not moving; \
          excess = plot time over the bound",
-        FSYNC.as_millis()
+        FSYNC.as_millis(),
+        speed()
     );
     println!(
         "{:<12} {:<8} {:>6} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>9}",
@@ -168,7 +183,11 @@ fn main() {
     ];
     let mut worst = (0.0f64, 0.0f64);
     let mut worst_fed = 0.0f64;
+    let only = std::env::var("OVOID_LINK_BENCH").unwrap_or_default();
     for (dev, hs) in cases {
+        if !(dev.contains(&only) || format!("{hs:?}").contains(&only)) {
+            continue;
+        }
         let p = reg.get(dev).expect("profile").clone();
         let job = write_job(
             &sheets,

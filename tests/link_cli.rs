@@ -293,6 +293,33 @@ fn the_handshake_is_the_profiles_unless_overridden_and_the_first_line_says_which
 }
 
 #[test]
+fn a_lookahead_is_a_stroke_count_or_buffer_checked_before_the_port_opens() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = dir.path().join("j.hpgl");
+    std::fs::write(&file, b"IN;SP1;PU0,0;PD100,100;PU;SP0;").unwrap();
+    let out = ovoid_in(
+        &[
+            "send",
+            file.to_str().unwrap(),
+            "--device",
+            "hp7475a",
+            "--port",
+            "/nonexistent/port",
+            "--lookahead",
+            "many",
+        ],
+        dir.path(),
+    );
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("'many' is not a lookahead"), "{err}");
+    assert!(!err.contains("nonexistent"), "{err}");
+    let help = text(&ovoid_in(&["send", "--help"], dir.path()).stdout);
+    assert!(help.contains("--lookahead <N|buffer>"), "{help}");
+    assert!(help.contains("[default: buffer]"), "{help}");
+}
+
+#[test]
 fn after_an_unplug_the_resume_command_works_as_printed_on_the_same_port() {
     // The simulated device survives an unplug as a plotter does: the line
     // drops, it comes back as after a power cycle on the same port, and the

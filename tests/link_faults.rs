@@ -1,14 +1,17 @@
 //! The fault matrix: each fault × protocol × several points in the job,
 //! then a resume from the journal; the two runs together draw the
 //! uninterrupted drawing, no stroke missing, at most the stroke in flight
-//! redrawn (two when the next stroke may be queued, `lookahead` 1).
+//! redrawn (two when the next stroke may be queued, `lookahead` 1; with
+//! `lookahead` buffer, no more than the strokes whose pen-down lies within
+//! two buffers' worth of bytes past a confirmed one).
 
 use std::path::Path;
 
 use crate::util::link::*;
 use crate::util::profile;
+use ovoid::device::CommandKind;
 use ovoid::device::{DeviceProfile, Job};
-use ovoid::link::{HpglHandshake, Journal, LinkError};
+use ovoid::link::{HpglHandshake, Journal, LinkError, Lookahead};
 use ovoid::simdev::Faults;
 
 const SPEED: f64 = 200.0;
@@ -33,7 +36,7 @@ fn fault_then_resume(
     device: &str,
     hs: HpglHandshake,
     faults: Faults,
-    lookahead: u32,
+    lookahead: Lookahead,
     is_expected: &dyn Fn(&LinkError) -> bool,
 ) -> usize {
     let p = profile(device);
@@ -76,11 +79,40 @@ fn fault_then_resume(
     let s2 = strokes(&d2.report.record);
     let device_error = matches!(stopped.error, LinkError::Device { .. });
     let redrawn = union_redrawn(&want, &s1, &s2, device_error);
+    let bound = match lookahead {
+        Lookahead::Strokes(n) => n as usize + 1,
+        Lookahead::Buffer => strokes_within(&job, 2 * p.serial.buffer_bytes).max(1) + 1,
+    };
     assert!(
-        redrawn <= lookahead as usize + 1,
-        "{what}: {redrawn} strokes drawn twice"
+        redrawn <= bound,
+        "{what}: {redrawn} strokes drawn twice (lookahead {lookahead}: at most {bound})"
     );
     redrawn
+}
+
+/// The most strokes whose first pen-down lies within `bytes` after some
+/// stroke's first pen-down: how many [`Lookahead::Buffer`] may have lowered
+/// beyond a confirmed one.
+fn strokes_within(job: &Job, bytes: usize) -> usize {
+    let downs: Vec<usize> = job
+        .commands
+        .iter()
+        .enumerate()
+        .filter(|&(i, c)| {
+            c.kind == CommandKind::PenDown
+                && (i == 0 || job.commands[i - 1].kind != CommandKind::PenDown)
+        })
+        .map(|(_, c)| c.start)
+        .collect();
+    (0..downs.len())
+        .map(|a| {
+            downs[a..]
+                .iter()
+                .take_while(|&&d| d - downs[a] <= bytes)
+                .count()
+        })
+        .max()
+        .unwrap_or(0)
 }
 
 fn points(job: &Job) -> Vec<u64> {
@@ -90,7 +122,7 @@ fn points(job: &Job) -> Vec<u64> {
 
 /// For every set-up and every place `at` of `places(job)`: `fault(at)`
 /// stops the job as `is_expected` says, and the resume completes it
-/// (lookahead 0 and 1 alternately).
+/// (lookahead 0, 1 and buffer in turn).
 fn at_each_place(
     places: impl Fn(&Job) -> Vec<u64>,
     fault: impl Fn(u64) -> Faults,
@@ -99,7 +131,12 @@ fn at_each_place(
     for (dev, hs) in setups() {
         let job = job_for(&profile(dev));
         for (k, at) in places(&job).into_iter().enumerate() {
-            fault_then_resume(dev, hs, fault(at), (k % 2) as u32, is_expected);
+            let la = [
+                Lookahead::Strokes(0),
+                Lookahead::Strokes(1),
+                Lookahead::Buffer,
+            ][k % 3];
+            fault_then_resume(dev, hs, fault(at), la, is_expected);
         }
     }
 }
@@ -166,7 +203,9 @@ fn stall_longer_than_the_timeout() {
             stall_ms: 1500,
             ..Faults::default()
         };
-        fault_then_resume(dev, hs, f, 0, &|e| matches!(e, LinkError::Timeout { .. }));
+        fault_then_resume(dev, hs, f, Lookahead::Strokes(0), &|e| {
+            matches!(e, LinkError::Timeout { .. })
+        });
     }
 }
 

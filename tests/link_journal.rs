@@ -192,7 +192,7 @@ fn first_interrupt_finishes_the_stroke_parks_and_resumes_cleanly() {
         let (p, job, want, dir) = two_frame_wave(dev);
         let jpath = dir.path().join("j");
         let mut so = stream_opts(hs, Some(jpath.clone()));
-        so.lookahead = 0;
+        so.lookahead = ovoid::link::Lookahead::Strokes(0);
         let (s, d1) = cancelled(&job, &p, &so, false);
         assert!(s.saved);
         let s1 = strokes(&d1.report.record);

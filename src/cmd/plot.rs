@@ -13,8 +13,8 @@ use super::devices::registry;
 use super::render::{DrawArgs, deck_job};
 use ovoid::device::{DeviceProfile, DeviceRegistry, Handshake, Job, JobOptions};
 use ovoid::link::{
-    CancelToken, Connected, HpglHandshake, Progress, ProgressInfo, Session, SessionOptions,
-    profile_handshake,
+    CancelToken, Connected, HpglHandshake, Lookahead, Progress, ProgressInfo, Session,
+    SessionOptions, profile_handshake,
 };
 
 /// Exit with this status after the message was printed.
@@ -71,12 +71,14 @@ pub struct LinkArgs {
     /// Seconds the device may stay silent while a reply is due.
     #[arg(long, value_name = "S", default_value_t = 10.0)]
     pub timeout: f64,
-    /// Strokes queued beyond the last one confirmed drawn (0: a fault
-    /// redraws at most the stroke in flight; 1: the next stroke is sent
-    /// while one is drawn; more keeps a slow line ahead of short strokes,
-    /// and a fault may redraw as many more).
-    #[arg(long, value_name = "N", default_value_t = 1)]
-    pub lookahead: u32,
+    /// How far the pen may go down beyond the last stroke confirmed drawn:
+    /// N strokes (0: a fault redraws at most the stroke in flight; 1: the
+    /// next stroke is sent while one is drawn), or `buffer`: one stroke, and
+    /// more while what is unconfirmed fits in the device's buffer (keeps a
+    /// slow line ahead of short strokes; a fault redraws no more than the
+    /// device held).
+    #[arg(long, value_name = "N|buffer", default_value_t = Lookahead::Buffer)]
+    pub lookahead: Lookahead,
     /// Go on at paper changes without asking.
     #[arg(long, short = 'y')]
     pub yes: bool,

@@ -22,6 +22,21 @@ pub trait Driver {
     /// Send a sync point: its tag is reported by [`Driver::poll`] once the
     /// device has executed everything before it.
     fn sync(&mut self, io: &mut Io, tag: usize) -> Result<(), LinkError>;
+    /// A sync point the sender offers before a command: `tag` is what it
+    /// would confirm (the start of the stroke the command is in), `boundary`
+    /// whether the command starts a stroke. The driver sends it when it
+    /// helps and cannot hold the line up, and returns whether it did. By
+    /// default every stroke boundary gets one; an HP-GL plotter answers one
+    /// request at a time and, while a sync's answer is due, the link learns
+    /// no room, so in query and ENQ/ACK modes its driver leaves a boundary
+    /// out rather than wait for that answer. One left out costs nothing:
+    /// the next one confirms the rest.
+    fn offer_sync(&mut self, io: &mut Io, tag: usize, boundary: bool) -> Result<bool, LinkError> {
+        if boundary {
+            self.sync(io, tag)?;
+        }
+        Ok(boundary)
+    }
     /// Read and handle replies; append the tags of confirmed sync points.
     /// `wait` says whether to wait a little for a reply to come.
     fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: Wait) -> Result<(), LinkError>;

@@ -7,7 +7,9 @@
 //! * Xon/Xoff: `ESC.I<threshold>;;17:` + `ESC.N;19:`; the port's software
 //!   flow control holds writes while the plotter has sent XOFF.
 //! * ENQ/ACK: `ESC.H<block>;5;6:`; before each block of at most `block`
-//!   bytes send ENQ and wait for ACK.
+//!   bytes send ENQ and wait for ACK — unless the room the last `ESC.B`
+//!   reported (asked before each sync point) still holds the block: while a
+//!   sync's answer is due no ENQ can go, and the plotter keeps drawing.
 //! * Hardwire: `ESC.@;1:`; the plotter's DTR is wired to the host's CTS and
 //!   the port uses RTS/CTS flow control (not testable on a pty).
 //!
@@ -25,9 +27,11 @@
 //! moves before it are done, and its answer is the last HP-GL error — "drawn"
 //! and "drawn without error" from one answer (`OA;OE;` was two output
 //! instructions back to back, the second refused while the first's answer
-//! was on the line). A sync confirms every stroke before it. In query mode,
-//! while a sync's answer is due the link keeps sending within the room the
-//! last `ESC.B` reported, and asks again only once the answer has come.
+//! was on the line). A sync confirms every stroke before it. In query and
+//! ENQ/ACK modes, while a sync's answer is due the link keeps sending within
+//! the room the last `ESC.B` reported, and asks again only once the answer
+//! has come; a stroke boundary reached meanwhile gets no sync point of its
+//! own (the next one confirms it).
 //!
 //! **Room that does not come is a stall.** When the plotter reports too
 //! little room for the next block, the link asks `ESC.O`: a pause (VIEW
@@ -306,8 +310,17 @@ impl Hpgl {
     /// and wait for the ACK (a byte: nothing else can be taken for it).
     /// No ACK within the timeout is a stall.
     fn enq_room(&mut self, io: &mut Io, len: usize) -> Result<(), LinkError> {
-        if self.credit + len <= self.block {
-            return Ok(());
+        loop {
+            if self.credit + len <= self.block || len <= self.free {
+                // Room from the last ACK, or from the last ESC.B less what
+                // went since (asked before a sync: while its answer is due
+                // no ENQ can go, and the plotter keeps drawing).
+                return Ok(());
+            }
+            if self.slot.is_none() {
+                break;
+            }
+            self.poll_once(io)?;
         }
         self.request(io, Request::Ack, &[ENQ])?;
         let asked = Instant::now();
@@ -331,6 +344,34 @@ impl Hpgl {
             }
         }
         Ok(())
+    }
+
+    /// Send the sync point `OE;` (the slot free) with room for its bytes.
+    fn place_sync(&mut self, io: &mut Io, tag: usize) -> Result<(), LinkError> {
+        if !self.synced {
+            // Before the first answer that can take long: a plotter left
+            // paused (paper lever up, VIEW) as the job starts.
+            self.wait_out_pause(io)?;
+            self.synced = true;
+        }
+        if self.mode == HpglHandshake::Query {
+            while self.free < SYNC.len() {
+                self.wait_slot(io)?;
+                self.free = self.free_space(io)?;
+                if self.free < SYNC.len() {
+                    let room = self.free;
+                    self.short_of_room(io, room, SYNC.len())?;
+                }
+            }
+            self.free -= SYNC.len();
+        } else if self.mode == HpglHandshake::EnqAck {
+            self.enq_room(io, SYNC.len())?;
+            self.free = self.free.saturating_sub(SYNC.len());
+        }
+        self.request(io, Request::Sync(tag), SYNC)?;
+        self.credit += SYNC.len();
+        self.pending = 1;
+        self.poll_with(io, Wait::ArrivedOnly)
     }
 
     fn write_block(&mut self, io: &mut Io, chunk: &[u8]) -> Result<(), LinkError> {
@@ -374,15 +415,12 @@ impl Hpgl {
                 self.enq_room(io, chunk.len())?;
                 io.write_all(chunk)?;
                 self.credit += chunk.len();
+                self.free = self.free.saturating_sub(chunk.len());
             }
-            HpglHandshake::XonXoff | HpglHandshake::Hardwire => {
-                io.write_all(chunk).map_err(|e| match e {
-                    LinkError::Timeout { seconds, waiting } => {
-                        LinkError::Stalled { seconds, waiting }
-                    }
-                    e => e,
-                })?
-            }
+            _ => io.write_all(chunk).map_err(|e| match e {
+                LinkError::Timeout { seconds, waiting } => LinkError::Stalled { seconds, waiting },
+                e => e,
+            })?,
         }
         Ok(())
     }
@@ -412,41 +450,44 @@ impl Driver for Hpgl {
 
     fn sync(&mut self, io: &mut Io, tag: usize) -> Result<(), LinkError> {
         self.wait_slot(io)?;
-        if !self.synced {
-            // Before the first answer that can take long: a plotter left
-            // paused (paper lever up, VIEW) as the job starts.
-            self.wait_out_pause(io)?;
-            self.synced = true;
-        }
-        // The sync's own bytes need room like any others; and once its OE is
-        // sent no query can go until it is answered, so the room is
-        // refreshed now when much of it is used up.
-        if self.mode == HpglHandshake::Query && self.free < self.buffer / 2 {
+        // Once its OE is sent no query can go until it is answered, so the
+        // room is refreshed now when much of it is used up.
+        if matches!(self.mode, HpglHandshake::Query | HpglHandshake::EnqAck)
+            && self.free < self.buffer / 2
+        {
             self.free = self.free_space(io)?;
         }
-        if self.mode == HpglHandshake::Query {
-            while self.free < SYNC.len() {
-                self.wait_slot(io)?;
-                self.free = self.free_space(io)?;
-                if self.free < SYNC.len() {
-                    let room = self.free;
-                    self.short_of_room(io, room, SYNC.len())?;
-                }
-            }
-            self.free -= SYNC.len();
-        } else if self.mode == HpglHandshake::EnqAck {
-            self.enq_room(io, SYNC.len())?;
-        }
-        self.request(io, Request::Sync(tag), SYNC)?;
-        self.credit += SYNC.len();
-        self.pending = 1;
-        self.poll_with(io, Wait::ArrivedOnly)
+        self.place_sync(io, tag)
     }
 
     fn poll(&mut self, io: &mut Io, done: &mut Vec<usize>, wait: Wait) -> Result<(), LinkError> {
         let r = self.poll_with(io, wait);
         done.append(&mut self.done);
         r
+    }
+
+    fn offer_sync(&mut self, io: &mut Io, tag: usize, boundary: bool) -> Result<bool, LinkError> {
+        if !boundary {
+            return Ok(false);
+        }
+        if self.slot.is_some() && matches!(self.mode, HpglHandshake::Query | HpglHandshake::EnqAck)
+        {
+            // The sync before this one is still due, and until it is
+            // answered no ESC.B or ENQ can go: the link keeps sending within
+            // the room it knows rather than wait, and the next sync
+            // confirms this stroke too. (With Xon/Xoff or hardwire the room
+            // comes on its own: the sync waits for the one before, which
+            // keeps the confirmed stroke close behind the pen.)
+            return Ok(false);
+        }
+        self.wait_slot(io)?;
+        if self.mode == HpglHandshake::EnqAck && self.free < self.buffer / 2 {
+            // While its answer is due no ENQ can go: the room ESC.B
+            // reports now is what the link may send meanwhile.
+            self.free = self.free_space(io)?;
+        }
+        self.place_sync(io, tag)?;
+        Ok(true)
     }
 
     fn pending(&self) -> usize {

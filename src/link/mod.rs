@@ -13,9 +13,10 @@
 //!
 //! "Accepted" is not "drawn": the link places a sync point before every
 //! stroke (HP-GL `OE;`, Grbl `G4 P0`, Marlin `M400`) and only what the
-//! device has confirmed past one counts as drawn. At most one stroke beyond
-//! the confirmed one is queued, so a fault redraws at most the stroke in
-//! flight.
+//! device has confirmed past one counts as drawn. The pen goes down beyond
+//! the confirmed strokes only as far as the [`Lookahead`] allows (by
+//! default, one stroke and what fits in the device's buffer), so a fault
+//! redraws no more than the device held.
 
 pub(crate) mod driver;
 pub mod error;
@@ -36,7 +37,7 @@ pub use journal::Journal;
 pub use resume::{Plan, plan_resume};
 pub use session::{Connected, Session, SessionOptions, profile_handshake};
 pub use stream::{
-    CancelToken, JobRun, Operator, Progress, ProgressInfo, Silent, Stopped, StreamOptions,
-    StreamReport, stream_job,
+    CancelToken, JobRun, Lookahead, Operator, Progress, ProgressInfo, Silent, Stopped,
+    StreamOptions, StreamReport, stream_job,
 };
 pub use transport::{Io, OpenOptions, open};

@@ -15,7 +15,8 @@ use super::hpgl::HpglHandshake;
 use super::journal::Journal;
 use super::resume::{Plan, plan_resume};
 use super::stream::{
-    CancelToken, JobRun, Operator, Progress, Stopped, StreamOptions, StreamReport, stream_job,
+    CancelToken, JobRun, Lookahead, Operator, Progress, Stopped, StreamOptions, StreamReport,
+    stream_job,
 };
 use super::transport::{Io, OpenOptions, open};
 use crate::device::{DeviceProfile, FlowControl, Handshake, Job, Protocol, Serial};
@@ -35,9 +36,9 @@ pub struct SessionOptions {
     /// HP-GL handshake; it also sets the port's flow control. `None`: the
     /// profile's ([`profile_handshake`]); G-code devices use their own.
     pub hpgl_handshake: Option<HpglHandshake>,
-    /// Strokes queued beyond the last one confirmed drawn
+    /// How far beyond the last stroke confirmed drawn the pen may go down
     /// ([`StreamOptions::lookahead`]).
-    pub lookahead: u32,
+    pub lookahead: Lookahead,
 }
 
 impl Default for SessionOptions {

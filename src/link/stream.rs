@@ -81,6 +81,59 @@ pub trait Progress {
 pub struct Silent;
 impl Progress for Silent {}
 
+/// How far beyond the last stroke confirmed drawn the sender may lower
+/// the pen: what a fault can cost in strokes drawn twice, against how far
+/// ahead of the device a slow line can keep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Lookahead {
+    /// At most this many strokes beyond the last one confirmed drawn. 0:
+    /// the pen goes down for a stroke only when the one before is
+    /// confirmed drawn, so a fault redraws at most the stroke in flight.
+    Strokes(u32),
+    /// One stroke beyond the last confirmed (as `Strokes(1)`), and more
+    /// while the bytes sent past the last confirmed sync point fit in twice
+    /// the device's buffer (the default): what the device holds, and as
+    /// much again that it may have drawn since it last confirmed one. On a
+    /// slow line the device's buffer stays full across short strokes, and a
+    /// fault redraws no more than two buffers' worth.
+    Buffer,
+}
+
+impl Lookahead {
+    /// Whether stroke `s`, whose first pen-down is `unconfirmed` bytes past
+    /// the last confirmed sync point, may be lowered with `done` strokes
+    /// confirmed, on a device buffer of `buffer` bytes.
+    pub fn allows(self, s: u32, done: u32, unconfirmed: usize, buffer: usize) -> bool {
+        match self {
+            Lookahead::Strokes(n) => s <= done.saturating_add(n),
+            Lookahead::Buffer => {
+                s <= done.saturating_add(1) || unconfirmed <= buffer.saturating_mul(2)
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for Lookahead {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Lookahead::Strokes(n) => write!(f, "{n}"),
+            Lookahead::Buffer => f.write_str("buffer"),
+        }
+    }
+}
+
+impl std::str::FromStr for Lookahead {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s.eq_ignore_ascii_case("buffer") {
+            return Ok(Lookahead::Buffer);
+        }
+        s.parse().map(Lookahead::Strokes).map_err(|_| {
+            format!("'{s}' is not a lookahead: give a number of strokes (0, 1, 2 …) or 'buffer'")
+        })
+    }
+}
+
 /// How to stream.
 #[derive(Debug, Clone)]
 pub struct StreamOptions {
@@ -94,12 +147,9 @@ pub struct StreamOptions {
     pub journal: Option<PathBuf>,
     /// What stores it there (none: the file, [`FileStore`](super::journal_writer::FileStore)).
     pub journal_store: Option<StoreMaker>,
-    /// Strokes that may be lowered beyond the last confirmed one. 0: the
-    /// pen goes down for a stroke only when the one before is confirmed
-    /// drawn, so a fault redraws at most the stroke in flight; 1 (the
-    /// default): the next stroke is queued while one is drawn (no idle time
-    /// between strokes; a fault may redraw two).
-    pub lookahead: u32,
+    /// How far beyond the last confirmed stroke the pen may be lowered
+    /// (default [`Lookahead::Buffer`]).
+    pub lookahead: Lookahead,
     /// Estimated plot seconds before each command (for the remaining
     /// time), if known.
     pub time_before: Option<Vec<f64>>,
@@ -113,7 +163,7 @@ impl Default for StreamOptions {
             hpgl_handshake: HpglHandshake::Query,
             journal: None,
             journal_store: None,
-            lookahead: 1,
+            lookahead: Lookahead::Buffer,
             time_before: None,
         }
     }
@@ -228,6 +278,7 @@ pub fn stream_job(
     let mut s = Sender {
         io,
         driver: driver_for(profile, opts, cancel),
+        buffer: profile.serial.buffer_bytes,
         job,
         before,
         journal,
@@ -238,6 +289,7 @@ pub fn stream_job(
         progress,
         writer: None,
         first_saved: 0,
+        first_command: 0,
     };
     // The journal must be writable before anything moves; after that it is
     // written off the streaming path.
@@ -249,6 +301,7 @@ pub fn stream_job(
         }));
     }
     s.first_saved = s.journal.strokes_done;
+    s.first_command = s.journal.next_command;
     s.writer = opts.journal.as_deref().map(|p| match &opts.journal_store {
         Some(m) => JournalWriter::spawn(m.make(p), p),
         None => JournalWriter::to_file(p),
@@ -318,6 +371,8 @@ pub fn stream_job(
 struct Sender<'a> {
     io: &'a mut Io,
     driver: Box<dyn Driver>,
+    /// The device's receive buffer, in bytes (for [`Lookahead::Buffer`]).
+    buffer: usize,
     job: &'a Job,
     /// Strokes fully drawn before each command index.
     before: Vec<u32>,
@@ -331,8 +386,10 @@ struct Sender<'a> {
     progress: &'a mut dyn Progress,
     /// Writes the journal while the job streams.
     writer: Option<JournalWriter>,
-    /// Strokes drawn in the journal written before the run.
+    /// Strokes drawn, and the command reached, in the journal written
+    /// before the run.
     first_saved: u32,
+    first_command: usize,
 }
 
 impl Sender<'_> {
@@ -354,12 +411,34 @@ impl Sender<'_> {
         }
     }
 
-    /// Strokes the journal on disk says are drawn.
-    fn durable_done(&self) -> u32 {
+    /// Strokes confirmed drawn and known so on disk, and the command they
+    /// reach: the journal's own progress, or the one last written when a
+    /// writer keeps it.
+    fn durable(&self) -> (u32, usize) {
+        let now = (self.journal.strokes_done, self.journal.next_command);
         match &self.writer {
-            Some(w) => w.saved().map_or(self.first_saved, |j| j.strokes_done),
-            None => self.journal.strokes_done,
+            Some(w) => match w.saved() {
+                Some(j) => (now.0.min(j.strokes_done), now.1.min(j.next_command)),
+                None => (now.0.min(self.first_saved), now.1.min(self.first_command)),
+            },
+            None => now,
         }
+    }
+
+    /// Whether stroke `s`, its pen first lowered by command `i`, may go:
+    /// the lookahead against what is confirmed drawn on disk.
+    fn may_lower(&self, s: u32, i: usize) -> bool {
+        let (done, at) = self.durable();
+        let start = |k: usize| {
+            self.job
+                .commands
+                .get(k)
+                .map_or(self.job.bytes.len(), |c| c.start)
+        };
+        let unconfirmed = start(i).saturating_sub(start(at));
+        self.opts
+            .lookahead
+            .allows(s, done, unconfirmed, self.buffer)
     }
 
     /// Fail as soon as a journal write has failed.
@@ -434,24 +513,49 @@ impl Sender<'_> {
         }
         let mut i = plan.start;
         let mut reported = self.journal.next_command;
+        // The start of the stroke being sent, and what the last sync point
+        // placed confirms.
+        let mut stroke_start = plan.start;
+        let mut synced = plan.start;
         while i < job.commands.len() {
             let c = job.commands[i];
             let boundary = c.kind == CommandKind::Travel && i > plan.start;
             if boundary {
-                self.driver.sync(self.io, i)?;
-                if cancel.requested() {
-                    return Err(LinkError::Cancelled { immediate: false });
+                stroke_start = i;
+            }
+            // A sync point offered before the command ([`Driver::offer_sync`]:
+            // the driver places them where they cost the line nothing); the
+            // lookahead below asks for one when it needs it. A sync confirms
+            // all strokes before `stroke_start`.
+            if i > plan.start
+                && !matches!(c.kind, CommandKind::Sync | CommandKind::Pause)
+                && self.driver.offer_sync(self.io, stroke_start, boundary)?
+            {
+                synced = stroke_start;
+            }
+            if boundary && cancel.requested() {
+                // A clean stop: what is sent is confirmed up to here.
+                if synced != i {
+                    self.driver.sync(self.io, i)?;
                 }
+                return Err(LinkError::Cancelled { immediate: false });
             }
             let first_down = c.kind == CommandKind::PenDown
                 && (i == 0 || job.commands[i - 1].kind != CommandKind::PenDown);
             if first_down && let Some(s) = c.stroke {
-                // Lower the pen for stroke s only once all but `lookahead`
-                // of the strokes before it are confirmed drawn, and known
-                // drawn on disk: the journal's write is hidden behind the
-                // stroke in flight, and a failed write still redraws no
-                // more than a fault on the line does.
-                while s > self.journal.strokes_done.min(self.durable_done()) + self.opts.lookahead {
+                // Lower the pen for stroke s only once the lookahead allows
+                // it against what is confirmed drawn and known drawn on
+                // disk: the journal's write is hidden behind the strokes in
+                // flight, and a failed write still redraws no more than a
+                // fault on the line does.
+                while !self.may_lower(s, i) {
+                    if self.driver.pending() == 0 && synced < stroke_start {
+                        // Nothing pending confirms the strokes before this
+                        // one: a sync point for them (tagged with the
+                        // stroke's start, where a resume begins).
+                        self.driver.sync(self.io, stroke_start)?;
+                        synced = stroke_start;
+                    }
                     self.poll(Wait::ForReply)?;
                 }
             }
@@ -540,4 +644,48 @@ fn confirm(done: &mut Vec<usize>, journal: &mut Journal, before: &[u32]) -> bool
         changed = true;
     }
     changed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Lookahead;
+
+    #[test]
+    fn lookahead_reads_a_stroke_count_or_buffer() {
+        assert_eq!("0".parse(), Ok(Lookahead::Strokes(0)));
+        assert_eq!("3".parse(), Ok(Lookahead::Strokes(3)));
+        assert_eq!("Buffer".parse(), Ok(Lookahead::Buffer));
+        let e = "-1".parse::<Lookahead>().unwrap_err();
+        assert!(
+            e.contains("'-1' is not a lookahead") && e.contains("'buffer'"),
+            "{e}"
+        );
+        assert!("".parse::<Lookahead>().is_err());
+        for la in [Lookahead::Strokes(2), Lookahead::Buffer] {
+            assert_eq!(la.to_string().parse(), Ok(la));
+        }
+    }
+
+    #[test]
+    fn a_stroke_count_bounds_the_strokes_only() {
+        let la = Lookahead::Strokes(1);
+        // Stroke 5 with 4 confirmed: one beyond, whatever the bytes.
+        assert!(la.allows(5, 4, 1 << 20, 1024));
+        assert!(!la.allows(6, 4, 0, 1024));
+        assert!(Lookahead::Strokes(0).allows(4, 4, 0, 1024));
+        assert!(!Lookahead::Strokes(0).allows(5, 4, 0, 1024));
+    }
+
+    #[test]
+    fn buffer_allows_one_stroke_and_what_fits_in_two_buffers() {
+        let la = Lookahead::Buffer;
+        // One stroke beyond the confirmed one, however long it is.
+        assert!(la.allows(5, 4, 1 << 20, 1024));
+        // More while the unconfirmed bytes fit in twice the buffer.
+        assert!(la.allows(9, 4, 2048, 1024));
+        assert!(!la.allows(9, 4, 2049, 1024));
+        // A 128-byte Grbl buffer: many short strokes, never 257 bytes.
+        assert!(la.allows(40, 0, 256, 128));
+        assert!(!la.allows(40, 0, 257, 128));
+    }
 }
