@@ -6,7 +6,8 @@
 //! `OVOID_LINK_BENCH=hp7475a` runs only the cases whose device or
 //! handshake contains the text, and `OVOID_LINK_BENCH_SPEED=5` runs the
 //! simulated clock slower than the default ×20 (less noise on a loaded
-//! machine, longer runs).
+//! machine, longer runs); `OVOID_LINK_BENCH_LOOKAHEAD=1` streams with that
+//! lookahead instead of the default.
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -75,6 +76,10 @@ fn plot(
         hpgl_handshake: hs,
         journal_store: journal.is_some().then(slow_disk),
         journal,
+        lookahead: std::env::var("OVOID_LINK_BENCH_LOOKAHEAD")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_default(),
         ..StreamOptions::default()
     };
     let r = stream_job(

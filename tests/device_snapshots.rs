@@ -62,8 +62,10 @@ fn hpgl_hp7440a_splits_long_strokes_for_its_60_byte_buffer() {
     );
     let sheet = a4_sheet(vec![("zigzag", vec![zigzag])]);
     let out = text("hp7440a", &sheet);
+    // No instruction longer than a quarter of the buffer, and never less
+    // than 32 bytes' worth: within the 60 bytes, at most 32.
     for instr in out.split_inclusive(';') {
-        assert!(instr.len() <= 60, "{instr}");
+        assert!(instr.len() <= 32, "{instr}");
     }
     insta::assert_snapshot!(out);
 }

@@ -324,7 +324,8 @@ fn after_an_unplug_the_resume_command_works_as_printed_on_the_same_port() {
     // The simulated device survives an unplug as a plotter does: the line
     // drops, it comes back as after a power cycle on the same port, and the
     // printed command resumes the job there, with nothing drawn twice but
-    // the stroke in flight.
+    // the stroke in flight (asked for with `--lookahead 1`, which the
+    // printed command keeps).
     for (device, format) in [
         ("hp7475a", "hpgl"),
         ("grbl-servo", "gcode"),
@@ -344,6 +345,8 @@ fn after_an_unplug_the_resume_command_works_as_printed_on_the_same_port() {
             device,
             "--port",
             &d.port,
+            "--lookahead",
+            "1",
         ];
         let out = ovoid_in(&args, dir.path());
         let err = text(&out.stderr);
@@ -351,6 +354,7 @@ fn after_an_unplug_the_resume_command_works_as_printed_on_the_same_port() {
         assert!(err.contains("lost the connection"), "{device}: {err}");
         let resume = resume_command(&err);
         assert!(resume.contains(&d.port), "{resume}");
+        assert!(resume.contains("--lookahead 1"), "{resume}");
         // Plugged back in a moment later: the device says where.
         let mut back = String::new();
         d.out.read_line(&mut back).expect("the port again");

@@ -119,7 +119,9 @@ fn sheets_pause_for_the_operator_between_them() {
         // A fault on the second sheet, then resume from the journal.
         let dir = tempfile::tempdir().expect("tempdir");
         let jp = dir.path().join("j");
-        let so = stream_opts(HpglHandshake::Query, Some(jp.clone()));
+        let mut so = stream_opts(HpglHandshake::Query, Some(jp.clone()));
+        // The stroke in flight and one queued at most, to be redrawn.
+        so.lookahead = ovoid::link::Lookahead::Strokes(1);
         let f = Faults {
             disconnect_after: Some(job.bytes.len() as u64 / 2),
             ..Faults::default()

@@ -10,7 +10,10 @@
 //! absolutes, so error cannot accumulate. Each stroke uses whichever of
 //! absolute (`PA`) and relative (`PR`) coordinates gives fewer bytes, the
 //! mode switch counted. A long stroke is split over several `PD`
-//! instructions so that no instruction is longer than the device's buffer.
+//! instructions of at most a quarter of the device's buffer (32 to 256
+//! bytes, [`instruction_cap`]): the plotter draws an instruction once it has
+//! read it whole, so on a slow line a long one keeps the pen waiting for its
+//! last byte while the buffer could be feeding it.
 
 use glam::DVec2;
 
@@ -44,7 +47,7 @@ impl std::ops::Sub for IVec2 {
 pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
     let mut w = Writer {
         job: Job::new(Protocol::Hpgl, profile.sheet_feeder),
-        max: profile.serial.buffer_bytes,
+        max: instruction_cap(profile.serial.buffer_bytes),
         pos: None,
         relative: false,
         pen_down: false,
@@ -107,6 +110,13 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
     w.job.push(CommandKind::Sync, JOB_SYNC, None);
     w.job.strokes = stroke;
     w.job
+}
+
+/// The longest `PD` instruction written for a device buffer of `buffer`
+/// bytes: a quarter of it, at least 32 bytes (never more than the buffer)
+/// and at most 256. Each split costs 3 bytes (`;PD`), about 1 % at 256.
+pub fn instruction_cap(buffer: usize) -> usize {
+    (buffer / 4).clamp(32.min(buffer), 256)
 }
 
 struct Writer {
@@ -292,5 +302,57 @@ mod tests {
         assert_eq!(cmds[1], "PD1001,2000,1002,2000;");
         assert!(cmds.iter().all(|c| c.len() <= 22));
         assert_eq!(cmds.len(), 1 + 5);
+    }
+
+    #[test]
+    fn instructions_are_a_quarter_of_the_buffer_within_32_to_256_bytes() {
+        // HP 7475A (1 KB), 7470A (255 bytes), 7440A (60 bytes).
+        assert_eq!(instruction_cap(1024), 256);
+        assert_eq!(instruction_cap(12800), 256);
+        assert_eq!(instruction_cap(255), 63);
+        assert_eq!(instruction_cap(60), 32);
+        assert_eq!(instruction_cap(20), 20);
+    }
+
+    #[test]
+    fn a_long_stroke_for_the_7475a_goes_in_instructions_of_at_most_256_bytes() {
+        use crate::device::{Command, DeviceRegistry};
+        let p = DeviceRegistry::builtin()
+            .unwrap()
+            .get("hp7475a")
+            .unwrap()
+            .clone();
+        // A 400-point zigzag: about 4 KB of coordinates in one stroke.
+        let line: Vec<DVec2> = (0..400)
+            .map(|i| {
+                DVec2::new(
+                    1000.0 + 10.0 * f64::from(i),
+                    2000.0 + f64::from(i % 2) * 3000.0,
+                )
+            })
+            .collect();
+        let sheet = DeviceSheet {
+            placement: crate::sim::default_placement(&p),
+            layers: vec![crate::device::mapping::DeviceLayer {
+                name: "1".into(),
+                pen: 1,
+                lines: vec![line],
+            }],
+        };
+        let job = write_hpgl(&[sheet], &p);
+        let pd: Vec<&Command> = job
+            .commands
+            .iter()
+            .filter(|c| matches!(c.kind, CommandKind::PenDown | CommandKind::Draw))
+            .collect();
+        assert!(pd.len() >= 16, "{} instructions", pd.len());
+        for c in pd {
+            let b = job.command_bytes(c);
+            assert!(
+                b.len() <= 256 && b.starts_with(b"PD"),
+                "{}",
+                String::from_utf8_lossy(b)
+            );
+        }
     }
 }

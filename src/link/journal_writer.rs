@@ -11,6 +11,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 use super::error::LinkError;
 use super::journal::Journal;
@@ -202,6 +203,23 @@ impl JournalWriter {
         match &s.failed {
             Some(e) => Err(self.error(e)),
             None => Ok(()),
+        }
+    }
+
+    /// Wait up to `timeout` for everything submitted to be stored (less
+    /// when it is stored sooner).
+    pub fn wait_stored(&self, timeout: Duration) {
+        let end = Instant::now() + timeout;
+        let mut s = self.shared.lock();
+        while self.thread.is_some() && (s.pending.is_some() || s.busy) {
+            let left = end.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                break;
+            }
+            s = match self.shared.changed.wait_timeout(s, left) {
+                Ok((g, _)) => g,
+                Err(e) => e.into_inner().0,
+            };
         }
     }
 

@@ -84,7 +84,7 @@ impl Progress for Silent {}
 /// How far beyond the last stroke confirmed drawn the sender may lower
 /// the pen: what a fault can cost in strokes drawn twice, against how far
 /// ahead of the device a slow line can keep.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Lookahead {
     /// At most this many strokes beyond the last one confirmed drawn. 0:
     /// the pen goes down for a stroke only when the one before is
@@ -96,6 +96,7 @@ pub enum Lookahead {
     /// much again that it may have drawn since it last confirmed one. On a
     /// slow line the device's buffer stays full across short strokes, and a
     /// fault redraws no more than two buffers' worth.
+    #[default]
     Buffer,
 }
 
@@ -244,6 +245,10 @@ pub struct JobRun<'a> {
     /// The progress so far (fresh, or loaded for a resume).
     pub journal: Journal,
 }
+
+/// How long the sender waits for the journal writer at a time before it
+/// reads the device's replies again.
+const STORE_WAIT: Duration = Duration::from_millis(5);
 
 /// The operator's side of a run: who sees progress and decides pauses,
 /// and the interrupt requests.
@@ -426,9 +431,9 @@ impl Sender<'_> {
     }
 
     /// Whether stroke `s`, its pen first lowered by command `i`, may go:
-    /// the lookahead against what is confirmed drawn on disk.
-    fn may_lower(&self, s: u32, i: usize) -> bool {
-        let (done, at) = self.durable();
+    /// the lookahead against `(done, at)`, strokes confirmed and the command
+    /// they reach.
+    fn may_lower(&self, s: u32, i: usize, (done, at): (u32, usize)) -> bool {
         let start = |k: usize| {
             self.job
                 .commands
@@ -548,7 +553,17 @@ impl Sender<'_> {
                 // disk: the journal's write is hidden behind the strokes in
                 // flight, and a failed write still redraws no more than a
                 // fault on the line does.
-                while !self.may_lower(s, i) {
+                while !self.may_lower(s, i, self.durable()) {
+                    let confirmed = (self.journal.strokes_done, self.journal.next_command);
+                    if let Some(w) = &self.writer
+                        && self.may_lower(s, i, confirmed)
+                    {
+                        // Confirmed, and only the disk is behind: wait for
+                        // the writer, not for a reply that is not due.
+                        w.wait_stored(STORE_WAIT);
+                        self.check_writer()?;
+                        continue;
+                    }
                     if self.driver.pending() == 0 && synced < stroke_start {
                         // Nothing pending confirms the strokes before this
                         // one: a sync point for them (tagged with the
