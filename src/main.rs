@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::{CommandFactory as _, Parser, Subcommand};
 
 mod cmd;
+mod watch;
 
 /// Animated cartoons of ellipsoid figures (Herbison-Evans 1974), drawn as SVG
 /// or on pen plotters.
@@ -20,7 +21,8 @@ mod cmd;
     after_help = "Start here:\n  \
         ovoid check decks/walk.deck                 validate a deck, list its figure\n  \
         ovoid preview decks/walk.deck -o walk.png   see every frame on one picture\n  \
-        ovoid render decks/walk.deck -o out/walk    SVG pages to plot or print\n\n\
+        ovoid render decks/walk.deck -o out/walk    SVG pages to plot or print\n  \
+        ovoid watch decks/walk.deck                 a live page that follows your edits\n\n\
         A first plot step by step: docs/guide.md. The deck language: docs/decks.md."
 )]
 struct Cli {
@@ -69,6 +71,9 @@ enum Command {
     /// Preview a deck (or an SVG) as PNG: a contact sheet of its frames, an
     /// animation (APNG), or the pen-up travel drawn over the lines.
     Preview(cmd::preview::PreviewArgs),
+    /// Serve a page that shows the deck's frames and redraws them as the
+    /// deck is saved.
+    Watch(cmd::watch::WatchArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions(cmd::completions::CompletionsArgs),
     /// Print the man page (roff) of ovoid or of one subcommand.
@@ -118,7 +123,7 @@ fn main() -> ExitCode {
     // link and the simulated device handle interrupts their own way.
     let writes_files = !matches!(
         cli.command,
-        Command::Plot(_) | Command::Send(_) | Command::SimDevice(_)
+        Command::Plot(_) | Command::Send(_) | Command::SimDevice(_) | Command::Watch(_)
     );
     if writes_files && let Err(err) = cmd::signals::abandon_files_on_interrupt() {
         return cmd::report(&err);
@@ -133,6 +138,7 @@ fn main() -> ExitCode {
         Command::Send(args) => cmd::send::run(args, cli.quiet),
         Command::SimDevice(args) => cmd::simdev::run(args),
         Command::Preview(args) => cmd::preview::run(args),
+        Command::Watch(args) => cmd::watch::run(args),
         Command::Completions(args) => cmd::completions::run(args, Cli::command()),
         Command::Man(args) => cmd::completions::run_man(args, Cli::command()),
     };

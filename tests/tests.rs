@@ -45,3 +45,4 @@ mod script;
 mod signals;
 mod sim_errors;
 mod sim_time;
+mod watch;

@@ -21,6 +21,7 @@ pub mod send;
 pub mod signals;
 pub mod sim;
 pub mod simdev;
+pub mod watch;
 
 /// A mistake in how the command was called (exit code 2), as opposed to bad
 /// input (exit code 1).

@@ -9,6 +9,7 @@
 //!   stroke (twice: at once); SIGTERM and SIGHUP stop at once, as a second
 //!   Ctrl-C does (pen up, journal, exit).
 //! * `sim-device`: any of them stops the device, which writes its record.
+//! * `watch`: any of them stops the server (exit 0).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
@@ -71,7 +72,7 @@ pub fn cancel_on_interrupt(cancel: &CancelToken) -> Result<()> {
     })
 }
 
-/// For the simulated device: any of them sets `stop`.
+/// For the simulated device and `watch`: any of them sets `stop`.
 pub fn stop_on_interrupt(stop: &Arc<AtomicBool>) -> Result<()> {
     let s = stop.clone();
     handle(move |_| s.store(true, Ordering::SeqCst))

@@ -11,6 +11,7 @@ pub mod oracle;
 pub mod profiles;
 pub mod scene;
 pub mod sheets;
+pub mod watch;
 
 pub use bin::{assert_mentions, ovoid, ovoid_in, resume_command, text};
 pub use cards::{span_in, v3};
