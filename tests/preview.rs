@@ -20,15 +20,15 @@ const DPI: &str = "48";
 /// A channel differing by more than this counts the pixel as different.
 const LEVELS: u8 = 32;
 /// At most this fraction of the pixels may differ.
-const FRACTION: f64 = 0.005;
+pub(crate) const FRACTION: f64 = 0.005;
 
-struct Decoded {
-    width: u32,
-    height: u32,
-    rgb: Vec<u8>,
+pub(crate) struct Decoded {
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) rgb: Vec<u8>,
 }
 
-fn decode(bytes: &[u8]) -> Decoded {
+pub(crate) fn decode(bytes: &[u8]) -> Decoded {
     let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder.read_info().expect("a PNG header");
@@ -52,7 +52,7 @@ fn decode(bytes: &[u8]) -> Decoded {
     }
 }
 
-fn encode(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
+pub(crate) fn encode(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
     let mut out = Vec::new();
     let mut enc = png::Encoder::new(&mut out, width, height);
     enc.set_color(png::ColorType::Rgb);
@@ -64,7 +64,7 @@ fn encode(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
 }
 
 /// `target/preview-diff/`.
-fn diff_dir() -> PathBuf {
+pub(crate) fn diff_dir() -> PathBuf {
     let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
     tmp.parent().unwrap_or(&tmp).join("preview-diff")
 }
@@ -82,7 +82,7 @@ fn preview(deck: &str, out: &Path) {
 }
 
 /// For each pixel, whether some channel differs by more than [`LEVELS`].
-fn differing(want: &Decoded, got: &Decoded) -> Vec<bool> {
+pub(crate) fn differing(want: &Decoded, got: &Decoded) -> Vec<bool> {
     want.rgb
         .chunks_exact(3)
         .zip(got.rgb.chunks_exact(3))
@@ -91,7 +91,7 @@ fn differing(want: &Decoded, got: &Decoded) -> Vec<bool> {
 }
 
 /// Expected | differences | actual, side by side.
-fn diff_panel(want: &Decoded, got: &Decoded, differs: &[bool]) -> Vec<u8> {
+pub(crate) fn diff_panel(want: &Decoded, got: &Decoded, differs: &[bool]) -> Vec<u8> {
     let (w, h) = (want.width as usize, want.height as usize);
     let mut out = Vec::with_capacity(w * 3 * h * 3);
     for y in 0..h {

@@ -46,3 +46,4 @@ mod signals;
 mod sim_errors;
 mod sim_time;
 mod watch;
+mod watch_browser;

@@ -67,6 +67,7 @@ function apply(s) {
   }
   showErrors(s.errors);
   showTotals();
+  snap();
   if (!$('sheet').hidden && oldVersion !== s.version) {
     buildSheet();
   }
@@ -184,14 +185,34 @@ async function showFrame() {
   decorate(svg, got.travel, travelOn);
   const stage = $('stage');
   stage.className = actual ? 'actual' : 'fit';
-  if (!actual) {
+  if (actual) {
+    // One CSS pixel a 96th of an inch, rounded to whole pixels as
+    // `ovoid preview` rounds its picture.
+    svg.style.width = Math.round((state.paper.width * 96) / 25.4) + 'px';
+    svg.style.height = Math.round((state.paper.height * 96) / 25.4) + 'px';
+  } else {
     svg.removeAttribute('width');
     svg.removeAttribute('height');
   }
   stage.replaceChildren(svg);
+  snap();
   stage.dataset.frame = String(f.index);
   stage.dataset.version = String(version);
   shown = look;
+}
+
+// At actual size the paper starts on a whole pixel, so that the lines fall
+// on the pixel grid as they do in `ovoid preview`'s picture.
+function snap() {
+  const svg = $('stage').querySelector('svg');
+  if (!svg) return;
+  svg.style.marginTop = '0px';
+  svg.style.marginLeft = '0px';
+  if (!$('actual').checked) return;
+  const r = svg.getBoundingClientRect();
+  const top = r.top + window.scrollY, left = r.left + window.scrollX;
+  svg.style.marginTop = (Math.ceil(top) - top) + 'px';
+  svg.style.marginLeft = (Math.ceil(left) - left) + 'px';
 }
 
 function el(name, attrs) {
@@ -289,6 +310,7 @@ $('fps').addEventListener('change', () => playing && setPlaying(true));
 $('sheet-view').addEventListener('change', setView);
 $('travel').addEventListener('change', () => showFrame());
 $('actual').addEventListener('change', () => showFrame());
+window.addEventListener('resize', snap);
 document.addEventListener('keydown', (e) => {
   if (e.target instanceof HTMLInputElement && e.target.type === 'number') return;
   if (e.key === ' ') { e.preventDefault(); setPlaying(!playing); }
