@@ -341,8 +341,36 @@ fn the_page_in_chromium_plays_follows_saves_shows_errors_and_draws_frame_1_as_th
     );
     let after = b.js("return document.querySelector('#stage svg').outerHTML;");
     assert_ne!(before, after, "the frame was not redrawn");
-    // The picture of the page (for the README: target/watch-page.png).
+    // The pen-up travel and the line order: a dashed move to each line's
+    // start and a number at each, as /frame/5.json has them.
+    let travel: Value = serde_json::from_str(&w.get("/frame/5.json").2).unwrap();
+    b.js("document.getElementById('actual').click(); \
+          document.getElementById('travel').click(); return true;");
+    b.until(
+        "the travel",
+        "return document.querySelector('#stage.fit svg g.travel') !== null;",
+    );
+    let drawn = b.js(
+        "return [document.querySelectorAll('#stage g.travel line').length, \
+                 document.querySelectorAll('#stage g.order text').length];",
+    );
+    assert_eq!(drawn[0], travel["moves"].as_array().unwrap().len());
+    assert_eq!(drawn[1], travel["starts"].as_array().unwrap().len());
+    // The picture of the page (the README's: target/watch-page.png).
     let _ = std::fs::write(diff_dir().with_file_name("watch-page.png"), b.window_shot());
+    // The contact sheet: every frame, each picture loaded.
+    b.js("document.getElementById('sheet-view').click(); return true;");
+    b.until(
+        "the contact sheet",
+        "const imgs = [...document.querySelectorAll('#sheet img')]; \
+         imgs.forEach((i) => { i.loading = 'eager'; }); \
+         return imgs.length > 0 && imgs.every((i) => i.complete && i.naturalWidth > 0);",
+    );
+    assert_eq!(
+        b.js("return String(document.querySelectorAll('#sheet figure').length);"),
+        count
+    );
+    b.js("document.getElementById('sheet-view').click(); return true;");
 
     // A broken deck: the error, located, with its line and the word marked.
     lines[head] = "ellipsoid head 8.5 11.5 -10";
