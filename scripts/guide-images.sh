@@ -32,6 +32,11 @@ ovoid preview decks/walk.deck --frames 13 --travel --device hp7475a --dpi 72 -o 
 # browser plays and every other viewer shows as its first frame).
 ovoid preview decks/walk.deck --frames 1-24 --animate --fps 12 --dpi 36 -o "$out/walk-animated.png"
 
+# The page of `ovoid watch` in headless Chromium (the README's picture),
+# taken by its browser test (needs chromium and chromium-driver).
+cargo test --quiet --test tests watch_browser:: >/dev/null
+cp target/watch-page.png "$out/watch.png"
+
 # The outputs the guide and README quote, from the commands they show.
 OVOID_BLESS_DOCS=1 cargo test --quiet --test tests docs:: >/dev/null
 

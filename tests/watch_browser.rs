@@ -307,6 +307,21 @@ fn the_page_in_chromium_plays_follows_saves_shows_errors_and_draws_frame_1_as_th
     );
     assert_matches(&b.shot("#stage svg"), &preview_frame1(dir.path()));
 
+    // Play: the frames go by (at 30 a second); pause stops them.
+    b.js("document.getElementById('fps').value = '30'; \
+          document.getElementById('play').click(); return true;");
+    b.until(
+        "the frames playing",
+        "return Number(document.getElementById('stage').dataset.frame) > 3;",
+    );
+    b.js("document.getElementById('play').click(); return true;");
+    let paused = b.js("return document.getElementById('frame-number').textContent;");
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(
+        b.js("return document.getElementById('frame-number').textContent;"),
+        paused,
+        "still playing after pause"
+    );
     // To frame 5 with the scrubber, then a save: the page redraws, on frame 5.
     b.js(
         "const s = document.getElementById('scrub'); s.value = '4'; \

@@ -108,12 +108,21 @@ struct Page {
     device: Option<String>,
 }
 
+/// The last good build, as the state tells it (the frames themselves are
+/// shared with [`Current`], not copied).
+#[derive(Debug)]
+struct Good {
+    frames: Arc<Vec<Frame>>,
+    warnings: Vec<String>,
+    elapsed_ms: f64,
+}
+
 /// The state's JSON.
 struct StateJson<'a> {
     page: &'a Page,
     version: u64,
     building: bool,
-    good: Option<&'a Built>,
+    good: Option<&'a Good>,
     errors: &'a [Problem],
     files: &'a [String],
 }
@@ -154,7 +163,7 @@ impl StateJson<'_> {
 struct Builder {
     page: Page,
     version: u64,
-    good: Option<Built>,
+    good: Option<Good>,
     errors: Vec<Problem>,
     files: Vec<String>,
 }
@@ -275,8 +284,17 @@ pub fn run(opts: Options) -> Result<()> {
                             );
                             builder.version += 1;
                             builder.errors.clear();
-                            let frames = Arc::new(built.frames.clone());
-                            builder.good = Some(built);
+                            let Built {
+                                frames,
+                                warnings,
+                                elapsed_ms,
+                            } = built;
+                            let frames = Arc::new(frames);
+                            builder.good = Some(Good {
+                                frames: Arc::clone(&frames),
+                                warnings,
+                                elapsed_ms,
+                            });
                             Some(frames)
                         }
                         Outcome::Failed(problems) => {
