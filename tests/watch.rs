@@ -68,20 +68,40 @@ fn the_page_and_its_script_and_style_are_built_in_and_load_nothing_from_elsewher
 
 #[test]
 fn every_frame_is_the_svg_render_writes_with_its_numbers() {
+    frames_as_render_writes(&[]);
+}
+
+#[test]
+fn with_render_options_every_frame_is_still_what_render_writes() {
+    frames_as_render_writes(&[
+        "--frames",
+        "3-5",
+        "--paper",
+        "a5-landscape",
+        "--tolerance",
+        "0.2",
+    ]);
+    frames_as_render_writes(&["--scale", "0.1", "--points", "40", "--stroke-width", "0.5"]);
+}
+
+/// `ovoid watch BOW ARGS` serves the frames `ovoid render BOW ARGS` writes.
+fn frames_as_render_writes(args: &[&str]) {
     let dir = deck_copy();
-    let w = Watch::start(dir.path(), &[BOW]);
+    let w = Watch::start(dir.path(), &[&[BOW], args].concat());
     let events = w.events();
     let s = wait_for(&events, "the first build", |s| built(s, 1));
     // What the stream pushed is what /state says.
     assert_eq!(w.state(), s);
-    let files = rendered(dir.path(), BOW, &[]);
+    let files = rendered(dir.path(), BOW, args);
     let frames = s["frames"].as_array().unwrap();
-    // `ovoid check` says how many frames the deck makes; render wrote as many.
-    let check = text(&ovoid_in(&["check", BOW], dir.path()).stdout);
-    assert!(
-        check.contains(&format!("frames: {}", files.len())),
-        "{check}"
-    );
+    if args.is_empty() {
+        // `ovoid check` says how many frames the deck makes; render wrote as many.
+        let check = text(&ovoid_in(&["check", BOW], dir.path()).stdout);
+        assert!(
+            check.contains(&format!("frames: {}", files.len())),
+            "{check}"
+        );
+    }
     assert_eq!(frames.len(), files.len());
     assert_eq!(s["totals"]["frames"], files.len());
     for (f, file) in frames.iter().zip(&files) {
@@ -105,8 +125,9 @@ fn every_frame_is_the_svg_render_writes_with_its_numbers() {
     }
     let sum: u64 = frames.iter().map(|f| f["lines"].as_u64().unwrap()).sum();
     assert_eq!(s["totals"]["lines"], sum);
-    // A frame the deck does not make is not there.
-    let (status, _, _) = w.get(&format!("/frame/{}.svg", files.len() + 1));
+    // A frame the deck does not make (or that is not selected) is not there.
+    let last = frames.last().unwrap()["index"].as_u64().unwrap();
+    let (status, _, _) = w.get(&format!("/frame/{}.svg", last + 1));
     assert_eq!(status, 404);
 }
 

@@ -14,8 +14,10 @@ use ovoid::device::{DeviceProfile, JobOptions};
 use ovoid::geom::Rect;
 use ovoid::output::preview::{device as plotted, travel};
 use ovoid::output::svg::{self, SvgOptions};
-use ovoid::page::Sheet;
-use ovoid::render::{self, MAX_HELD_POINTS, RenderError, RenderOptions, RenderedFrame};
+use ovoid::page::{PageMap, Scaling, Sheet};
+use ovoid::render::{
+    self, Detail, Layout, MAX_HELD_POINTS, RenderError, RenderOptions, RenderedFrame,
+};
 
 use super::files::Recording;
 
@@ -151,7 +153,9 @@ fn draw(
     cancelled: &dyn Fn() -> bool,
 ) -> Result<Option<Built>, RenderError> {
     let opts = &setup.opts;
-    let stream = render::FrameStream::held(deck, opts)?;
+    let Some(stream) = settled(deck, opts, cancelled)? else {
+        return Ok(None);
+    };
     let mut frames: Vec<RenderedFrame> = Vec::new();
     let mut points = 0u64;
     for frame in stream.iter() {
@@ -196,6 +200,43 @@ fn draw(
         warnings,
         elapsed_ms: 0.0,
     }))
+}
+
+/// The frames to draw, with the points per outline settled as
+/// [`render::FrameStream::held`] settles them; `None` when cancelled. For
+/// a tolerance on a fitted page that takes a first pass over every frame
+/// (at 64 points, to find the drawing's extent): made here frame by frame,
+/// so that a newer save stops it too, and given to the stream as the scale
+/// it finds.
+fn settled<'a>(
+    deck: &'a deck::Deck,
+    opts: &RenderOptions,
+    cancelled: &dyn Fn() -> bool,
+) -> Result<Option<render::FrameStream<'a>>, RenderError> {
+    let plan = render::FrameStream::plan(deck, opts)?;
+    plan.check_held()?;
+    if !matches!(
+        (opts.detail, opts.scaling, opts.layout),
+        (Detail::ToleranceMm(_), Scaling::Fit, Layout::PerFrame)
+    ) {
+        return Ok(Some(plan.settle(opts)?));
+    }
+    let mut bounds: Option<Rect> = None;
+    for frame in plan.iter() {
+        if cancelled() {
+            return Ok(None);
+        }
+        for b in frame?.drawing.runs.iter().filter_map(|r| r.line.bounds()) {
+            bounds = Some(bounds.map_or(b, |u| u.union(b)));
+        }
+    }
+    let area = opts.paper.inset(opts.margin)?;
+    let scale = PageMap::new(bounds, area, Scaling::Fit)?.scale;
+    let fixed = RenderOptions {
+        scaling: Scaling::Scale(scale),
+        ..opts.clone()
+    };
+    Ok(Some(plan.settle(&fixed)?))
 }
 
 /// A frame's SVG, numbers and travel.
