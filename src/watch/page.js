@@ -66,6 +66,9 @@ function apply(s) {
     setStatus('live: follows ' + s.files.length + ' file(s)', 'live');
   }
   showErrors(s.errors);
+  $('kept').textContent = s.version > 0
+    ? '(the last good frames are shown below)'
+    : '(no frame has been drawn yet)';
   showTotals();
   snap();
   if (!$('sheet').hidden && oldVersion !== s.version) {

@@ -62,6 +62,7 @@ fn route(method: &Method, url: &str, shared: &Shared) -> Reply {
         "/page.js" => Reply::Body("text/javascript; charset=utf-8", PAGE_JS.into()),
         "/page.css" => Reply::Body("text/css; charset=utf-8", PAGE_CSS.into()),
         "/state" => Reply::Body("application/json", shared.lock().json.as_bytes().to_vec()),
+        "/events" if *method == Method::Head => Reply::Body("text/event-stream", Vec::new()),
         "/events" => Reply::Events,
         _ => frame(path, shared).unwrap_or(Reply::Status(404, "not found")),
     }
