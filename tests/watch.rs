@@ -138,8 +138,44 @@ fn with_a_device_the_frames_fit_its_reach_and_the_plot_time_is_the_simulators() 
     let events = w.events();
     let s = wait_for(&events, "the first build", |s| built(s, 1));
     assert_eq!(s["device"], "HP 7475A");
-    let clip = s["clip"].as_array().expect("the hard-clip area");
-    assert_eq!(clip.len(), 4);
+    let clip: Vec<f64> = s["clip"]
+        .as_array()
+        .expect("the hard-clip area")
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let [x, y, cw, ch] = clip[..] else {
+        panic!("the hard-clip area is x, y, width, height: {clip:?}")
+    };
+    // On the A4 paper, inside it.
+    assert!(
+        x >= 0.0 && y >= 0.0 && x + cw <= 210.0 && y + ch <= 297.0,
+        "{clip:?}"
+    );
+    // Every point every frame draws is inside the plotter's reach.
+    for f in s["frames"].as_array().unwrap() {
+        let svg = w.get(&format!("/frame/{}.svg", f["index"])).2;
+        let mut points = 0;
+        for d in svg.split(" d=\"").skip(1) {
+            let d = &d[..d.find('"').unwrap()];
+            let nums: Vec<f64> = d
+                .split(|c: char| c.is_ascii_alphabetic() || c.is_whitespace())
+                .filter(|t| !t.is_empty())
+                .map(|t| t.parse().unwrap())
+                .collect();
+            for p in nums.chunks(2) {
+                assert!(
+                    p[0] >= x && p[0] <= x + cw && p[1] >= y && p[1] <= y + ch,
+                    "frame {}: ({}, {}) is outside the hard-clip area {clip:?}",
+                    f["index"],
+                    p[0],
+                    p[1]
+                );
+                points += 1;
+            }
+        }
+        assert!(points > 100, "frame {} draws {points} points", f["index"]);
+    }
     let total = s["totals"]["time_s"].as_f64().expect("a plot time");
     let frames = s["frames"].as_array().unwrap();
     assert!(
