@@ -45,3 +45,5 @@ mod script;
 mod signals;
 mod sim_errors;
 mod sim_time;
+mod watch;
+mod watch_browser;
