@@ -3,7 +3,10 @@
 //!
 //! * Query (default): before a command that may not fit, ask `ESC.B` (free
 //!   bytes, answered on receipt) and send at most that many bytes; a long
-//!   command goes in pieces (the plotter parses as bytes come).
+//!   command goes in pieces (the plotter parses as bytes come). Once the
+//!   room known falls under a quarter of the buffer the link asks again
+//!   ahead and sends what it knows while the answer comes: the answer is the
+//!   room when `ESC.B` arrived, so what was sent after it is counted off.
 //! * Xon/Xoff: `ESC.I<threshold>;;17:` + `ESC.N;19:`; the port's software
 //!   flow control holds writes while the plotter has sent XOFF.
 //! * ENQ/ACK: `ESC.H<block>;5;6:`; before each block of at most `block`
@@ -113,8 +116,9 @@ pub struct Hpgl {
     credit: usize,
     /// The one request outstanding.
     slot: Option<Request>,
-    /// Answers to the immediate queries, once they came.
-    space: Option<usize>,
+    /// Buffered bytes written since the `ESC.B` whose answer is due.
+    space_after: Option<usize>,
+    /// The answer to `ESC.O`, once it came.
     status: Option<u32>,
     /// The pause the plotter last reported (`ESC.O` bits), for the notes.
     paused: u32,
@@ -140,7 +144,7 @@ impl Hpgl {
             free: 0,
             credit: 0,
             slot: None,
-            space: None,
+            space_after: None,
             status: None,
             paused: 0,
             short_since: None,
@@ -177,7 +181,10 @@ impl Hpgl {
         let n: u32 = line.parse().map_err(|_| garbage())?;
         self.slot = None;
         match req {
-            Request::Space => self.space = Some(n as usize),
+            Request::Space => {
+                let after = self.space_after.take().unwrap_or(0);
+                self.free = (n as usize).saturating_sub(after);
+            }
             Request::Status => self.status = Some(n),
             Request::IoError if n != 0 => {
                 return Err(LinkError::Device {
@@ -243,9 +250,27 @@ impl Hpgl {
     }
 
     fn free_space(&mut self, io: &mut Io) -> Result<usize, LinkError> {
-        self.space = None;
-        self.query(io, Request::Space, QUERY_FREE)?;
-        Ok(self.space.unwrap_or(0))
+        self.ask_space(io)?;
+        self.wait_slot(io)?;
+        Ok(self.free)
+    }
+
+    /// Send `ESC.B` (the slot free) without waiting for its answer: the
+    /// answer is the room when it arrived, so the buffered bytes sent after
+    /// it are counted off the answer ([`Hpgl::buffered`]).
+    fn ask_space(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        self.request(io, Request::Space, QUERY_FREE)?;
+        self.space_after = Some(0);
+        Ok(())
+    }
+
+    /// `n` bytes that go into the plotter's buffer were written: they come
+    /// off the room known, and off an `ESC.B` answer still due.
+    fn buffered(&mut self, n: usize) {
+        self.free = self.free.saturating_sub(n);
+        if let Some(after) = self.space_after.as_mut() {
+            *after += n;
+        }
     }
 
     /// Ask `ESC.O` (the slot free); returns the pause bits (VIEW, paper
@@ -363,10 +388,10 @@ impl Hpgl {
                     self.short_of_room(io, room, SYNC.len())?;
                 }
             }
-            self.free -= SYNC.len();
+            self.buffered(SYNC.len());
         } else if self.mode == HpglHandshake::EnqAck {
             self.enq_room(io, SYNC.len())?;
-            self.free = self.free.saturating_sub(SYNC.len());
+            self.buffered(SYNC.len());
         }
         self.request(io, Request::Sync(tag), SYNC)?;
         self.credit += SYNC.len();
@@ -383,6 +408,12 @@ impl Hpgl {
                 let mut rest = chunk;
                 while !rest.is_empty() {
                     let need = rest.len().min(self.block);
+                    if self.slot.is_none() && self.free >= need && self.free < self.buffer / 4 {
+                        // The room known runs low: ask ahead, and send what
+                        // is known while the answer comes, so the line does
+                        // not wait for the round trip.
+                        self.ask_space(io)?;
+                    }
                     if self.free < need {
                         if self.slot.is_some() {
                             // An answer is due: no query until it has
@@ -390,7 +421,7 @@ impl Hpgl {
                             if self.free > 0 {
                                 let n = rest.len().min(self.free);
                                 io.write_all(&rest[..n])?;
-                                self.free -= n;
+                                self.buffered(n);
                                 rest = &rest[n..];
                             } else {
                                 self.poll_once(io)?;
@@ -407,7 +438,7 @@ impl Hpgl {
                     self.short_since = None;
                     let n = rest.len().min(self.free);
                     io.write_all(&rest[..n])?;
-                    self.free -= n;
+                    self.buffered(n);
                     rest = &rest[n..];
                 }
             }
@@ -415,7 +446,7 @@ impl Hpgl {
                 self.enq_room(io, chunk.len())?;
                 io.write_all(chunk)?;
                 self.credit += chunk.len();
-                self.free = self.free.saturating_sub(chunk.len());
+                self.buffered(chunk.len());
             }
             _ => io.write_all(chunk).map_err(|e| match e {
                 LinkError::Timeout { seconds, waiting } => LinkError::Stalled { seconds, waiting },
