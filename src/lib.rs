@@ -72,6 +72,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod colour;
 pub mod deck;
 pub mod device;
 pub mod figure;

@@ -11,6 +11,7 @@ use std::str::FromStr;
 
 use rayon::prelude::*;
 
+use crate::colour::Palette;
 use crate::deck::Deck;
 use crate::device::{self, DeviceError, DeviceProfile, Job, JobOptions};
 use crate::geom::Rect;
@@ -164,6 +165,31 @@ pub struct RenderedFrame {
     pub stats: hidden::Stats,
     /// How long the engine took to draw the frame.
     pub elapsed: std::time::Duration,
+}
+
+impl RenderedFrame {
+    /// The ellipsoids (0-based, definition order) that draw at least one
+    /// visible run in this frame.
+    pub fn drawn_ellipsoids(&self) -> Vec<usize> {
+        let mut drawn = vec![false; self.frame.ellipsoids.len()];
+        for r in &self.drawing.runs {
+            if let Some(d) = drawn.get_mut(r.ellipsoid) {
+                *d = true;
+            }
+        }
+        (0..drawn.len()).filter(|&i| drawn[i]).collect()
+    }
+
+    /// Number the colours this frame draws in `palette` (order of first
+    /// use: the drawn ellipsoids in definition order). Nothing when the
+    /// deck has no `colour` card.
+    pub fn see_colours(&self, palette: &mut Palette) {
+        if self.frame.coloured() {
+            for e in self.drawn_ellipsoids() {
+                palette.see(self.frame.colour(e));
+            }
+        }
+    }
 }
 
 /// Why a render failed.

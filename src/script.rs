@@ -10,6 +10,7 @@
 use glam::DVec3;
 use thiserror::Error;
 
+use crate::colour::Rgb;
 use crate::deck::{Action, ActionCard, Deck, RotateCentre, Span};
 use crate::figure::{ActionError, Ellipsoid, Figure, FigureError};
 
@@ -25,6 +26,23 @@ pub struct Frame {
     pub view: DVec3,
     /// The posed ellipsoids, in definition order.
     pub ellipsoids: Vec<Ellipsoid>,
+    /// Each ellipsoid's line colour, in definition order; empty when the
+    /// deck has no `colour` card (every line in the writer's default
+    /// colour, black). [`Frame::colour`] reads it.
+    pub colours: Vec<Rgb>,
+}
+
+impl Frame {
+    /// The colour of ellipsoid `i` (0-based): black unless a `colour` card
+    /// gave it another.
+    pub fn colour(&self, i: usize) -> Rgb {
+        self.colours.get(i).copied().unwrap_or(Rgb::BLACK)
+    }
+
+    /// Whether the deck colours its lines (it has a `colour` card).
+    pub fn coloured(&self) -> bool {
+        !self.colours.is_empty()
+    }
 }
 
 /// Running a deck failed.
@@ -83,6 +101,15 @@ fn count_draws(cards: &[ActionCard]) -> u64 {
     })
 }
 
+/// Whether any of `cards` (inside `repeat` blocks too) is a `colour` card.
+pub fn has_colour(cards: &[ActionCard]) -> bool {
+    cards.iter().any(|c| match &c.action {
+        Action::Colour { .. } => true,
+        Action::Repeat { body, .. } => has_colour(body),
+        _ => false,
+    })
+}
+
 /// Builds the deck's figure and returns the lazy frame iterator.
 ///
 /// Errors found without running the actions come first: the figure's tree
@@ -103,6 +130,7 @@ pub fn frames(deck: &Deck) -> Result<Script<'_>, ScriptError> {
         drawn: 0,
         last_draw: None,
         done: false,
+        coloured: has_colour(&deck.actions),
     })
 }
 
@@ -159,6 +187,8 @@ pub struct Script<'a> {
     drawn: usize,
     last_draw: Option<&'a Span>,
     done: bool,
+    /// The deck has a `colour` card: frames carry their colours.
+    coloured: bool,
 }
 
 impl<'a> Script<'a> {
@@ -199,6 +229,11 @@ impl<'a> Script<'a> {
             card: span.clone(),
             view: self.view?,
             ellipsoids: self.figure.ellipsoids().to_vec(),
+            colours: if self.coloured {
+                self.figure.colours().to_vec()
+            } else {
+                Vec::new()
+            },
         })
     }
 
@@ -297,6 +332,7 @@ impl<'a> Script<'a> {
                 RotateCentre::Ellipsoid(e) => fig.rotate_about_ellipsoid(*angle, *axis, e),
             },
             Action::Ground => fig.ground(),
+            Action::Colour { ellipsoid, colour } => fig.colour(*ellipsoid, *colour),
             Action::Grow(f) => fig.grow(*f),
             Action::Bend {
                 joint,

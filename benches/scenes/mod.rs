@@ -45,6 +45,7 @@ pub fn frame(view: DVec3, ellipsoids: Vec<Ellipsoid>) -> Frame {
         },
         view,
         ellipsoids,
+        colours: Vec::new(),
     }
 }
 

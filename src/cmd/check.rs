@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 
+use ovoid::colour::Palette;
 use ovoid::figure::Figure;
 use ovoid::render::{Detail, FrameRange, FrameStream, RenderOptions};
 use ovoid::script;
@@ -44,8 +45,22 @@ pub fn run(args: &CheckArgs, quiet: bool) -> Result<()> {
     let mut progress = Progress::new("checking", stream.len(), quiet);
     let mut warnings = 0usize;
     let t0 = std::time::Instant::now();
+    // The colours drawn, in order of first use, with the ellipsoids drawn
+    // in each (a name once).
+    let mut palette = Palette::new();
+    let mut painted: Vec<Vec<usize>> = Vec::new();
     for frame in stream.iter() {
-        warnings += frame?.warnings.len();
+        let frame = frame?;
+        warnings += frame.warnings.len();
+        if frame.frame.coloured() {
+            for e in frame.drawn_ellipsoids() {
+                let n = palette.see(frame.frame.colour(e));
+                painted.resize(palette.len(), Vec::new());
+                if !painted[n - 1].contains(&e) {
+                    painted[n - 1].push(e);
+                }
+            }
+        }
         progress.tick();
     }
     drop(progress);
@@ -85,6 +100,20 @@ pub fn run(args: &CheckArgs, quiet: bool) -> Result<()> {
             j.position.y,
             j.position.z
         );
+    }
+    if script::has_colour(&deck.actions) {
+        let _ = writeln!(
+            out,
+            "colours: {} (pens in order of first use)",
+            palette.len()
+        );
+        for (i, (colour, ellipsoids)) in palette.colours().iter().zip(&painted).enumerate() {
+            let names: Vec<&str> = ellipsoids
+                .iter()
+                .map(|&e| figure.ellipsoids()[e].name.as_str())
+                .collect();
+            let _ = writeln!(out, "  {:>3} {colour}  {}", i + 1, names.join(", "));
+        }
     }
     let _ = writeln!(out, "frames: {count}");
     if args.frames.is_some() {

@@ -6,6 +6,8 @@ use std::sync::Arc;
 
 use glam::DVec3;
 
+use crate::colour::Rgb;
+
 /// Where a card (or a word on it) stands: file, 1-based line and column.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Span {
@@ -117,6 +119,14 @@ pub enum Action {
         angle: f64,
         /// The fixed axis the rotation line is parallel to.
         axis: Axis,
+    },
+    /// `colour ELLIPSOID R G B` (also `color`): the ellipsoid's lines are
+    /// drawn in this colour from here on.
+    Colour {
+        /// The ellipsoid (0-based index into [`Deck::ellipsoids`]).
+        ellipsoid: usize,
+        /// Its colour.
+        colour: Rgb,
     },
     /// `repeat N` … `end`.
     Repeat {

@@ -7,6 +7,7 @@ use super::lexer::Token;
 use super::resolve::{PendingAction, PendingEllipsoid, PendingJoint, What};
 use super::words::{CardReader, clip};
 use super::{Action, RotateCentre, Span};
+use crate::colour::Rgb;
 
 /// An `ellipsoid NAME V1 V2 V3` card (4 arguments).
 pub(crate) fn ellipsoid(
@@ -99,6 +100,26 @@ pub(crate) fn repeat_count(r: &mut CardReader<'_>, tok: &Token<'_>) -> Option<u6
     count
 }
 
+/// One component (`what`: R, G or B) of a `colour` card: a whole number
+/// from 0 to 255.
+fn colour_component(r: &mut CardReader<'_>, tok: &Token<'_>, what: &str) -> Option<u8> {
+    let v = r.number(tok, what)?;
+    if (0.0..=255.0).contains(&v) && v.fract() == 0.0 {
+        // Whole and in 0..=255: exact.
+        return Some(v as u8);
+    }
+    r.error_help(
+        tok,
+        ErrorKind::BadColourComponent,
+        format!(
+            "'colour' component {what} must be a whole number from 0 to 255, found {}",
+            clip(tok.text)
+        ),
+        Some("red, green and blue are each a whole number from 0 to 255: `colour head 200 40 40` is a red".into()),
+    );
+    None
+}
+
 /// An action card other than `repeat`, `end` and `include`, with the right
 /// number of arguments. `r.failed` tells whether any word was bad.
 pub(crate) fn action(
@@ -165,6 +186,16 @@ pub(crate) fn action(
                 ellipsoid: ellipsoid?,
                 angle: angle?,
                 axis: axis?,
+            })
+        }
+        Keyword::Colour => {
+            let ellipsoid = r.reference(&args[0], "ELLIPSOID", What::Ellipsoid);
+            let red = colour_component(r, &args[1], "R");
+            let green = colour_component(r, &args[2], "G");
+            let blue = colour_component(r, &args[3], "B");
+            Some(PendingAction::Colour {
+                ellipsoid: ellipsoid?,
+                colour: Rgb::new(red?, green?, blue?),
             })
         }
         Keyword::Ellipsoid | Keyword::Joint | Keyword::Repeat | Keyword::End | Keyword::Include => {

@@ -39,6 +39,8 @@ pub enum ErrorKind {
     NonPositiveGrowth,
     /// A `view` distance d_z that is not > 0.
     NonPositiveViewDistance,
+    /// A `colour` component that is not a whole number from 0 to 255.
+    BadColourComponent,
     /// A `repeat` count that is negative, not whole, or too large.
     BadRepeatCount,
     /// An `end` with no open `repeat` (in the same file).

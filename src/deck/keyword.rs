@@ -12,6 +12,7 @@ pub(crate) enum Keyword {
     View,
     Grow,
     Bend,
+    Colour,
     Repeat,
     End,
     Include,
@@ -19,7 +20,7 @@ pub(crate) enum Keyword {
 
 /// Every keyword with its spelling and what it takes, in the order the
 /// deck language page lists them.
-pub(crate) const KEYWORDS: [(Keyword, &str); 12] = [
+pub(crate) const KEYWORDS: [(Keyword, &str); 14] = [
     (Keyword::Ellipsoid, "ellipsoid"),
     (Keyword::Joint, "joint"),
     (Keyword::Include, "include"),
@@ -32,6 +33,8 @@ pub(crate) const KEYWORDS: [(Keyword, &str); 12] = [
     (Keyword::Bend, "bend"),
     (Keyword::Repeat, "repeat"),
     (Keyword::End, "end"),
+    (Keyword::Colour, "colour"),
+    (Keyword::Colour, "color"),
 ];
 
 impl Keyword {
@@ -73,6 +76,7 @@ impl Keyword {
             Keyword::Rotate => (&[3, 5], "A AXIS ELLIPSOID or A AXIS X Y Z"),
             Keyword::Grow => (&[1], "F"),
             Keyword::Bend => (&[4], "JOINT ELLIPSOID A AXIS"),
+            Keyword::Colour => (&[4], "ELLIPSOID R G B"),
             Keyword::Repeat => (&[1], "N"),
             Keyword::Include => (&[1], "\"PATH\""),
         }
@@ -145,5 +149,8 @@ mod tests {
         assert_eq!(Keyword::parse("Ellipsoid"), Some(Keyword::Ellipsoid));
         assert_eq!(Keyword::parse("drawx"), None);
         assert_eq!(Keyword::Repeat.as_str(), "repeat");
+        assert_eq!(Keyword::parse("COLOR"), Some(Keyword::Colour));
+        assert_eq!(Keyword::parse("colour"), Some(Keyword::Colour));
+        assert_eq!(Keyword::Colour.as_str(), "colour");
     }
 }

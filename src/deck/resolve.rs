@@ -8,6 +8,7 @@ use glam::DVec3;
 use super::error::{Diagnostics, ErrorKind};
 use super::words::{Ref, RefWord, clip};
 use super::{Action, ActionCard, Axis, Deck, EllipsoidCard, JointCard, RotateCentre, Span};
+use crate::colour::Rgb;
 use crate::suggest::nearest;
 
 /// An `ellipsoid` card as read; `None` parts could not be read (already reported).
@@ -45,6 +46,10 @@ pub(crate) enum PendingAction {
         ellipsoid: Ref,
         angle: f64,
         axis: Axis,
+    },
+    Colour {
+        ellipsoid: Ref,
+        colour: Rgb,
     },
     Repeat {
         count: u64,
@@ -362,6 +367,10 @@ impl Ctx<'_> {
                     angle,
                     axis,
                 }),
+            PendingAction::Colour { ellipsoid, colour } => self
+                .e_names
+                .resolve(&ellipsoid, diags)
+                .map(|ellipsoid| Action::Colour { ellipsoid, colour }),
             PendingAction::Repeat { count, body } => self
                 .cards(body, diags)
                 .map(|body| Action::Repeat { count, body }),

@@ -2,6 +2,7 @@
 
 use glam::{DMat3, DVec3};
 
+use crate::colour::Rgb;
 use crate::deck::{Axis, Deck};
 
 use super::actions::{turn_point, world_rotation};
@@ -30,6 +31,8 @@ pub struct Figure {
     ellipsoids: Vec<Ellipsoid>,
     joints: Vec<Joint>,
     tree: JointTree,
+    /// Each ellipsoid's line colour, in definition order.
+    colours: Vec<Rgb>,
 }
 
 fn non_finite(action: &'static str, detail: impl Into<String>) -> ActionError {
@@ -103,6 +106,7 @@ impl Figure {
             ellipsoids[e].centre = centre;
         }
         Ok(Figure {
+            colours: vec![Rgb::BLACK; ellipsoids.len()],
             ellipsoids,
             joints,
             tree,
@@ -117,6 +121,20 @@ impl Figure {
     /// The joints, in definition order.
     pub fn joints(&self) -> &[Joint] {
         &self.joints
+    }
+
+    /// Each ellipsoid's line colour, in definition order (black until a
+    /// `colour` card).
+    pub fn colours(&self) -> &[Rgb] {
+        &self.colours
+    }
+
+    /// `colour ELLIPSOID R G B`: ellipsoid `ellipsoid` (0-based) is drawn in
+    /// `colour` from now on. Nothing moves.
+    pub fn colour(&mut self, ellipsoid: usize, colour: Rgb) -> Result<(), ActionError> {
+        self.ellipsoid_at("colour", ellipsoid)?;
+        self.colours[ellipsoid] = colour;
+        Ok(())
     }
 
     /// The joint tree.

@@ -937,6 +937,7 @@ mod tests {
             },
             view: DVec3::new(0.0, 0.0, 300.0),
             ellipsoids,
+            colours: Vec::new(),
         };
         let opts = EngineOptions::default();
         let plain = render_ordered(&frame, &opts, Parallelism::Serial, usize::MAX).unwrap();

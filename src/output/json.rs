@@ -3,14 +3,17 @@
 //! ```text
 //! {"frames":[{"index":1,"card":"FILE:LINE","eye":[dx,dy,0],"focal":dz,
 //!   "ellipsoids":[{"name":"…","centre":[x,y,z],"axes":[v1,v2,v3],
-//!                  "rotation":[[r11,r12,r13],[r21,r22,r23],[r31,r32,r33]]}],
+//!                  "rotation":[[r11,r12,r13],[r21,r22,r23],[r31,r32,r33]],
+//!                  "colour":"#rrggbb"}],
 //!   "polylines":[[[px,py],…],…]}]}
 //! ```
 //!
 //! `rotation` is the report's R (a point x is on the surface when
 //! `(x−u)ᵀRᵀVR(x−u) = 1`), row by row. The polylines are the visible runs on
 //! the picture plane, p = ((x−d_x)·d_z/z, (y−d_y)·d_z/z), before any page
-//! mapping; a closed run repeats its first point at the end.
+//! mapping; a closed run repeats its first point at the end. `colour` is the
+//! ellipsoid's line colour in that frame (`#000000` unless a `colour` card
+//! gave it another).
 
 use serde::Serialize;
 
@@ -38,6 +41,7 @@ struct EllipsoidDump<'a> {
     centre: [f64; 3],
     axes: [f64; 3],
     rotation: [[f64; 3]; 3],
+    colour: String,
 }
 
 /// The dump of `frames`, each with its drawing, as JSON text (one line, then a newline).
@@ -53,7 +57,8 @@ pub fn frames_to_string<'a>(frames: impl IntoIterator<Item = (&'a Frame, &'a Dra
                 ellipsoids: frame
                     .ellipsoids
                     .iter()
-                    .map(|e| {
+                    .enumerate()
+                    .map(|(i, e)| {
                         let r = e.rotation;
                         EllipsoidDump {
                             name: &e.name,
@@ -65,6 +70,7 @@ pub fn frames_to_string<'a>(frames: impl IntoIterator<Item = (&'a Frame, &'a Dra
                                 r.row(1).to_array(),
                                 r.row(2).to_array(),
                             ],
+                            colour: frame.colour(i).to_string(),
                         }
                     })
                     .collect(),
@@ -112,6 +118,7 @@ mod tests {
                 // Row-major [[0,1,0],[-1,0,0],[0,0,1]].
                 rotation: DMat3::from_cols_array(&[0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]),
             }],
+            colours: vec![crate::colour::Rgb::new(200, 40, 40)],
         };
         let drawing = Drawing {
             runs: vec![Run {
@@ -124,7 +131,8 @@ mod tests {
         let expected = serde_json::json!({"frames":[{
             "index":1,"card":"walk.deck:12","eye":[1.0,2.0,0.0],"focal":3.0,
             "ellipsoids":[{"name":"head","centre":[0.0,1.0,2.0],"axes":[1.0,2.0,3.0],
-                "rotation":[[0.0,1.0,0.0],[-1.0,0.0,0.0],[0.0,0.0,1.0]]}],
+                "rotation":[[0.0,1.0,0.0],[-1.0,0.0,0.0],[0.0,0.0,1.0]],
+                "colour":"#c82828"}],
             "polylines":[[[0.0,0.0],[1.0,0.0],[0.0,1.0],[0.0,0.0]]]}]});
         assert_eq!(v, expected);
         // Keys come in the documented order.

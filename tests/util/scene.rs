@@ -24,6 +24,7 @@ pub fn frame_at(
         },
         view,
         ellipsoids,
+        colours: Vec::new(),
     }
 }
 
