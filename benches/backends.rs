@@ -48,10 +48,7 @@ fn walk(paper: Paper, lo: DVec2, hi: DVec2) -> Sheet {
     }
     Sheet {
         paper,
-        layers: vec![Layer {
-            name: "walk".into(),
-            lines,
-        }],
+        layers: vec![Layer::new("walk", lines)],
     }
 }
 

@@ -6,6 +6,7 @@
 
 use glam::DVec2;
 
+use crate::colour::Rgb;
 use crate::geom::{Polyline, Rect};
 
 /// A sheet of paper, in millimetres, as it lies (width along x).
@@ -24,8 +25,43 @@ pub struct Paper {
 pub struct Layer {
     /// The layer's name (for SVG: an Inkscape layer label).
     pub name: String,
+    /// The colour its lines are drawn in, and so its pen: `None` for a
+    /// deck without `colour` cards (the writer's default stroke, pens as
+    /// `--pen-per-layer` says).
+    pub colour: Option<Rgb>,
+    /// A colour layer's number: its colour's place in order of first use
+    /// (1-based; the pen it is drawn with unless `--pens` maps it).
+    pub number: Option<usize>,
+    /// The layer it sits inside, if any (SVG: a sub-layer of the Inkscape
+    /// layer of that name; `--layers` with colours puts each frame's colour
+    /// layers inside the frame's layer).
+    pub group: Option<String>,
     /// The polylines, in drawing order.
     pub lines: Vec<Polyline>,
+}
+
+impl Layer {
+    /// An uncoloured layer.
+    pub fn new(name: impl Into<String>, lines: Vec<Polyline>) -> Layer {
+        Layer {
+            name: name.into(),
+            colour: None,
+            number: None,
+            group: None,
+            lines,
+        }
+    }
+
+    /// The same layer (name, colour, group) with other lines.
+    pub fn with_lines(&self, lines: Vec<Polyline>) -> Layer {
+        Layer {
+            name: self.name.clone(),
+            colour: self.colour,
+            number: self.number,
+            group: self.group.clone(),
+            lines,
+        }
+    }
 }
 
 /// One sheet of paper and what goes on it.

@@ -11,7 +11,7 @@ use std::str::FromStr;
 
 use rayon::prelude::*;
 
-use crate::colour::Palette;
+use crate::colour::{Palette, Rgb};
 use crate::deck::Deck;
 use crate::device::{self, DeviceError, DeviceProfile, Job, JobOptions};
 use crate::geom::Rect;
@@ -721,26 +721,59 @@ pub fn optimize_sheets(sheets: Vec<Sheet>, opts: &RenderOptions) -> (Vec<Sheet>,
 /// jump from frame to frame. Per frame and with layers, each frame is a
 /// layer of its own; a contact sheet is one layer, so that the pen's order
 /// is planned across the whole sheet.
+///
+/// A deck with `colour` cards has a layer per colour instead (a pen's
+/// layer), numbered and ordered by first use over all the frames
+/// ([`Palette`]) and named `N #rrggbb`: per frame, the frame's colours; on
+/// a contact sheet, the sheet's; with [`Layout::Layers`], each frame's
+/// colours as layers inside the frame's layer (see [`Layer::group`]).
 pub fn layout(frames: &[RenderedFrame], opts: &RenderOptions) -> Result<Vec<Sheet>, RenderError> {
-    layout_as(frames, opts, false)
+    layout_as(frames, opts, false, false)
 }
 
 /// [`layout`], with each frame of a contact sheet a layer of its own when
-/// `frame_layers` (for a pen per frame: a layer is what a pen draws).
+/// `frame_layers` (for a pen per frame: a layer is what a pen draws), and
+/// for a `device`: a coloured deck's frames with [`Layout::Layers`] drawn
+/// overlaid a colour at a time (one layer per colour, not per frame and
+/// colour, so that each pen is taken up once).
 fn layout_as(
     frames: &[RenderedFrame],
     opts: &RenderOptions,
     frame_layers: bool,
+    device: bool,
 ) -> Result<Vec<Sheet>, RenderError> {
     let area = drawing_area(opts)?;
     let map = held_page_map(frames, opts)?;
+    let mut palette = Palette::new();
+    for f in frames {
+        f.see_colours(&mut palette);
+    }
+    let coloured = frames.iter().any(|f| f.frame.coloured());
     let sheet = |layers| Sheet {
         paper: opts.paper.clone(),
         layers,
     };
     Ok(match opts.layout {
-        Layout::PerFrame => frames.iter().map(|f| frame_sheet(f, &map, opts)).collect(),
-        Layout::Layers => vec![sheet(frames.iter().map(|f| frame_layer(f, &map)).collect())],
+        Layout::PerFrame => frames
+            .iter()
+            .map(|f| frame_sheet(f, &map, opts, &mut palette))
+            .collect(),
+        Layout::Layers if !coloured => {
+            vec![sheet(frames.iter().map(|f| frame_layer(f, &map)).collect())]
+        }
+        Layout::Layers if device => {
+            let parts: Vec<_> = frames.iter().map(|f| (f, map)).collect();
+            vec![sheet(colour_layers(&parts, &palette, None))]
+        }
+        Layout::Layers => vec![sheet(
+            frames
+                .iter()
+                .flat_map(|f| {
+                    let group = format!("frame {:04}", f.frame.index);
+                    colour_layers(&[(f, map)], &palette, Some(group))
+                })
+                .collect(),
+        )],
         Layout::Tile(t) => {
             let cells = t.cells(opts.paper.inset(opts.margin)?, opts.gap);
             frames
@@ -750,6 +783,14 @@ fn layout_as(
                         scale: map.scale,
                         offset: map.offset + (cell.min - area.min),
                     };
+                    if coloured {
+                        let parts: Vec<_> = chunk
+                            .iter()
+                            .zip(&cells)
+                            .map(|(f, c)| (f, moved(c)))
+                            .collect();
+                        return sheet(colour_layers(&parts, &palette, None));
+                    }
                     if frame_layers {
                         return sheet(
                             chunk
@@ -767,10 +808,10 @@ fn layout_as(
                         .flat_map(|(f, cell)| frame_layer(f, &moved(cell)).lines)
                         .collect();
                     let (first, last) = (chunk[0].frame.index, chunk[chunk.len() - 1].frame.index);
-                    sheet(vec![Layer {
-                        name: format!("frames {first:04}-{last:04}"),
+                    sheet(vec![Layer::new(
+                        format!("frames {first:04}-{last:04}"),
                         lines,
-                    }])
+                    )])
                 })
                 .collect()
         }
@@ -779,23 +820,75 @@ fn layout_as(
 
 /// A frame's visible runs on the page, as the layer `frame NNNN`.
 fn frame_layer(f: &RenderedFrame, map: &PageMap) -> Layer {
-    Layer {
-        name: format!("frame {:04}", f.frame.index),
-        lines: f
-            .drawing
+    Layer::new(
+        format!("frame {:04}", f.frame.index),
+        f.drawing
             .runs
             .iter()
             .map(|r| map.polyline(&r.line))
             .collect(),
+    )
+}
+
+/// The name of the layer of colour number `n` (1-based, [`Palette`]
+/// order): `N #rrggbb`, its pen number first as AxiDraw's software reads a
+/// layer's number.
+pub fn colour_layer_name(n: usize, colour: Rgb) -> String {
+    format!("{n} {colour}")
+}
+
+/// The layers of the frames' runs (each frame with its own mapping), one
+/// per colour they draw, in `palette` order (every colour drawn must be in
+/// it), each frame's lines in frame order; `group` as given.
+fn colour_layers(
+    parts: &[(&RenderedFrame, PageMap)],
+    palette: &Palette,
+    group: Option<String>,
+) -> Vec<Layer> {
+    let mut lines: Vec<Vec<_>> = vec![Vec::new(); palette.len()];
+    for (f, map) in parts {
+        for r in &f.drawing.runs {
+            let n = palette.number(f.frame.colour(r.ellipsoid)).unwrap_or(1);
+            if let Some(bucket) = lines.get_mut(n - 1) {
+                bucket.push(map.polyline(&r.line));
+            }
+        }
     }
+    palette
+        .colours()
+        .iter()
+        .zip(lines)
+        .enumerate()
+        .filter(|(_, (_, l))| !l.is_empty())
+        .map(|(i, (&colour, lines))| Layer {
+            name: colour_layer_name(i + 1, colour),
+            colour: Some(colour),
+            number: Some(i + 1),
+            group: group.clone(),
+            lines,
+        })
+        .collect()
 }
 
 /// The sheet of one frame, as [`layout`] makes it per frame: `map` is the
-/// mapping every frame shares ([`FrameStream::page_map`]).
-pub fn frame_sheet(frame: &RenderedFrame, map: &PageMap, opts: &RenderOptions) -> Sheet {
+/// mapping every frame shares ([`FrameStream::page_map`]); `palette`
+/// numbers the colours of a coloured deck in order of first use, seeing
+/// this frame's (give the same palette to every frame of a stream).
+pub fn frame_sheet(
+    frame: &RenderedFrame,
+    map: &PageMap,
+    opts: &RenderOptions,
+    palette: &mut Palette,
+) -> Sheet {
+    let layers = if frame.frame.coloured() {
+        frame.see_colours(palette);
+        colour_layers(&[(frame, *map)], palette, None)
+    } else {
+        vec![frame_layer(frame, map)]
+    };
     Sheet {
         paper: opts.paper.clone(),
-        layers: vec![frame_layer(frame, map)],
+        layers,
     }
 }
 
@@ -885,7 +978,7 @@ impl<'a> DeviceRender<'a> {
         // each gets the next pen as it does with --layers.
         let frame_layers = self.job_options.pen_per_layer;
         let (sheets, stats) = optimize_sheets(
-            layout_as(&frames, &self.options, frame_layers)?,
+            layout_as(&frames, &self.options, frame_layers, true)?,
             &self.options,
         );
         let job = device::write_job(&sheets, self.profile, self.job_options)?;
@@ -974,8 +1067,9 @@ mod tests {
             let map = stream.page_map(&opts).unwrap();
             assert_eq!(map, held_page_map(&held, &opts).unwrap());
             let sheets = layout(&held, &opts).unwrap();
+            let mut palette = Palette::new();
             for (f, sheet) in streamed.iter().zip(&sheets) {
-                assert_eq!(&frame_sheet(f, &map, &opts), sheet);
+                assert_eq!(&frame_sheet(f, &map, &opts, &mut palette), sheet);
             }
         }
     }

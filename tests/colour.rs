@@ -217,3 +217,457 @@ fn check_lists_the_colours_in_order_of_first_use() {
     let out = ovoid(&["check", walk.to_str().unwrap()]);
     assert!(!text(&out.stdout).contains("colours:"));
 }
+
+// ---------------------------------------------------------------------
+// The lines of each colour, computed independently of the layers and pens:
+// the engine's runs of the first frame, each given its ellipsoid's colour
+// in that frame, carried onto the page with the mapping the job uses.
+
+use glam::DVec2;
+use ovoid::device::{CommandKind, DeviceProfile, JobOptions, Placement};
+use ovoid::render::{self, Layout, RenderOptions};
+
+use crate::util::profile;
+
+/// The first frame's runs on the page (mm), by colour, with `opts`.
+fn lines_by_colour(opts: &RenderOptions) -> Vec<(Rgb, Vec<Vec<DVec2>>)> {
+    let deck = ovoid::deck::parse_file(&four()).unwrap();
+    let frames = render::render_frames(&deck, opts).unwrap();
+    let map = render::held_page_map(&frames, opts).unwrap();
+    let f = &frames[0];
+    let mut out: Vec<(Rgb, Vec<Vec<DVec2>>)> = Vec::new();
+    for r in &f.drawing.runs {
+        let c = f.frame.colours[r.ellipsoid];
+        let line: Vec<DVec2> = map.polyline(&r.line).stroke_points().collect();
+        match out.iter_mut().find(|(k, _)| *k == c) {
+            Some((_, v)) => v.push(line),
+            None => out.push((c, vec![line])),
+        }
+    }
+    out
+}
+
+fn length(lines: &[Vec<DVec2>]) -> f64 {
+    lines
+        .iter()
+        .map(|l| l.windows(2).map(|w| w[0].distance(w[1])).sum::<f64>())
+        .sum()
+}
+
+fn seg_dist(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let d = b - a;
+    let t = if d.length_squared() > 0.0 {
+        ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + d * t)
+}
+
+/// How far the farthest point of `a` lies from the lines of `b`.
+fn farthest(a: &[Vec<DVec2>], b: &[Vec<DVec2>]) -> f64 {
+    let segs: Vec<(DVec2, DVec2)> = b
+        .iter()
+        .flat_map(|l| l.windows(2).map(|w| (w[0], w[1])))
+        .collect();
+    a.iter()
+        .flatten()
+        .map(|&p| {
+            segs.iter()
+                .map(|&(u, v)| seg_dist(p, u, v))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// `got` draws the same ink as `want`: each lies within `tol` of the other
+/// and their lengths agree to 1 %.
+fn same_ink(got: &[Vec<DVec2>], want: &[Vec<DVec2>], tol: f64, what: &str) {
+    let (g, w) = (length(got), length(want));
+    assert!(
+        (g - w).abs() <= 0.01 * w + tol,
+        "{what}: {g:.3} mm drawn, {w:.3} mm expected"
+    );
+    let (a, b) = (farthest(got, want), farthest(want, got));
+    assert!(a <= tol && b <= tol, "{what}: {a:.4} / {b:.4} mm apart");
+}
+
+/// The paths of an SVG layer group (`<g … inkscape:label="LABEL" …>`) as
+/// page mm (y up on a sheet `height` tall), read straight from the text.
+fn svg_layers(svg: &str, height: f64) -> Vec<(String, String, Vec<Vec<DVec2>>)> {
+    let attr = |tag: &str, name: &str| -> Option<String> {
+        let at = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+        Some(tag[at..].split('"').next()?.to_string())
+    };
+    let mut out = Vec::new();
+    for part in svg.split("<g ").skip(1) {
+        let tag = &part[..part.find('>').unwrap()];
+        let (Some(label), Some(stroke)) = (attr(tag, "inkscape:label"), attr(tag, "stroke")) else {
+            continue;
+        };
+        let body = &part[..part.find("</g>").unwrap_or(part.len())];
+        let mut lines = Vec::new();
+        for p in body.split("<path ").skip(1) {
+            let d = attr(&format!(" {p}"), "d").unwrap();
+            let mut pts: Vec<DVec2> = Vec::new();
+            for cmd in d.split(['M', 'L']).map(str::trim).filter(|c| !c.is_empty()) {
+                if cmd == "Z" {
+                    continue;
+                }
+                let xy: Vec<f64> = cmd
+                    .trim_end_matches('Z')
+                    .split_whitespace()
+                    .map(|n| n.parse().unwrap())
+                    .collect();
+                pts.push(DVec2::new(xy[0], height - xy[1]));
+            }
+            if d.trim_end().ends_with('Z') {
+                pts.push(pts[0]);
+            }
+            lines.push(pts);
+        }
+        out.push((label, stroke, lines));
+    }
+    out
+}
+
+#[test]
+fn an_svg_page_has_one_stroked_inkscape_layer_per_colour_holding_that_colours_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("four");
+    let run = ovoid(&[
+        "render",
+        four().to_str().unwrap(),
+        "--frames",
+        "1",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let svg = std::fs::read_to_string(dir.path().join("four-0001.svg")).unwrap();
+    let layers = svg_layers(&svg, 297.0);
+    let labels: Vec<(&str, &str)> = layers
+        .iter()
+        .map(|(l, s, _)| (l.as_str(), s.as_str()))
+        .collect();
+    assert_eq!(
+        labels,
+        [
+            ("1 #000000", "#000000"),
+            ("2 #c82828", "#c82828"),
+            ("3 #1414c8", "#1414c8"),
+            ("4 #14a014", "#14a014")
+        ]
+    );
+    assert_eq!(svg.matches(r#"inkscape:groupmode="layer""#).count(), 4);
+    for n in 1..=4 {
+        assert!(svg.contains(&format!(r#"id="layer{n}""#)), "{svg}");
+    }
+    let opts = RenderOptions {
+        frames: Some("1".parse().unwrap()),
+        ..RenderOptions::default()
+    };
+    let want = lines_by_colour(&opts);
+    assert_eq!(want.len(), 4);
+    for ((label, _, got), (colour, lines)) in layers.iter().zip(&want) {
+        assert!(label.ends_with(&colour.to_string()), "{label} {colour}");
+        // Simplified by at most 0.01 mm, written to 1 µm.
+        same_ink(got, lines, 0.02, label);
+    }
+}
+
+#[test]
+fn frames_as_layers_hold_their_colours_as_sub_layers() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("four");
+    let run = ovoid(&[
+        "render",
+        four().to_str().unwrap(),
+        "--layers",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let svg = std::fs::read_to_string(dir.path().join("four.svg")).unwrap();
+    // Three frame layers at the top, each holding its colours: frame 3
+    // has no black left (the body turned red).
+    let mut frames = Vec::new();
+    for part in svg.split(r#"inkscape:label="frame "#).skip(1) {
+        let body = &part[..part.find(r#"inkscape:label="frame "#).unwrap_or(part.len())];
+        let subs: Vec<&str> = body
+            .split(r#"inkscape:label=""#)
+            .skip(1)
+            .map(|s| s.split('"').next().unwrap())
+            .collect();
+        frames.push((part[..4].to_string(), subs));
+    }
+    assert_eq!(
+        frames,
+        [
+            (
+                "0001".into(),
+                vec!["1 #000000", "2 #c82828", "3 #1414c8", "4 #14a014"]
+            ),
+            (
+                "0002".into(),
+                vec!["1 #000000", "2 #c82828", "3 #1414c8", "4 #14a014"]
+            ),
+            ("0003".into(), vec!["2 #c82828", "3 #1414c8", "4 #14a014"]),
+        ]
+    );
+    // Every id is unique.
+    let mut ids: Vec<&str> = svg
+        .split(" id=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap())
+        .collect();
+    let n = ids.len();
+    ids.sort_unstable();
+    ids.dedup();
+    assert_eq!(ids.len(), n, "{svg}");
+}
+
+/// The device job of the four-colour deck's first frame.
+fn device_job(device: &DeviceProfile, job: &JobOptions) -> (RenderOptions, render::DeviceJob) {
+    let deck = ovoid::deck::parse_file(&four()).unwrap();
+    let opts = RenderOptions {
+        frames: Some("1".parse().unwrap()),
+        layout: Layout::PerFrame,
+        ..RenderOptions::default()
+    };
+    let fitted = render::fit_to_device(&opts, device).unwrap();
+    let out = render::device_job(&deck, &opts, device, job).unwrap();
+    (fitted, out)
+}
+
+/// Expected lines by colour in device units on the job's paper.
+fn device_lines(
+    device: &DeviceProfile,
+    fitted: &RenderOptions,
+    sheet: &ovoid::page::Sheet,
+) -> Vec<(Rgb, Vec<Vec<DVec2>>)> {
+    let place = Placement::new(device, &sheet.paper, None).unwrap();
+    lines_by_colour(fitted)
+        .into_iter()
+        .map(|(c, lines)| {
+            let dev = lines
+                .into_iter()
+                .map(|l| {
+                    l.into_iter()
+                        .map(|p| place.to_device(p) * device.unit_mm)
+                        .collect()
+                })
+                .collect();
+            (c, dev)
+        })
+        .collect()
+}
+
+#[test]
+fn the_hp7475a_draws_each_colour_with_its_own_pen_and_only_that_colours_lines() {
+    let hp = profile("hp7475a");
+    let (fitted, out) = device_job(&hp, &JobOptions::default());
+    let want = device_lines(&hp, &fitted, &out.sheets[0]);
+    // Read back as the plotter reads the bytes.
+    let report = ovoid::sim::simulate_job(
+        &out.job,
+        &hp,
+        &ovoid::sim::default_placement(&hp).paper.name,
+    )
+    .unwrap();
+    assert_eq!(report.errors().count(), 0);
+    let text = String::from_utf8_lossy(out.job.stream_bytes()).into_owned();
+    let selects: Vec<&str> = text.split(';').filter(|i| i.starts_with("SP")).collect();
+    assert_eq!(selects, ["SP1", "SP2", "SP3", "SP4", "SP0"]);
+    // Pens in order of first use: black, red, blue, green.
+    for (pen, (colour, lines)) in (1u32..).zip(&want) {
+        let got: Vec<Vec<DVec2>> = report
+            .record
+            .strokes
+            .iter()
+            .filter(|s| s.pen == pen)
+            .map(|s| s.points.iter().map(|&p| p * hp.unit_mm).collect())
+            .collect();
+        // Plotter units are 0.025 mm.
+        same_ink(&got, lines, 0.05, &format!("pen {pen} ({colour})"));
+    }
+    assert_eq!(report.record.pen_changes, 4);
+    // Each pen selection takes the profile's time.
+    let per = match hp.machine {
+        ovoid::device::Machine::Hpgl(m) => m.pen_change_s,
+        _ => unreachable!("the 7475A speaks HP-GL"),
+    };
+    assert!((report.record.pen_change_s - 4.0 * per).abs() < 1e-9);
+}
+
+#[test]
+fn a_pens_map_chooses_the_pens_and_the_rest_take_free_stalls() {
+    let hp = profile("hp7475a");
+    let job = JobOptions {
+        pens: "#c82828=6,#000000=5".parse().unwrap(),
+        ..JobOptions::default()
+    };
+    let (fitted, out) = device_job(&hp, &job);
+    let want = device_lines(&hp, &fitted, &out.sheets[0]);
+    let report = ovoid::sim::simulate(out.job.stream_bytes(), &hp);
+    // black 5, red 6 (mapped); blue and green the first free stalls.
+    let pens = [(Rgb::BLACK, 5), (RED, 6), (BLUE, 1), (GREEN, 2)];
+    for (colour, pen) in pens {
+        let lines = &want.iter().find(|(c, _)| *c == colour).unwrap().1;
+        let got: Vec<Vec<DVec2>> = report
+            .record
+            .strokes
+            .iter()
+            .filter(|s| s.pen == pen)
+            .map(|s| s.points.iter().map(|&p| p * hp.unit_mm).collect())
+            .collect();
+        same_ink(&got, lines, 0.05, &format!("pen {pen} ({colour})"));
+    }
+}
+
+#[test]
+fn pen_errors_are_named_at_the_flag_or_colour_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let deck = four();
+    let d = deck.to_str().unwrap();
+    for (args, says) in [
+        (
+            vec!["--device", "hp7475a", "--pens", "#c82828=7"],
+            vec!["--pens \"#c82828=7\"", "HP 7475A has 6 pens", "help:"],
+        ),
+        (
+            vec!["--device", "hp7470a"],
+            vec![
+                "colour #1414c8 has no pen left",
+                "4 colours",
+                "2 pens",
+                "help:",
+            ],
+        ),
+        (
+            vec!["--device", "hp7475a", "--pen-per-layer"],
+            vec!["--pen-per-layer", "colour cards choose the pens"],
+        ),
+    ] {
+        let mut all = vec!["render", d, "--format", "hpgl", "-o", "out"];
+        all.extend(&args);
+        let out = ovoid_in(&all, dir.path());
+        assert_eq!(
+            out.status.code(),
+            Some(1),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+        assert_mentions(&text(&out.stderr), &says);
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "{args:?}"
+        );
+    }
+    // A malformed map is a usage error of the flag.
+    let out = ovoid_in(
+        &[
+            "render", d, "--format", "hpgl", "--device", "hp7475a", "--pens", "#c82828", "-o",
+            "out",
+        ],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert_mentions(&text(&out.stderr), &["--pens", "expected COLOUR=PEN"]);
+}
+
+#[test]
+fn grbl_pauses_for_each_new_colour_with_the_pen_parked_and_draws_each_colour_between_pauses() {
+    let grbl = profile("grbl-servo");
+    let (fitted, out) = device_job(&grbl, &JobOptions::default());
+    let want = device_lines(&grbl, &fitted, &out.sheets[0]);
+    let file = out.job.files().remove(0);
+    let text = String::from_utf8(file.clone()).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let pauses: Vec<usize> = (0..lines.len()).filter(|&i| lines[i] == "M0").collect();
+    assert_eq!(pauses.len(), 3, "{text}");
+    // Parked before each: the line before is the park move with the pen up.
+    for &i in &pauses {
+        assert!(lines[i - 1].starts_with("G0"), "{}", lines[i - 1]);
+    }
+    // The colours asked for, in order.
+    let asked: Vec<Rgb> = out
+        .job
+        .commands
+        .iter()
+        .filter_map(|c| match c.kind {
+            CommandKind::ChangePen { colour, .. } => Some(colour),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(asked, [RED, BLUE, GREEN]);
+    // What the firmware draws before each pause, read back by the
+    // simulator on the file cut at the pauses.
+    let mut cuts: Vec<usize> = pauses
+        .iter()
+        .map(|&i| lines[..i].iter().map(|l| l.len() + 1).sum())
+        .collect();
+    cuts.push(file.len());
+    let mut before = 0;
+    for (k, cut) in cuts.iter().enumerate() {
+        let r = ovoid::sim::simulate(&file[..*cut], &grbl);
+        assert_eq!(r.errors().count(), 0);
+        let got: Vec<Vec<DVec2>> = r.record.strokes[before..]
+            .iter()
+            .map(|s| s.points.iter().map(|&p| p * grbl.unit_mm).collect())
+            .collect();
+        before = r.record.strokes.len();
+        same_ink(&got, &want[k].1, 0.05, &format!("between pauses {k}"));
+    }
+    let whole = ovoid::sim::simulate(&file, &grbl);
+    assert_eq!(whole.record.pauses, 3);
+}
+
+#[test]
+fn sim_counts_the_pen_changes_and_their_time() {
+    let d = four();
+    let out = ovoid(&[
+        "sim",
+        d.to_str().unwrap(),
+        "--device",
+        "grbl-servo",
+        "--frames",
+        "1",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let t = text(&out.stdout);
+    assert_mentions(
+        &t,
+        &[
+            "pen changes:  3 by the operator (pen parked first: ",
+            "pauses:       3",
+        ],
+    );
+    // The parking time: more than nothing, less than the whole plot.
+    let secs = |after: &str| -> f64 {
+        let at = t.find(after).unwrap() + after.len();
+        t[at..].split(' ').next().unwrap().parse().unwrap()
+    };
+    let parking = secs("pen parked first: ");
+    let total: f64 = {
+        let at = t.find("plot time:").unwrap();
+        let line = t[at..].lines().next().unwrap();
+        line.split('(')
+            .nth(1)
+            .unwrap()
+            .trim_end_matches(" s)")
+            .parse()
+            .unwrap()
+    };
+    assert!(parking > 0.0 && parking < total, "{t}");
+    let out = ovoid(&[
+        "sim",
+        d.to_str().unwrap(),
+        "--device",
+        "hp7475a",
+        "--frames",
+        "1",
+    ]);
+    assert_mentions(&text(&out.stdout), &["pen changes:  4 ("]);
+}

@@ -2,6 +2,7 @@
 //! crate without diagnostics, and fits the firmware's line limit.
 
 use glam::DVec2;
+use ovoid::colour::Rgb;
 use ovoid::device::{JobOptions, Protocol, write_job};
 use ovoid::geom::Polyline;
 use ovoid::page::Sheet;
@@ -38,8 +39,17 @@ fn check_all_lines(text: &str, max_line: usize, ctx: &str) {
     }
 }
 
-fn sheet(lines: Vec<Polyline>) -> Sheet {
-    a4_sheet(vec![("one", lines.clone()), ("two", lines)])
+/// Two layers of the same lines; in two colours (a pen change between
+/// them on a one-pen device) when `coloured`.
+fn sheet(lines: Vec<Polyline>, coloured: bool) -> Sheet {
+    let mut s = a4_sheet(vec![("one", lines.clone()), ("two", lines)]);
+    if coloured {
+        for (i, l) in s.layers.iter_mut().enumerate() {
+            l.colour = Some(Rgb::new(200, 40 * i as u8, 40));
+            l.number = Some(i + 1);
+        }
+    }
+    s
 }
 
 proptest! {
@@ -55,9 +65,9 @@ proptest! {
             .into_iter()
             .map(|pts| Polyline::open(pts.into_iter().map(|(x, y)| DVec2::new(x, y)).collect()))
             .collect();
-        let s = sheet(polys);
+        let s = sheet(polys, pause);
         for profile in reg.iter().filter(|p| p.protocol() == Protocol::Gcode) {
-            let opts = JobOptions { pen_change_pause: pause, ..JobOptions::default() };
+            let opts = JobOptions::default();
             let job = write_job(&[s.clone(), s.clone()], profile, &opts).unwrap();
             let max = profile.serial.max_line_bytes.unwrap();
             check_all_lines(std::str::from_utf8(job.stream_bytes()).unwrap(), max, &profile.name);

@@ -30,6 +30,20 @@ pub fn next_step(err: &anyhow::Error) -> Option<&'static str> {
         RenderError::Device(d) => Some(d),
         _ => None,
     });
+    match device {
+        Some(DeviceError::NoPenLeft { .. }) => {
+            return Some(
+                "draw fewer colours, use a plotter with more pens, or give colours a shared pen with --pens \"#c82828=1,…\"",
+            );
+        }
+        Some(DeviceError::NoSuchPen { .. }) => {
+            return Some("`ovoid devices show NAME` shows the device's pens");
+        }
+        Some(DeviceError::PenPerLayerWithColours) => {
+            return Some("run it again without --pen-per-layer");
+        }
+        _ => {}
+    }
     let clipped_away = matches!(device, Some(DeviceError::ClippedAway { .. }));
     if clipped_away {
         return Some("use a smaller --scale, or none: the drawing is then fitted to the paper");

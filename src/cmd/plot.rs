@@ -11,7 +11,7 @@ use clap::{Args, ValueEnum};
 
 use super::devices::registry;
 use super::render::{DrawArgs, deck_job};
-use ovoid::device::{DeviceProfile, DeviceRegistry, Handshake, Job, JobOptions};
+use ovoid::device::{DeviceProfile, DeviceRegistry, Handshake, Job, JobOptions, PenMap};
 use ovoid::link::{
     CancelToken, Connected, HpglHandshake, Progress, ProgressInfo, Session, SessionOptions,
     profile_handshake,
@@ -116,6 +116,11 @@ pub struct PlotArgs {
     /// pen in the carousel instead of pen 1 throughout.
     #[arg(long)]
     pub pen_per_layer: bool,
+    /// For a deck with colour cards: which pen draws which colour, e.g.
+    /// "#c82828=2,#1414c8=3"; colours left out take the free pens in order
+    /// of first use.
+    #[arg(long, value_name = "COLOUR=PEN,…")]
+    pub pens: Option<PenMap>,
     /// The serial link.
     #[command(flatten)]
     pub link: LinkArgs,
@@ -128,7 +133,7 @@ pub fn run(args: &PlotArgs, quiet: bool) -> Result<()> {
         paper: args.device_paper.clone(),
         clip: args.clip,
         pen_per_layer: args.pen_per_layer,
-        ..JobOptions::default()
+        pens: args.pens.clone().unwrap_or_default(),
     };
     let job = deck_job(&args.deck, &args.draw, &profile, &opts)?.job;
     run_link(&job, &profile, &args.link, &args.deck, quiet)

@@ -286,6 +286,7 @@ fn draw_sheets(
         let job = JobOptions {
             clip: args.target.clip,
             pen_per_layer: args.target.pen_per_layer,
+            pens: args.target.pens.clone().unwrap_or_default(),
             ..JobOptions::default()
         };
         return plotted_images(sheets, profile, &job, style, each);

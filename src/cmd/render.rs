@@ -6,7 +6,7 @@ use anyhow::Result;
 use clap::{Args, ValueEnum};
 
 use ovoid::deck;
-use ovoid::device::{DeviceProfile, JobOptions, Protocol};
+use ovoid::device::{DeviceProfile, JobOptions, PenMap, Protocol};
 use ovoid::hidden::Method;
 use ovoid::output::files::{self, OutputFile, StagedFiles};
 use ovoid::output::{json, svg};
@@ -144,6 +144,11 @@ pub struct DeviceArgs {
     /// pen in the carousel instead of pen 1 throughout.
     #[arg(long)]
     pub pen_per_layer: bool,
+    /// For a deck with colour cards: which pen draws which colour, e.g.
+    /// "#c82828=2,#1414c8=3"; colours left out take the free pens in order
+    /// of first use.
+    #[arg(long, value_name = "COLOUR=PEN,…")]
+    pub pens: Option<PenMap>,
 }
 
 impl DeviceArgs {
@@ -152,6 +157,7 @@ impl DeviceArgs {
         JobOptions {
             clip: self.clip,
             pen_per_layer: self.pen_per_layer,
+            pens: self.pens.clone().unwrap_or_default(),
             ..JobOptions::default()
         }
     }
@@ -508,6 +514,7 @@ fn frame_files(
     let mut engine = EngineTotal::default();
     let mut layer_stats = Vec::new();
     let mut written = 0usize;
+    let mut palette = ovoid::colour::Palette::new();
     for (i, frame) in frames.enumerate() {
         let frame = frame?;
         if streamed {
@@ -516,7 +523,7 @@ fn frame_files(
                 engine.add(&frame);
             }
         }
-        let sheet = render::frame_sheet(&frame, &map, opts);
+        let sheet = render::frame_sheet(&frame, &map, opts, &mut palette);
         off.add(&sheet);
         let t_opt = std::time::Instant::now();
         let (mut sheets, stats) = render::optimize_sheets(vec![sheet], opts);

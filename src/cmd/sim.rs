@@ -127,7 +127,19 @@ pub fn print_report(r: &SimReport, out: &mut dyn Write) -> std::io::Result<()> {
     )?;
     writeln!(out, "pen up:       {:.1} mm", rec.pen_up_mm)?;
     writeln!(out, "pen lifts:    {}", rec.pen_downs)?;
-    writeln!(out, "pen changes:  {}", rec.pen_changes)?;
+    if rec.operator_pen_changes > 0 {
+        writeln!(
+            out,
+            "pen changes:  {} by the operator (pen parked first: {:.1} s, and the operator's own time)",
+            rec.operator_pen_changes, rec.pen_change_s
+        )?;
+    } else {
+        writeln!(
+            out,
+            "pen changes:  {} ({:.1} s)",
+            rec.pen_changes, rec.pen_change_s
+        )?;
+    }
     writeln!(out, "pauses:       {}", rec.pauses)?;
     writeln!(out, "sheets:       {}", rec.sheets)?;
     writeln!(out, "device errors: {}", r.errors().count())?;

@@ -24,7 +24,7 @@ pub fn write_gcode(
     sheets: &[DeviceSheet],
     profile: &DeviceProfile,
     gcode: GcodeSpec,
-    opts: &JobOptions,
+    _opts: &JobOptions,
 ) -> Job {
     let GcodeSpec {
         dialect,
@@ -46,6 +46,9 @@ pub fn write_gcode(
     };
     let draw_f = profile.motion.draw_speed_mm_s * 60.0;
     let mut stroke = 0u32;
+    // The colour of the pen in the holder (a coloured job's first layer's
+    // is put in before the job starts).
+    let mut holder: Option<crate::colour::Rgb> = None;
     for (si, sheet) in sheets.iter().enumerate() {
         if si > 0 {
             w.job.push(CommandKind::Sync, sync, None);
@@ -59,16 +62,32 @@ pub fn write_gcode(
             w.push_line(CommandKind::Setup, s.as_bytes(), None);
         }
         w.pen(false, None);
-        let mut drawn_layers = 0;
         for layer in &sheet.layers {
             if layer.lines.is_empty() {
                 continue;
             }
-            if drawn_layers > 0 && opts.pen_change_pause && profile.pens == 1 {
-                w.job.push(CommandKind::Sync, sync, None);
-                w.job.push(CommandKind::Pause, b"M0\n", None);
+            // G-code has no pen select: every new colour is a pen change,
+            // the pen parked first.
+            if let Some(colour) = layer.colour {
+                if holder.is_some_and(|h| h != colour) {
+                    if let Some(k) = sheet.placement.paper.park {
+                        w.line.clear();
+                        w.line.extend_from_slice(b"G0");
+                        w.xy((quantize(k[0], w.decimals), quantize(k[1], w.decimals)));
+                        w.emit(CommandKind::End, None);
+                    }
+                    w.job.push(CommandKind::Sync, sync, None);
+                    w.job.push(
+                        CommandKind::ChangePen {
+                            pen: layer.pen,
+                            colour,
+                        },
+                        b"M0\n",
+                        None,
+                    );
+                }
+                holder = Some(colour);
             }
-            drawn_layers += 1;
             for line in &layer.lines {
                 w.stroke(line, stroke, draw_f);
                 stroke += 1;

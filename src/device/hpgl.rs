@@ -53,6 +53,8 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
         pts: Vec::new(),
     };
     let mut stroke = 0u32;
+    // The colour in the holder of a one-pen plotter.
+    let mut holder: Option<crate::colour::Rgb> = None;
     for (si, sheet) in sheets.iter().enumerate() {
         if si > 0 {
             w.job.push(CommandKind::Sync, JOB_SYNC, None);
@@ -74,6 +76,31 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
         for layer in &sheet.layers {
             if layer.lines.is_empty() {
                 continue;
+            }
+            if let Some(colour) = layer.colour.filter(|_| profile.pens == 1) {
+                // One stall: a new colour is the operator's pen change,
+                // the pen up (and parked) first.
+                if holder.is_some_and(|h| h != colour) {
+                    w.pen_up();
+                    if let Some(k) = sheet.placement.paper.park {
+                        w.set_mode(false, None);
+                        let mut b = b"PU".to_vec();
+                        push_pair(&mut b, IVec2::new(k[0] as i32, k[1] as i32));
+                        b.push(b';');
+                        w.job.push(CommandKind::End, &b, None);
+                        w.pos = None;
+                    }
+                    w.job.push(CommandKind::Sync, JOB_SYNC, None);
+                    w.job.push(
+                        CommandKind::ChangePen {
+                            pen: layer.pen,
+                            colour,
+                        },
+                        b"",
+                        None,
+                    );
+                }
+                holder = Some(colour);
             }
             if layer.pen != pen {
                 w.pen_up();

@@ -44,6 +44,15 @@ pub enum CommandKind {
     Sync,
     /// Stop for the operator (paper or pen change); may carry bytes (`M0`).
     Pause,
+    /// Stop for the operator to put in the pen of `colour` (to be used as
+    /// pen `pen`), the pen up and parked first; may carry bytes (`M0`) for a
+    /// file, which a link does not send: it asks the operator itself.
+    ChangePen {
+        /// The stall (1 on a one-pen device).
+        pen: u32,
+        /// The colour of the pen to put in.
+        colour: crate::colour::Rgb,
+    },
     /// Sheet feeder: next sheet (`PG;`).
     PageAdvance,
 }
@@ -86,14 +95,14 @@ pub struct JobOptions {
     pub paper: Option<String>,
     /// Clip drawings to the hard-clip area instead of refusing them.
     pub clip: bool,
-    /// G-code devices with one pen: pause (`M0`) between layers for a pen
-    /// change.
-    pub pen_change_pause: bool,
     /// Draw layer i with pen `1 + i % pens` (e.g. frames overlaid in
     /// colours). Off by default: every layer is drawn with pen 1, so a
     /// plotter with one pen loaded never reaches for an empty stall and
-    /// drops lines.
+    /// drops lines. Refused for a coloured deck, whose colours choose.
     pub pen_per_layer: bool,
+    /// For a coloured deck: which pen draws which colour (the colours it
+    /// leaves out take free stalls in order of first use).
+    pub pens: super::PenMap,
 }
 
 impl Job {
@@ -193,7 +202,7 @@ impl Job {
 /// ]);
 /// let sheet = Sheet {
 ///     paper: Paper::new("a4", 210.0, 297.0),
-///     layers: vec![Layer { name: "square".into(), lines: vec![square] }],
+///     layers: vec![Layer::new("square", vec![square])],
 /// };
 /// let registry = DeviceRegistry::builtin()?;
 /// let plotter = registry.get("hp7475a")?;
@@ -236,7 +245,26 @@ pub fn write_job(
             ymax: hi.y,
         });
     }
-    if !opts.pen_per_layer {
+    // The colours in order of first use (the layers' numbers say it).
+    let mut colours: Vec<(usize, crate::colour::Rgb)> = sheets
+        .iter()
+        .flat_map(|s| &s.layers)
+        .filter_map(|l| Some((l.number?, l.colour?)))
+        .collect();
+    colours.sort_unstable();
+    colours.dedup();
+    if !colours.is_empty() {
+        if opts.pen_per_layer {
+            return Err(DeviceError::PenPerLayerWithColours);
+        }
+        let order: Vec<_> = colours.iter().map(|&(_, c)| c).collect();
+        let pens = super::assign_pens(&order, &opts.pens, profile)?;
+        for layer in mapped.iter_mut().flat_map(|s| s.layers.iter_mut()) {
+            if let Some(c) = layer.colour {
+                layer.pen = pens.iter().find(|&&(k, _)| k == c).map_or(1, |&(_, p)| p);
+            }
+        }
+    } else if !opts.pen_per_layer {
         for layer in mapped.iter_mut().flat_map(|s| s.layers.iter_mut()) {
             layer.pen = 1;
         }

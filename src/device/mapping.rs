@@ -197,6 +197,8 @@ pub struct DeviceLayer {
     pub name: String,
     /// The pen (1-based) that draws it.
     pub pen: u32,
+    /// Its colour, for a deck with `colour` cards ([`Layer::colour`](crate::page::Layer)).
+    pub colour: Option<crate::colour::Rgb>,
     /// Point chains in device units, closing points included, in drawing
     /// order; every point lies inside the hard-clip rectangle.
     pub lines: Vec<Vec<DVec2>>,
@@ -283,6 +285,7 @@ pub fn map_sheet(
         layers.push(DeviceLayer {
             name: layer.name.clone(),
             pen,
+            colour: layer.colour,
             lines,
         });
     }

@@ -14,6 +14,7 @@ pub mod gcode;
 pub mod hpgl;
 pub(crate) mod job;
 pub(crate) mod mapping;
+pub mod pens;
 pub mod profile;
 pub mod registry;
 
@@ -21,6 +22,7 @@ mod fmt;
 
 pub use job::{Command, CommandKind, Job, JobOptions, write_job};
 pub use mapping::{DeviceLayer, DeviceSheet, Placement, drawable_area, map_sheet, required_margin};
+pub use pens::{PenMap, assign_pens};
 pub use profile::{
     DeviceProfile, Dialect, FlowControl, GcodePen, GcodeSpec, GrblMachine, GrblPen, Handshake,
     HpglMachine, Machine, MarlinMachine, Motion, PaperSpec, Parity, PenLift, Protocol, Rotation,
@@ -94,6 +96,37 @@ pub enum DeviceError {
         /// 1-based polyline number within the layer.
         line: usize,
     },
+    /// A `--pens` entry names a pen the device does not have.
+    #[error("--pens \"{entry}\": the {device} has {pens} pens (1 to {pens}); nothing was written")]
+    NoSuchPen {
+        /// The entry, `#rrggbb=PEN`.
+        entry: String,
+        /// The device's model.
+        device: String,
+        /// Its stalls.
+        pens: u32,
+    },
+    /// More colours than the device has stalls: this one has no pen left.
+    #[error(
+        "colour {colour} has no pen left: the deck draws in {colours} colours and the {device} \
+         has {pens} pens; nothing was written"
+    )]
+    NoPenLeft {
+        /// The colour, `#rrggbb`.
+        colour: String,
+        /// The device's model.
+        device: String,
+        /// Its stalls.
+        pens: u32,
+        /// How many colours the job draws in.
+        colours: usize,
+    },
+    /// `--pen-per-layer` with a deck whose colours choose the pens.
+    #[error(
+        "--pen-per-layer gives each frame a pen, but this deck's colour cards choose the pens: \
+         leave out --pen-per-layer (use --pens to choose which pen draws which colour)"
+    )]
+    PenPerLayerWithColours,
     /// The job has no sheets.
     #[error("nothing to write: the job has no sheets")]
     Empty,

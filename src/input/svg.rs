@@ -187,13 +187,10 @@ pub fn read_svg(text: &str, tolerance: f64, file: &str) -> Result<SvgRead, SvgEr
     let mut groups = reader.lines.into_iter();
     let unlayered = groups.next().unwrap_or_default();
     if layers.is_empty() || !unlayered.is_empty() {
-        out.push(Layer {
-            name: UNLAYERED.to_string(),
-            lines: unlayered,
-        });
+        out.push(Layer::new(UNLAYERED.to_string(), unlayered));
     }
     for ((_, label), lines) in layers.into_iter().zip(groups) {
-        out.push(Layer { name: label, lines });
+        out.push(Layer::new(label, lines));
     }
     Ok(SvgRead {
         sheet: Sheet { paper, layers: out },

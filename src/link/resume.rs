@@ -95,6 +95,20 @@ pub fn plan_resume(job: &Job, from: usize) -> Plan {
     }
 }
 
+/// The colour of the pen a run from command `from` draws with when a pen
+/// change for the operator ([`CommandKind::ChangePen`]) came before it:
+/// that of the last such change (a run that starts at a change asks for
+/// its pen there).
+pub fn pen_due(job: &Job, from: usize) -> Option<crate::colour::Rgb> {
+    job.commands[..from.min(job.commands.len())]
+        .iter()
+        .rev()
+        .find_map(|c| match c.kind {
+            CommandKind::ChangePen { colour, .. } => Some(colour),
+            _ => None,
+        })
+}
+
 /// The `F` word of a G-code line, its number as written.
 fn feed_of(line: &[u8]) -> Option<String> {
     let mut compact = Vec::with_capacity(line.len());

@@ -220,8 +220,10 @@ pub fn stream_job(
     let Operator { progress, cancel } = operator;
     let t0 = Instant::now();
     let before = strokes_before(job);
+    // A pause's bytes (`M0`) are for files: the link does not send them.
     let total_bytes: u64 = job.commands[plan.start..]
         .iter()
+        .filter(|c| !matches!(c.kind, CommandKind::Pause | CommandKind::ChangePen { .. }))
         .map(|c| c.len as u64)
         .sum();
     let first_stroke = before[plan.start];
@@ -429,6 +431,13 @@ impl Sender<'_> {
     fn run(&mut self, plan: &Plan, cancel: &CancelToken) -> Result<(), LinkError> {
         let job = self.job;
         self.driver.start(self.io)?;
+        // Resumed past a pen change: the pen of that colour must be in.
+        if let Some(colour) = super::resume::pen_due(job, plan.start) {
+            let ask = format!("{} (the job resumes with it)", pen_prompt(colour));
+            if !self.progress.pause(&ask) {
+                return Err(LinkError::Cancelled { immediate: false });
+            }
+        }
         for p in &plan.preamble {
             self.driver.send(self.io, p)?;
         }
@@ -464,6 +473,14 @@ impl Sender<'_> {
                         .progress
                         .pause("change the paper (or pen), then continue")
                     {
+                        return Err(LinkError::Cancelled { immediate: false });
+                    }
+                }
+                // The host asks for the pen itself: its `M0` is for files.
+                CommandKind::ChangePen { colour, .. } => {
+                    self.driver.sync(self.io, i + 1)?;
+                    self.drain()?;
+                    if !self.progress.pause(&pen_prompt(colour)) {
                         return Err(LinkError::Cancelled { immediate: false });
                     }
                 }
@@ -525,6 +542,11 @@ impl Sender<'_> {
         }
         Ok(())
     }
+}
+
+/// What the operator is asked at a pen change (the pen is up and parked).
+pub fn pen_prompt(colour: crate::colour::Rgb) -> String {
+    format!("put in the {colour} pen")
 }
 
 /// Apply confirmed sync tags to the journal; returns whether anything

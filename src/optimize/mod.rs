@@ -39,7 +39,7 @@ use glam::DVec2;
 pub use stats::PlotStats;
 
 use crate::geom::Polyline;
-use crate::page::{Layer, Sheet};
+use crate::page::Sheet;
 
 /// How hard to try after the greedy order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -233,7 +233,7 @@ pub struct LayerStats {
 /// let b = Polyline::open(vec![DVec2::new(90.0, 10.0), DVec2::new(50.0, 10.0)]);
 /// let sheet = Sheet {
 ///     paper: Paper::new("a4", 210.0, 297.0),
-///     layers: vec![Layer { name: "frame 0001".into(), lines: vec![a, b] }],
+///     layers: vec![Layer::new("frame 0001", vec![a, b])],
 /// };
 /// let (optimized, stats) = optimize_sheet(&sheet, &OptimizeOptions::default());
 /// // Joined where the ends meet: one polyline, one lift fewer.
@@ -253,10 +253,7 @@ pub fn optimize_sheet(sheet: &Sheet, opts: &OptimizeOptions) -> (Sheet, Vec<Laye
                 before: o.before,
                 after: o.after,
             });
-            Layer {
-                name: layer.name.clone(),
-                lines: o.lines,
-            }
+            layer.with_lines(o.lines)
         })
         .collect();
     (
@@ -271,6 +268,7 @@ pub fn optimize_sheet(sheet: &Sheet, opts: &OptimizeOptions) -> (Sheet, Vec<Laye
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::page::Layer;
     use glam::dvec2 as v;
 
     #[test]
@@ -325,14 +323,8 @@ mod tests {
         let sheet = Sheet {
             paper,
             layers: vec![
-                Layer {
-                    name: "one".into(),
-                    lines: vec![a.clone()],
-                },
-                Layer {
-                    name: "two".into(),
-                    lines: vec![b.clone()],
-                },
+                Layer::new("one", vec![a.clone()]),
+                Layer::new("two", vec![b.clone()]),
             ],
         };
         let (out, stats) = optimize_sheet(&sheet, &OptimizeOptions::default());

@@ -7,7 +7,7 @@ use svg::Document;
 use svg::node::element::{Group, Path, Rectangle};
 
 use crate::geom::Polyline;
-use crate::page::Sheet;
+use crate::page::{Layer, Sheet};
 
 /// How the SVG looks.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,22 +81,64 @@ pub fn sheet_document(sheet: &Sheet, opts: &SvgOptions) -> Document {
                 .set("stroke-width", fmt_mm(opts.stroke_width / 2.0)),
         );
     }
+    // Layers inside a group (a frame's colour layers with `--layers`) go
+    // into one Inkscape layer of the group's name, in the order they come.
+    let mut outer: Option<(String, Group)> = None;
+    let mut groups = 0;
     for (i, layer) in sheet.layers.iter().enumerate() {
-        let mut g = Group::new()
-            .set("id", format!("layer{}", i + 1))
-            .set("inkscape:groupmode", "layer")
-            .set("inkscape:label", layer.name.clone())
-            .set("fill", "none")
-            .set("stroke", opts.stroke.clone())
-            .set("stroke-width", fmt_mm(opts.stroke_width))
-            .set("stroke-linecap", "round")
-            .set("stroke-linejoin", "round");
-        for line in layer.lines.iter().filter(|l| l.points.len() > 1) {
-            g = g.add(Path::new().set("d", path_data(line, h)));
+        let g = layer_group(layer, i, h, opts);
+        if outer.as_ref().map(|(name, _)| Some(name)) != Some(layer.group.as_ref()) {
+            if let Some((_, done)) = outer.take() {
+                doc = doc.add(done);
+            }
+            if let Some(name) = &layer.group {
+                groups += 1;
+                let parent = Group::new()
+                    .set("id", format!("group{groups}"))
+                    .set("inkscape:groupmode", "layer")
+                    .set("inkscape:label", name.clone());
+                outer = Some((name.clone(), parent));
+            }
         }
-        doc = doc.add(g);
+        match outer.take() {
+            Some((name, parent)) => outer = Some((name, parent.add(g))),
+            None => doc = doc.add(g),
+        }
+    }
+    if let Some((_, done)) = outer {
+        doc = doc.add(done);
     }
     doc
+}
+
+/// Layer `i` (0-based on its sheet) as an Inkscape layer: `id` `layerN`,
+/// its name as the label, the stroke on the group (its colour, or the
+/// default stroke for an uncoloured layer). A top-level colour layer's N
+/// is its colour's number, so that vpype (which takes a layer's number from
+/// the group's id) reads the layer of pen N as its layer N.
+fn layer_group(layer: &Layer, i: usize, h: f64, opts: &SvgOptions) -> Group {
+    // Inside a group the numbers repeat from frame to frame: the place on
+    // the sheet keeps the ids unique.
+    let id = match (layer.number, &layer.group) {
+        (Some(n), None) => n,
+        _ => i + 1,
+    };
+    let stroke = layer
+        .colour
+        .map_or_else(|| opts.stroke.clone(), |c| c.to_string());
+    let mut g = Group::new()
+        .set("id", format!("layer{}", id))
+        .set("inkscape:groupmode", "layer")
+        .set("inkscape:label", layer.name.clone())
+        .set("fill", "none")
+        .set("stroke", stroke)
+        .set("stroke-width", fmt_mm(opts.stroke_width))
+        .set("stroke-linecap", "round")
+        .set("stroke-linejoin", "round");
+    for line in layer.lines.iter().filter(|l| l.points.len() > 1) {
+        g = g.add(Path::new().set("d", path_data(line, h)));
+    }
+    g
 }
 
 /// The whole sheet as SVG text.
@@ -111,7 +153,7 @@ mod tests {
     use glam::DVec2;
 
     use super::*;
-    use crate::page::{Layer, Paper};
+    use crate::page::Paper;
 
     #[test]
     fn path_data_flips_y_and_closes() {
@@ -130,18 +172,18 @@ mod tests {
         let sheet = Sheet {
             paper: Paper::new("a4", 210.0, 297.0),
             layers: vec![
-                Layer {
-                    name: "frame 0001".into(),
-                    lines: vec![
+                Layer::new(
+                    "frame 0001",
+                    vec![
                         Polyline::open(vec![DVec2::ZERO, DVec2::ONE]),
                         Polyline::open(vec![DVec2::ONE, DVec2::splat(2.0)]),
                         Polyline::open(vec![DVec2::ONE]), // a lone point draws nothing
                     ],
-                },
-                Layer {
-                    name: "frame 0002".into(),
-                    lines: vec![Polyline::open(vec![DVec2::ZERO, DVec2::X])],
-                },
+                ),
+                Layer::new(
+                    "frame 0002",
+                    vec![Polyline::open(vec![DVec2::ZERO, DVec2::X])],
+                ),
             ],
         };
         let text = sheet_to_string(&sheet, &SvgOptions::default());

@@ -194,6 +194,11 @@ impl GcodePlotter {
         self.state.rec.record.pauses += 1;
     }
 
+    /// The record so far, to add the operator's part to.
+    pub(crate) fn record_mut(&mut self) -> &mut super::MotionRecord {
+        &mut self.state.rec.record
+    }
+
     /// The operator put in the next sheet (no sheet feeder).
     pub fn next_sheet(&mut self) {
         self.state.rec.new_sheet();

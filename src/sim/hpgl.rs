@@ -139,6 +139,11 @@ impl HpglPlotter {
         self.state.rec.record.pauses += 1;
     }
 
+    /// The record so far, to add the operator's part to.
+    pub(crate) fn record_mut(&mut self) -> &mut super::MotionRecord {
+        &mut self.state.rec.record
+    }
+
     /// The operator put in the next sheet (no sheet feeder).
     pub fn next_sheet(&mut self) {
         self.state.rec.new_sheet();
@@ -242,6 +247,10 @@ impl Hpgl {
                         self.profile.machine
                 {
                     self.rec.dwell(pen_change_s);
+                    // Storing the pen (SP0) is no change of pen.
+                    if pen.trunc() >= 1.0 {
+                        self.rec.record.pen_change_s += pen_change_s;
+                    }
                 }
             }
             b"PU" | b"PD" => {

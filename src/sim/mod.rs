@@ -186,7 +186,9 @@ pub fn simulate_on(
 /// Run `job` through the simulated `profile` on the paper named `paper`,
 /// command by command, with the operator's part in it: a pause with no bytes
 /// (a paper or pen change on an HP plotter) is counted, and without a sheet
-/// feeder each sheet after the first is a new sheet of paper.
+/// feeder each sheet after the first is a new sheet of paper. A pen change
+/// for the operator ([`CommandKind::ChangePen`]) is counted with the time of
+/// the moves that parked the pen before it.
 pub fn simulate_job(
     job: &Job,
     profile: &DeviceProfile,
@@ -194,6 +196,8 @@ pub fn simulate_job(
 ) -> Result<SimReport, DeviceError> {
     let spec = profile.paper(paper)?;
     let mut m = Plotter::new(profile, Placement::identity(profile, spec));
+    // Seconds of the park move and sync just before a pen change.
+    let mut parking = 0.0;
     for (i, c) in job.commands.iter().enumerate() {
         if !job.sheet_feeder && job.sheets.iter().skip(1).any(|r| r.start == i) {
             m.next_sheet();
@@ -202,7 +206,14 @@ pub fn simulate_job(
         if c.kind == CommandKind::Pause && bytes.is_empty() {
             m.operator_pause();
         }
-        m.feed(bytes);
+        if let CommandKind::ChangePen { .. } = c.kind {
+            m.operator_pen_change(parking, bytes.is_empty());
+        }
+        let s = m.feed(bytes);
+        parking = match c.kind {
+            CommandKind::End | CommandKind::Sync => parking + s,
+            _ => 0.0,
+        };
     }
     m.finish();
     Ok(m.report())

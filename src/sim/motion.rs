@@ -49,6 +49,12 @@ pub struct MotionRecord {
     pub pen_changes: usize,
     /// Pauses for the operator (`M0`, `M1`).
     pub pauses: usize,
+    /// Pen changes made by the operator (a one-pen device's job pausing
+    /// for the pen of the next colour); also counted in `pauses`.
+    pub operator_pen_changes: usize,
+    /// Seconds spent on pen changes: a carousel's pen selections, and the
+    /// moves parking the pen for the operator's (their own time not counted).
+    pub pen_change_s: f64,
     /// Sheets used (1 + page advances).
     pub sheets: u32,
 }
@@ -104,6 +110,8 @@ impl Recorder {
                 pen_downs: 0,
                 pen_changes: 0,
                 pauses: 0,
+                operator_pen_changes: 0,
+                pen_change_s: 0.0,
                 sheets: 1,
             },
             planner: Planner::with_blocks(

@@ -89,6 +89,21 @@ impl Plotter {
         }
     }
 
+    /// The operator changed the pen (after `park_s` seconds of moves that
+    /// parked it): counted as a pen change, a pause when the device was not
+    /// told of it (`untold`: no bytes).
+    pub fn operator_pen_change(&mut self, park_s: f64, untold: bool) {
+        if untold {
+            self.operator_pause();
+        }
+        let rec = match self {
+            Plotter::Hpgl(m) => m.record_mut(),
+            Plotter::Gcode(m) => m.record_mut(),
+        };
+        rec.operator_pen_changes += 1;
+        rec.pen_change_s += park_s;
+    }
+
     /// The operator put in the next sheet (a device with no sheet feeder).
     pub fn next_sheet(&mut self) {
         match self {

@@ -29,10 +29,7 @@ pub fn sheet_on<S: Into<String>>(
         paper,
         layers: layers
             .into_iter()
-            .map(|(name, lines)| Layer {
-                name: name.into(),
-                lines,
-            })
+            .map(|(name, lines)| Layer::new(name, lines))
             .collect(),
     }
 }

@@ -71,10 +71,7 @@ pub fn simulate_sheet(
             Some(i) => i,
             None => {
                 pens.push(s.pen);
-                layers.push(Layer {
-                    name: format!("pen {}", s.pen),
-                    lines: Vec::new(),
-                });
+                layers.push(Layer::new(format!("pen {}", s.pen), Vec::new()));
                 layers.len() - 1
             }
         };
@@ -184,9 +181,9 @@ mod tests {
         let v = DVec2::new;
         Sheet {
             paper: Paper::new("a4", 210.0, 297.0),
-            layers: vec![Layer {
-                name: "frame 0001".into(),
-                lines: vec![
+            layers: vec![Layer::new(
+                "frame 0001",
+                vec![
                     Polyline::closed(vec![
                         v(50.0, 50.0),
                         v(60.0, 50.0),
@@ -195,7 +192,7 @@ mod tests {
                     ]),
                     Polyline::open(vec![v(100.0, 100.0), v(130.0, 140.0)]),
                 ],
-            }],
+            )],
         }
     }
 
@@ -272,10 +269,7 @@ mod tests {
         let profile = &hp7475a();
         let mut sheet = square_sheet();
         let second = sheet.layers[0].lines.pop().unwrap();
-        sheet.layers.push(Layer {
-            name: "frame 0002".into(),
-            lines: vec![second],
-        });
+        sheet.layers.push(Layer::new("frame 0002", vec![second]));
         let job = JobOptions {
             pen_per_layer: true,
             ..JobOptions::default()

@@ -163,7 +163,8 @@ fn stroked_group(id: &str, lines: &[Polyline], height: f64, colour: &str, width:
     g
 }
 
-/// The preview's SVG: the sheet (in black, or the layers' colours) on its paper outline, the travel
+/// The preview's SVG: the sheet (each colour layer in its colour, the others in black or
+/// `opts.layer_colours`) on its paper outline, the travel
 /// overlay when asked for (from the pen's home at the lower-left corner),
 /// and the note.
 pub fn sheet_svg(sheet: &Sheet, opts: &PreviewOptions) -> String {
@@ -193,12 +194,17 @@ pub fn overlay_svg(
     };
     let mut doc = sheet_document(&outline, &style);
     for (i, layer) in sheet.layers.iter().enumerate() {
-        let colour = opts.layer_colours.get(i).map_or("black", String::as_str);
+        // A colour layer in its colour; else as the options say, or black.
+        let colour = match (layer.colour, opts.layer_colours.get(i)) {
+            (Some(c), _) => c.to_string(),
+            (None, Some(c)) => c.clone(),
+            (None, None) => "black".to_string(),
+        };
         doc = doc.add(stroked_group(
             &format!("layer{}", i + 1),
             &layer.lines,
             h,
-            colour,
+            &colour,
             stroke,
         ));
     }
@@ -375,13 +381,13 @@ mod tests {
     fn sheet_preview_has_paper_outline_line_and_overlay() {
         let sheet = Sheet {
             paper: Paper::new("test", 100.0, 100.0),
-            layers: vec![Layer {
-                name: "frame 0001".into(),
-                lines: vec![Polyline::open(vec![
+            layers: vec![Layer::new(
+                "frame 0001",
+                vec![Polyline::open(vec![
                     DVec2::new(20.0, 40.0),
                     DVec2::new(80.0, 40.0),
                 ])],
-            }],
+            )],
         };
         let opts = PreviewOptions {
             dpi: 25.4,
