@@ -671,3 +671,134 @@ fn sim_counts_the_pen_changes_and_their_time() {
     ]);
     assert_mentions(&text(&out.stdout), &["pen changes:  4 ("]);
 }
+
+/// Records what the operator is asked; asks for a clean stop (Ctrl-C)
+/// once `stop_at` strokes are confirmed.
+struct Operator {
+    asked: Vec<String>,
+    cancel: ovoid::link::CancelToken,
+    stop_at: Option<u32>,
+}
+
+impl ovoid::link::Progress for Operator {
+    fn pause(&mut self, message: &str) -> bool {
+        self.asked.push(message.to_string());
+        true
+    }
+
+    fn update(&mut self, info: &ovoid::link::ProgressInfo) {
+        if self
+            .stop_at
+            .is_some_and(|at| info.strokes_done >= at && info.strokes_done < info.strokes)
+        {
+            self.stop_at = None;
+            self.cancel.request();
+        }
+    }
+}
+
+#[test]
+fn plotting_asks_for_each_pen_and_a_resume_after_a_pen_change_asks_for_the_pen_it_draws_with() {
+    use crate::util::link::{run_with, sim_opts, stream_opts};
+    use ovoid::link::{HpglHandshake, Journal, Plan};
+    let grbl = profile("grbl-servo");
+    let (fitted, out) = device_job(&grbl, &JobOptions::default());
+    let want = device_lines(&grbl, &fitted, &out.sheets[0]);
+    let job = &out.job;
+    let dir = tempfile::tempdir().unwrap();
+    let journal = dir.path().join("four.journal");
+    let stream = stream_opts(HpglHandshake::Query, Some(journal.clone()));
+    let sim = || sim_opts(40.0, ovoid::simdev::Faults::default());
+
+    // The whole job: a prompt for each new colour, in order.
+    let cancel = ovoid::link::CancelToken::new();
+    let mut op = Operator {
+        asked: Vec::new(),
+        cancel: cancel.clone(),
+        stop_at: None,
+    };
+    let (r, _) = run_with(
+        job,
+        &grbl,
+        sim(),
+        &stream,
+        &Plan::full(),
+        Journal::new(job, &grbl.name),
+        &mut op,
+        &cancel,
+    );
+    r.unwrap_or_else(|s| panic!("{}", s.error));
+    assert_eq!(
+        op.asked,
+        [
+            "put in the #c82828 pen",
+            "put in the #1414c8 pen",
+            "put in the #14a014 pen"
+        ]
+    );
+
+    // Stopped by the operator after the third stroke (the red head's),
+    // past the first pen change.
+    let cancel = ovoid::link::CancelToken::new();
+    let mut op = Operator {
+        asked: Vec::new(),
+        cancel: cancel.clone(),
+        stop_at: Some(3),
+    };
+    let (r, _) = run_with(
+        job,
+        &grbl,
+        sim(),
+        &stream,
+        &Plan::full(),
+        Journal::new(job, &grbl.name),
+        &mut op,
+        &cancel,
+    );
+    assert!(r.is_err(), "the job was to stop");
+    assert_eq!(op.asked[0], "put in the #c82828 pen");
+    let j = Journal::load(&journal).unwrap();
+    assert!(j.strokes_done >= 3 && !j.complete, "{j:?}");
+
+    // The resume: the first thing asked is the pen of the colour of the
+    // first line it draws, whichever that is.
+    let cancel = ovoid::link::CancelToken::new();
+    let mut op = Operator {
+        asked: Vec::new(),
+        cancel: cancel.clone(),
+        stop_at: None,
+    };
+    let plan = ovoid::link::plan_resume(job, j.next_command);
+    let (r, dev) = run_with(job, &grbl, sim(), &stream, &plan, j, &mut op, &cancel);
+    r.unwrap_or_else(|s| panic!("{}", s.error));
+    let first: Vec<DVec2> = dev.report.record.strokes[0]
+        .points
+        .iter()
+        .map(|&p| p * grbl.unit_mm)
+        .collect();
+    let (colour, _) = want
+        .iter()
+        .min_by(|a, b| {
+            farthest(std::slice::from_ref(&first), &a.1)
+                .total_cmp(&farthest(std::slice::from_ref(&first), &b.1))
+        })
+        .unwrap();
+    assert!(
+        farthest(
+            std::slice::from_ref(&first),
+            &want.iter().find(|(c, _)| c == colour).unwrap().1
+        ) < 0.05
+    );
+    assert!(
+        op.asked
+            .first()
+            .is_some_and(|m| m.starts_with(&format!("put in the {colour} pen"))),
+        "asked {:?}, drew {colour} first",
+        op.asked
+    );
+    assert_ne!(
+        *colour,
+        Rgb::BLACK,
+        "the resume was to come after a pen change"
+    );
+}
