@@ -802,3 +802,34 @@ fn plotting_asks_for_each_pen_and_a_resume_after_a_pen_change_asks_for_the_pen_i
         "the resume was to come after a pen change"
     );
 }
+
+#[test]
+fn a_device_preview_reports_the_pen_changes_and_their_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = four();
+    let png = dir.path().join("p.png");
+    let run = |device: &str| {
+        let out = ovoid(&[
+            "preview",
+            d.to_str().unwrap(),
+            "--device",
+            device,
+            "--frames",
+            "1",
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        text(&out.stderr)
+    };
+    assert_mentions(&run("grbl-servo"), &["3 pen change(s) by the operator: "]);
+    let hp = profile("hp7475a");
+    let per = match hp.machine {
+        ovoid::device::Machine::Hpgl(m) => m.pen_change_s,
+        _ => unreachable!("the 7475A speaks HP-GL"),
+    };
+    assert_mentions(
+        &run("hp7475a"),
+        &[&format!("4 pen changes: {:.0} s", 4.0 * per)],
+    );
+}

@@ -244,6 +244,7 @@ fn plotted_images(
     mut each: impl FnMut(Image) -> Result<()>,
 ) -> Result<()> {
     let (mut time, mut down, mut up) = (0.0, 0.0, 0.0);
+    let (mut changes, mut change_s, mut by_operator) = (0, 0.0, false);
     for sheet in sheets {
         let plot = preview::device::simulate_sheet(sheet, profile, job)?;
         for e in &plot.device_errors {
@@ -252,11 +253,24 @@ fn plotted_images(
         time += plot.time_s;
         down += plot.pen_down_mm;
         up += plot.pen_up_mm;
+        changes += plot.pen_changes;
+        change_s += plot.pen_change_s;
+        by_operator |= plot.by_operator;
         each(preview::device::plot_image(&plot, style)?)?;
     }
     let each = if sheets.len() > 1 { " in all" } else { "" };
+    // A coloured job's pen changes, and what they take.
+    let pens = if by_operator {
+        format!(
+            ", {changes} pen change(s) by the operator: {change_s:.0} s parking, and their own time"
+        )
+    } else if changes > 1 {
+        format!(", {changes} pen changes: {change_s:.0} s")
+    } else {
+        String::new()
+    };
     log::info!(
-        "{}: estimated plot time {}{each} (pen down {down:.0} mm, pen up {up:.0} mm)",
+        "{}: estimated plot time {}{each} (pen down {down:.0} mm, pen up {up:.0} mm{pens})",
         profile.model,
         preview::device::clock(time)
     );

@@ -36,6 +36,13 @@ pub struct PlotPreview {
     pub pen_up_mm: f64,
     /// What the device reported as errors (a correct job has none).
     pub device_errors: Vec<String>,
+    /// Pen changes: a carousel's selections, or the operator's on a
+    /// one-pen device.
+    pub pen_changes: usize,
+    /// Whether the operator makes them (a one-pen device's pauses).
+    pub by_operator: bool,
+    /// Seconds they take (the operator's own time not counted).
+    pub pen_change_s: f64,
 }
 
 /// Write `sheet` as `profile`'s job (with `job`'s options: the paper, or
@@ -57,21 +64,41 @@ pub fn simulate_sheet(
             ..job.clone()
         },
     )?;
-    let bytes = job.files().concat();
-    let report = sim::simulate_paper(&bytes, profile, &placement.paper);
+    let by_operator = job
+        .commands
+        .iter()
+        .any(|c| matches!(c.kind, crate::device::CommandKind::ChangePen { .. }));
+    let report = if by_operator {
+        // Command by command, for the operator's pen changes.
+        sim::simulate_job(&job, profile, &placement.paper.name)?
+    } else {
+        sim::simulate_paper(&job.files().concat(), profile, &placement.paper)
+    };
     let rec = &report.record;
+    // A coloured sheet's strokes in their colours: the job draws the
+    // layers' lines in order, one stroke each (unless clipping split them).
+    let colours: Vec<Option<crate::colour::Rgb>> = sheet
+        .layers
+        .iter()
+        .flat_map(|l| l.lines.iter().map(move |_| l.colour))
+        .collect();
+    let coloured = colours.iter().any(Option::is_some)
+        && colours.len() == rec.strokes.iter().filter(|s| s.sheet == 0).count();
     let page = |d: DVec2| placement.to_page(d);
     let mut pens: Vec<u32> = Vec::new();
     let mut layers: Vec<Layer> = Vec::new();
     let mut starts = Vec::new();
-    for s in rec.strokes.iter().filter(|s| s.sheet == 0) {
+    for (k, s) in rec.strokes.iter().filter(|s| s.sheet == 0).enumerate() {
         let line = Polyline::open(s.points.iter().map(|&p| page(p)).collect());
         starts.extend(line.points.first().copied());
-        let i = match pens.iter().position(|&p| p == s.pen) {
+        let colour = if coloured { colours[k] } else { None };
+        let i = match (0..layers.len()).find(|&i| pens[i] == s.pen && layers[i].colour == colour) {
             Some(i) => i,
             None => {
                 pens.push(s.pen);
-                layers.push(Layer::new(format!("pen {}", s.pen), Vec::new()));
+                let mut layer = Layer::new(format!("pen {}", s.pen), Vec::new());
+                layer.colour = colour;
+                layers.push(layer);
                 layers.len() - 1
             }
         };
@@ -98,6 +125,13 @@ pub fn simulate_sheet(
         pen_down_mm: rec.pen_down_mm,
         pen_up_mm: rec.pen_up_mm,
         device_errors: report.errors().map(ToString::to_string).collect(),
+        pen_changes: if by_operator {
+            rec.operator_pen_changes
+        } else {
+            rec.pen_changes
+        },
+        by_operator,
+        pen_change_s: rec.pen_change_s,
     })
 }
 
