@@ -833,3 +833,207 @@ fn a_device_preview_reports_the_pen_changes_and_their_time() {
         &[&format!("4 pen changes: {:.0} s", 4.0 * per)],
     );
 }
+
+// ---------------------------------------------------------------------
+// vpype, the real one: it reads our layers as we write them, and we read
+// its output as it writes it.
+
+/// vpype's reading of `svg`: (layer id, name, colour, line count) per
+/// layer, by its own multilayer reader or, with `by_stroke`, by stroke
+/// colour (`vpype read --attr stroke`). `None` when vpype is not
+/// installed (CI sets OVOID_REQUIRE_VPYPE=1: then it is a failure).
+fn vpype_layers(svg: &Path, by_stroke: bool) -> Option<Vec<(usize, String, String, usize)>> {
+    let script = r#"
+import sys, vpype as vp
+path, by = sys.argv[1], sys.argv[2] == "1"
+doc = vp.read_svg_by_attributes(path, ["stroke"], 0.05) if by else vp.read_multilayer_svg(path, 0.05)
+for lid, lc in sorted(doc.layers.items()):
+    c = lc.property("vp_color")
+    print("%d\t%s\t#%02x%02x%02x\t%d" % (lid, lc.property("vp_name") or "", c.red, c.green, c.blue, len(lc)))
+"#;
+    let out = std::process::Command::new("python3")
+        .args([
+            "-c",
+            script,
+            svg.to_str().unwrap(),
+            if by_stroke { "1" } else { "0" },
+        ])
+        .output();
+    let installed = out.as_ref().is_ok_and(|o| o.status.success());
+    if !installed {
+        let why = out.map_or_else(|e| e.to_string(), |o| text(&o.stderr));
+        assert!(
+            std::env::var_os("OVOID_REQUIRE_VPYPE").is_none(),
+            "vpype is required (OVOID_REQUIRE_VPYPE) but did not run: {why}"
+        );
+        eprintln!("vpype interop skipped: vpype is not installed (pip install vpype)");
+        return None;
+    }
+    let stdout = text(&out.unwrap().stdout);
+    Some(
+        stdout
+            .lines()
+            .map(|l| {
+                let f: Vec<&str> = l.split('\t').collect();
+                (
+                    f[0].parse().unwrap(),
+                    f[1].into(),
+                    f[2].into(),
+                    f[3].parse().unwrap(),
+                )
+            })
+            .collect(),
+    )
+}
+
+/// How ovoid's reader sees `svg`: (number, name, colour, line count).
+fn our_layers(svg: &Path, by_stroke: bool) -> Vec<(Option<usize>, String, Option<String>, usize)> {
+    let opts = ovoid::input::ReadOptions {
+        tolerance: 0.01,
+        by_stroke,
+    };
+    ovoid::input::read_svg_file_with(svg, &opts)
+        .unwrap()
+        .sheet
+        .layers
+        .into_iter()
+        .map(|l| {
+            (
+                l.number,
+                l.name,
+                l.colour.map(|c| c.to_string()),
+                l.lines.len(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn vpype_reads_our_four_colour_page_as_four_layers_and_we_read_its_output_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("four");
+    let run = ovoid(&[
+        "render",
+        four().to_str().unwrap(),
+        "--frames",
+        "1",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let ours = dir.path().join("four-0001.svg");
+    let Some(theirs) = vpype_layers(&ours, false) else {
+        return;
+    };
+    let paths = |svg: &Path| -> Vec<usize> {
+        let t = std::fs::read_to_string(svg).unwrap();
+        t.split("<g ")
+            .skip(1)
+            .map(|g| g.matches("<path").count())
+            .collect()
+    };
+    let expected: Vec<(usize, String, String, usize)> = [
+        (1, "1 #000000", "#000000"),
+        (2, "2 #c82828", "#c82828"),
+        (3, "3 #1414c8", "#1414c8"),
+        (4, "4 #14a014", "#14a014"),
+    ]
+    .iter()
+    .zip(paths(&ours))
+    .map(|(&(n, name, c), lines)| (n, name.to_string(), c.to_string(), lines))
+    .collect();
+    assert_eq!(theirs, expected);
+    // By stroke too: the same four colours.
+    let by: Vec<(usize, String, usize)> = vpype_layers(&ours, true)
+        .unwrap()
+        .into_iter()
+        .map(|(n, _, c, k)| (n, c, k))
+        .collect();
+    let want: Vec<(usize, String, usize)> = expected
+        .iter()
+        .map(|(n, _, c, k)| (*n, c.clone(), *k))
+        .collect();
+    assert_eq!(by, want);
+
+    // vpype's own output of our page, read back by ovoid: the same layers,
+    // numbers, names, colours and lines (vpype may have joined none).
+    let written = dir.path().join("vpype.svg");
+    let v = std::process::Command::new("vpype")
+        .args([
+            "read",
+            ours.to_str().unwrap(),
+            "write",
+            written.to_str().unwrap(),
+        ])
+        .output()
+        .expect("vpype runs");
+    assert!(v.status.success(), "{}", text(&v.stderr));
+    let again = vpype_layers(&written, false).unwrap();
+    let read = our_layers(&written, false);
+    let read: Vec<(usize, String, String, usize)> = read
+        .into_iter()
+        .map(|(n, name, c, k)| (n.unwrap(), name, c.unwrap(), k))
+        .collect();
+    assert_eq!(read, again);
+    assert_eq!(read, expected);
+    // And ovoid's --by-stroke agrees with vpype's on its file.
+    let by: Vec<(String, usize)> = our_layers(&written, true)
+        .into_iter()
+        .map(|(_, _, c, k)| (c.unwrap(), k))
+        .collect();
+    let theirs: Vec<(String, usize)> = vpype_layers(&written, true)
+        .unwrap()
+        .into_iter()
+        .map(|(_, _, c, k)| (c, k))
+        .collect();
+    assert_eq!(by, theirs);
+}
+
+#[test]
+fn optimize_keeps_layer_names_numbers_and_colours_and_leaves_out_documentation_layers() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in.svg");
+    std::fs::write(
+        &input,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" width="100mm" height="100mm" viewBox="0 0 100 100">
+  <g id="layer2" inkscape:groupmode="layer" inkscape:label="hands" stroke="#1414c8" fill="none">
+    <path d="M10 10 L20 10"/><path d="M20 10 L30 10"/>
+  </g>
+  <g id="layer5" inkscape:label="head" style="stroke:#c82828;fill:none"><circle cx="50" cy="50" r="10"/></g>
+  <g inkscape:groupmode="layer" inkscape:label="%notes"><path d="M0 0 L90 90" stroke="black"/></g>
+</svg>"##,
+    )
+    .unwrap();
+    let output = dir.path().join("out.svg");
+    let run = ovoid(&[
+        "optimize",
+        input.to_str().unwrap(),
+        "-o",
+        output.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    assert_mentions(&text(&run.stderr), &["'%notes' not drawn"]);
+    let svg = std::fs::read_to_string(&output).unwrap();
+    let layers = svg_layers(&svg, 100.0);
+    let got: Vec<(&str, &str, usize)> = layers
+        .iter()
+        .map(|(l, s, lines)| (l.as_str(), s.as_str(), lines.len()))
+        .collect();
+    // The two halves of the hands' line joined into one.
+    assert_eq!(got, [("hands", "#1414c8", 1), ("head", "#c82828", 1)]);
+    assert!(
+        svg.contains(r#"id="layer2""#) && svg.contains(r#"id="layer5""#),
+        "{svg}"
+    );
+    if let Some(v) = vpype_layers(&output, false) {
+        let ids: Vec<(usize, String, String)> =
+            v.into_iter().map(|(n, name, c, _)| (n, name, c)).collect();
+        assert_eq!(
+            ids,
+            [
+                (2, "hands".to_string(), "#1414c8".to_string()),
+                (5, "head".to_string(), "#c82828".to_string())
+            ]
+        );
+    }
+}

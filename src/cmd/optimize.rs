@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use clap::Args;
 
-use ovoid::input::read_svg_file;
+use ovoid::input::{ReadOptions, read_svg_file_with};
 use ovoid::optimize::{Improve, LayerStats, OptimizeOptions, PlotStats, optimize_sheet};
 use ovoid::output::files::{OutputFile, write_all};
 use ovoid::output::svg::{SvgOptions, sheet_to_string};
@@ -106,6 +106,10 @@ pub struct OptimizeArgs {
     /// Print pen-down / pen-up length, lifts, polylines and points, before and after (to stderr).
     #[arg(long)]
     pub stats: bool,
+    /// One layer per distinct stroke colour (as `vpype read --attr
+    /// stroke`) instead of one per top-level group.
+    #[arg(long)]
+    pub by_stroke: bool,
     #[command(flatten)]
     pub flags: OptimizeFlags,
 }
@@ -113,7 +117,18 @@ pub struct OptimizeArgs {
 /// Read the SVG at `path` as `optimize` and `preview` do: what it left out
 /// is said as warnings, and an SVG with nothing to draw is an error.
 pub fn read_svg_input(path: &Path, tolerance: f64) -> anyhow::Result<Sheet> {
-    let read = read_svg_file(path, tolerance)?;
+    read_svg_input_with(
+        path,
+        &ReadOptions {
+            tolerance,
+            by_stroke: false,
+        },
+    )
+}
+
+/// [`read_svg_input`] with `opts`.
+pub fn read_svg_input_with(path: &Path, opts: &ReadOptions) -> anyhow::Result<Sheet> {
+    let read = read_svg_file_with(path, opts)?;
     let file = path.display();
     for s in &read.skipped {
         let more = match s.count {
@@ -138,7 +153,13 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<()> {
     let opts = args.flags.options()?;
     let simplify = args.flags.simplify_tolerance;
     let flatten = if simplify > 0.0 { simplify } else { 0.01 };
-    let sheet = read_svg_input(&args.input, flatten)?;
+    let sheet = read_svg_input_with(
+        &args.input,
+        &ReadOptions {
+            tolerance: flatten,
+            by_stroke: args.by_stroke,
+        },
+    )?;
     let (out, stats) = optimize_sheet(&sheet, &opts);
     let text = sheet_to_string(&out, &SvgOptions::default());
     if args.stats {

@@ -2,4 +2,7 @@
 
 pub mod svg;
 
-pub use svg::{Skipped, SvgError, SvgRead, read_svg, read_svg_file, read_svg_str};
+pub use svg::{
+    ReadOptions, Skipped, SvgError, SvgRead, read_svg, read_svg_file, read_svg_file_with,
+    read_svg_str, read_svg_with,
+};

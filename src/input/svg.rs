@@ -2,10 +2,18 @@
 //!
 //! Lines, polylines, polygons, rectangles, circles, ellipses and paths are
 //! read as polylines (curves flattened to a tolerance in page mm); transforms
-//! and nested groups are applied. Every Inkscape layer (`<g
-//! inkscape:groupmode="layer">`) becomes a [`Layer`] named by its label, in
-//! document order; drawing outside any layer goes to a first layer named
-//! [`UNLAYERED`]. Units: the SVG's width and height (in mm, cm, in, pt, pc or
+//! and nested groups are applied. Layers are read the way vpype reads them:
+//! every top-level group (`<g>` directly in the `<svg>`, an Inkscape layer
+//! or not) becomes a [`Layer`] named by its `inkscape:label` (else its
+//! `id`), in document order, with what is nested inside it (sub-layers
+//! too); its number is the one in an `id` such as `layer3`, and its colour
+//! the stroke its paths are drawn with when the group sets one. Drawing
+//! outside any group goes to a first layer named [`UNLAYERED`]. A layer
+//! whose name starts with `%` is a documentation layer (AxiDraw's
+//! convention): it is not drawn, and said so. With
+//! [`ReadOptions::by_stroke`] the lines are regrouped instead into one
+//! layer per distinct stroke colour, in order of first appearance (as
+//! `vpype read --attr stroke` does). Units: the SVG's width and height (in mm, cm, in, pt, pc or
 //! px) give the paper; user units map through the `viewBox`, and absent
 //! that are CSS px at 96 dpi. Page coordinates have their origin at the
 //! lower-left, y up.
@@ -18,6 +26,7 @@ use resvg::usvg;
 use usvg::roxmltree;
 use usvg::tiny_skia_path::PathSegment;
 
+use crate::colour::Rgb;
 use crate::geom::Polyline;
 use crate::page::{Layer, Paper, Sheet};
 
@@ -85,9 +94,29 @@ pub struct SvgRead {
     pub skipped: Vec<Skipped>,
 }
 
+/// How to read an SVG.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReadOptions {
+    /// Curves are flattened to within this many mm.
+    pub tolerance: f64,
+    /// One layer per distinct stroke colour instead of per top-level group.
+    pub by_stroke: bool,
+}
+
 /// Reads the SVG file at `path`, flattening curves to within `tolerance` mm,
 /// and says what it left out.
 pub fn read_svg_file(path: &Path, tolerance: f64) -> Result<SvgRead, SvgError> {
+    read_svg_file_with(
+        path,
+        &ReadOptions {
+            tolerance,
+            by_stroke: false,
+        },
+    )
+}
+
+/// [`read_svg_file`] with `opts`.
+pub fn read_svg_file_with(path: &Path, opts: &ReadOptions) -> Result<SvgRead, SvgError> {
     let file = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| SvgError::Io {
         file: file.clone(),
@@ -97,7 +126,7 @@ pub fn read_svg_file(path: &Path, tolerance: f64) -> Result<SvgRead, SvgError> {
         file: file.clone(),
         message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
     })?;
-    read_svg(&text, tolerance, &file)
+    read_svg_with(&text, opts, &file)
 }
 
 /// Reads SVG `text` (named `file` in messages), flattening curves to within
@@ -110,6 +139,19 @@ pub fn read_svg_str(text: &str, tolerance: f64, file: &str) -> Result<Sheet, Svg
 /// `tolerance` mm, and says what it left out: text, images, path data
 /// that is not valid past some point, points that are not finite.
 pub fn read_svg(text: &str, tolerance: f64, file: &str) -> Result<SvgRead, SvgError> {
+    read_svg_with(
+        text,
+        &ReadOptions {
+            tolerance,
+            by_stroke: false,
+        },
+        file,
+    )
+}
+
+/// [`read_svg`] with `opts`.
+pub fn read_svg_with(text: &str, opts: &ReadOptions, file: &str) -> Result<SvgRead, SvgError> {
+    let tolerance = opts.tolerance;
     let xml_err = |e: roxmltree::Error| {
         let pos = e.pos();
         SvgError::Xml {
@@ -129,12 +171,21 @@ pub fn read_svg(text: &str, tolerance: f64, file: &str) -> Result<SvgRead, SvgEr
     let mut named = text.to_string();
     let mut inserts: Vec<(usize, String)> = Vec::new();
     let mut layers: Vec<(String, String)> = Vec::new(); // (id, label)
+    let mut numbers: Vec<Option<usize>> = Vec::new();
+    let mut stroked: Vec<bool> = Vec::new();
     let mut seen: HashMap<String, usize> = HashMap::new();
-    for node in doc.descendants().filter(|n| is_layer(n)) {
+    for node in doc.root_element().children().filter(|n| is_layer(n)) {
         let label = node
             .attribute((INKSCAPE_NS, "label"))
             .or_else(|| node.attribute("id"))
             .map_or_else(|| format!("layer {}", layers.len() + 1), str::to_string);
+        numbers.push(node.attribute("id").and_then(layer_number));
+        stroked.push(
+            node.attribute("stroke").is_some()
+                || node
+                    .attribute("style")
+                    .is_some_and(|s| s.split(';').any(|d| d.trim().starts_with("stroke:"))),
+        );
         let id = match node.attribute("id") {
             Some(id) if !seen.contains_key(id) => id.to_string(),
             _ => {
@@ -184,13 +235,46 @@ pub fn read_svg(text: &str, tolerance: f64, file: &str) -> Result<SvgRead, SvgEr
         });
     }
     let mut out = Vec::new();
-    let mut groups = reader.lines.into_iter();
-    let unlayered = groups.next().unwrap_or_default();
-    if layers.is_empty() || !unlayered.is_empty() {
-        out.push(Layer::new(UNLAYERED.to_string(), unlayered));
+    if opts.by_stroke {
+        out = by_stroke(reader.lines);
+    } else {
+        let mut groups = reader.lines.into_iter();
+        let unlayered = groups.next().unwrap_or_default();
+        if layers.is_empty() || !unlayered.is_empty() {
+            let lines = unlayered.into_iter().map(|(l, _)| l).collect();
+            out.push(Layer::new(UNLAYERED.to_string(), lines));
+        }
+        for (((_, label), lines), (number, stroked)) in layers
+            .into_iter()
+            .zip(groups)
+            .zip(numbers.into_iter().zip(stroked))
+        {
+            let colour = lines.iter().find_map(|(_, c)| *c).filter(|_| stroked);
+            let mut layer = Layer::new(label, lines.into_iter().map(|(l, _)| l).collect());
+            layer.colour = colour;
+            layer.number = number;
+            out.push(layer);
+        }
     }
-    for ((_, label), lines) in layers.into_iter().zip(groups) {
-        out.push(Layer::new(label, lines));
+    // Documentation layers are not drawn.
+    let mut docs = out
+        .iter()
+        .filter(|l| l.name.starts_with('%'))
+        .map(|l| format!("'{}'", l.name))
+        .peekable();
+    if docs.peek().is_some() {
+        let names: Vec<String> = docs.collect();
+        skipped.push(Skipped {
+            line: 1,
+            col: 1,
+            count: names.len(),
+            why: format!(
+                "layer(s) {} not drawn: a layer whose name starts with % is a documentation \
+                 layer",
+                names.join(", ")
+            ),
+        });
+        out.retain(|l| !l.name.starts_with('%'));
     }
     Ok(SvgRead {
         sheet: Sheet { paper, layers: out },
@@ -297,16 +381,53 @@ fn bad_path_data(d: &str) -> Option<(usize, &str)> {
     None
 }
 
+/// Whether `n` is a group: a layer when it stands directly in the `<svg>`.
 fn is_layer(n: &roxmltree::Node) -> bool {
-    n.is_element()
-        && n.tag_name().name() == "g"
-        && n.attribute((INKSCAPE_NS, "groupmode")) == Some("layer")
+    n.is_element() && n.tag_name().name() == "g"
+}
+
+/// The number of a layer id such as `layer3` (vpype's and Inkscape's
+/// spelling).
+fn layer_number(id: &str) -> Option<usize> {
+    id.strip_prefix("layer")
+        .filter(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+        .and_then(|d| d.parse().ok())
+        .filter(|&n| n >= 1)
+}
+
+/// The lines regrouped by stroke colour, one layer per colour in order of
+/// first appearance, named `N #rrggbb`; lines drawn without a colour
+/// stroke last, in a layer of their own.
+fn by_stroke(groups: Vec<Vec<(Polyline, Option<Rgb>)>>) -> Vec<Layer> {
+    let mut layers: Vec<Layer> = Vec::new();
+    let mut plain: Vec<Polyline> = Vec::new();
+    for (line, colour) in groups.into_iter().flatten() {
+        let Some(c) = colour else {
+            plain.push(line);
+            continue;
+        };
+        match layers.iter_mut().find(|l| l.colour == Some(c)) {
+            Some(l) => l.lines.push(line),
+            None => {
+                let n = layers.len() + 1;
+                let mut l = Layer::new(format!("{n} {c}"), vec![line]);
+                l.colour = Some(c);
+                l.number = Some(n);
+                layers.push(l);
+            }
+        }
+    }
+    if !plain.is_empty() {
+        layers.push(Layer::new("no stroke", plain));
+    }
+    layers
 }
 
 struct Reader {
     /// Layer id → index in `layers` (its lines are at index + 1).
     layer_of: HashMap<String, usize>,
-    lines: Vec<Vec<Polyline>>,
+    /// Each layer's lines, with their stroke colour.
+    lines: Vec<Vec<(Polyline, Option<Rgb>)>>,
     height: f64,
     tolerance: f64,
     /// Points left out for not being finite.
@@ -345,8 +466,13 @@ impl Reader {
                 h - (ky * x + sy * y + ty) * MM_PER_PX,
             )
         };
+        let colour = p.stroke().and_then(|s| match s.paint() {
+            usvg::Paint::Color(c) => Some(Rgb::new(c.red, c.green, c.blue)),
+            _ => None,
+        });
         let mut cur: Vec<DVec2> = Vec::new();
-        let out = &mut self.lines[layer];
+        let mut out: Vec<Polyline> = Vec::new();
+        let out = &mut out;
         let lost = &mut self.non_finite;
         let tol = self.tolerance;
         for seg in p.data().segments() {
@@ -396,6 +522,8 @@ impl Reader {
             }
         }
         finish(out, cur, false, lost);
+        let lines = std::mem::take(out);
+        self.lines[layer].extend(lines.into_iter().map(|l| (l, colour)));
     }
 }
 
@@ -445,6 +573,72 @@ mod tests {
         let l = &s.layers[0].lines[0];
         assert!(close(l.points[0], a), "{l:?}");
         assert!(close(l.points[1], b), "{l:?}");
+    }
+
+    const HEAD: &str = r#"<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" width="100mm" height="50mm" viewBox="0 0 100 50">"#;
+
+    #[test]
+    fn top_level_groups_are_layers_with_their_numbers_and_colours() {
+        let s = read(&format!(
+            r##"{HEAD}<g id="layer3" stroke="#c82828" inkscape:label="red">
+                 <line x1="1" y1="1" x2="2" y2="1"/>
+                 <g inkscape:groupmode="layer" inkscape:label="sub"><line x1="3" y1="1" x2="4" y2="1"/></g>
+               </g>
+               <g id="plain"><line x1="1" y1="2" x2="2" y2="2" stroke="black"/></g>
+               <g inkscape:groupmode="layer" inkscape:label="%notes"><line x1="1" y1="3" x2="2" y2="3" stroke="black"/></g>
+               </svg>"##
+        ));
+        let got: Vec<(&str, Option<Rgb>, Option<usize>, usize)> = s
+            .layers
+            .iter()
+            .map(|l| (l.name.as_str(), l.colour, l.number, l.lines.len()))
+            .collect();
+        // The sub-layer belongs to its top-level group; the `%` layer is
+        // not drawn; a group without a stroke of its own has no colour.
+        assert_eq!(
+            got,
+            [
+                ("red", Some(Rgb::new(200, 40, 40)), Some(3), 2),
+                ("plain", None, None, 1)
+            ]
+        );
+        let r = read_svg(
+            &format!(r#"{HEAD}<g inkscape:label="%doc"><line x1="1" y1="3" x2="2" y2="3" stroke="black"/></g><line x1="1" y1="3" x2="2" y2="3" stroke="black"/></svg>"#),
+            0.01,
+            "t.svg",
+        )
+        .unwrap();
+        assert!(
+            r.skipped.iter().any(|s| s.why.contains("'%doc' not drawn")),
+            "{:?}",
+            r.skipped
+        );
+    }
+
+    #[test]
+    fn by_stroke_makes_a_layer_per_colour_in_order_of_first_appearance() {
+        let text = format!(
+            r##"{HEAD}<g><line x1="1" y1="1" x2="2" y2="1" stroke="#1414c8"/><line x1="1" y1="2" x2="2" y2="2" stroke="red"/></g>
+               <g><line x1="1" y1="3" x2="2" y2="3" stroke="#1414c8"/><rect x="5" y="5" width="2" height="2" fill="black"/></g></svg>"##
+        );
+        let opts = ReadOptions {
+            tolerance: 0.01,
+            by_stroke: true,
+        };
+        let s = read_svg_with(&text, &opts, "t.svg").unwrap().sheet;
+        let got: Vec<(&str, Option<Rgb>, usize)> = s
+            .layers
+            .iter()
+            .map(|l| (l.name.as_str(), l.colour, l.lines.len()))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("1 #1414c8", Some(Rgb::new(20, 20, 200)), 2),
+                ("2 #ff0000", Some(Rgb::new(255, 0, 0)), 1),
+                ("no stroke", None, 1)
+            ]
+        );
     }
 
     #[test]

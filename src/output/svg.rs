@@ -135,6 +135,10 @@ fn layer_group(layer: &Layer, i: usize, h: f64, opts: &SvgOptions) -> Group {
         .set("stroke-width", fmt_mm(opts.stroke_width))
         .set("stroke-linecap", "round")
         .set("stroke-linejoin", "round");
+    if layer.colour.is_some() {
+        // As vpype writes a layer (Inkscape shows it).
+        g = g.set("style", "display:inline");
+    }
     for line in layer.lines.iter().filter(|l| l.points.len() > 1) {
         g = g.add(Path::new().set("d", path_data(line, h)));
     }
