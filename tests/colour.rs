@@ -1037,3 +1037,33 @@ fn optimize_keeps_layer_names_numbers_and_colours_and_leaves_out_documentation_l
         );
     }
 }
+
+#[test]
+fn the_bundled_colour_decks_draw_their_figures_in_several_pens() {
+    for (deck, colours) in [("wave_colour", 4), ("dog_colour", 3)] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("decks/{deck}.deck"));
+        let out = ovoid(&["check", path.to_str().unwrap()]);
+        assert!(out.status.success(), "{deck}: {}", text(&out.stderr));
+        assert_mentions(
+            &text(&out.stdout),
+            &[&format!("colours: {colours} (pens in order of first use)")],
+        );
+        // On a one-pen plotter, the first frame: a pause before each new
+        // colour.
+        let deck_ = ovoid::deck::parse_file(&path).unwrap();
+        let grbl = profile("grbl-servo");
+        let opts = RenderOptions {
+            frames: Some("1".parse().unwrap()),
+            ..RenderOptions::default()
+        };
+        let job = render::device_job(&deck_, &opts, &grbl, &JobOptions::default())
+            .unwrap()
+            .job;
+        let pauses = job
+            .commands
+            .iter()
+            .filter(|c| matches!(c.kind, CommandKind::ChangePen { .. }))
+            .count();
+        assert_eq!(pauses, colours - 1, "{deck}");
+    }
+}

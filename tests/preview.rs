@@ -177,6 +177,11 @@ fn dog_trot() {
 }
 
 #[test]
+fn dog_colour() {
+    check_reference("dog_colour");
+}
+
+#[test]
 fn jump() {
     check_reference("jump");
 }
@@ -191,10 +196,24 @@ fn wave() {
     check_reference("wave");
 }
 
+#[test]
+fn wave_colour() {
+    check_reference("wave_colour");
+}
+
 /// Every deck in `decks/` has a reference (and a test above); none is left out.
 #[test]
 fn every_bundled_deck_has_a_reference() {
-    let tested = ["all_actions", "bow", "dog_trot", "jump", "walk", "wave"];
+    let tested = [
+        "all_actions",
+        "bow",
+        "dog_colour",
+        "dog_trot",
+        "jump",
+        "walk",
+        "wave",
+        "wave_colour",
+    ];
     let decks: Vec<String> = decks()
         .iter()
         .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
