@@ -220,7 +220,8 @@ pub struct LayerStats {
 
 /// Optimizes every layer of `sheet` on its own (all of a layer's lines
 /// together, so a tiled sheet is optimized as a whole); layers keep their
-/// order and names.
+/// order and names. Colour layers (a pen each, drawn one after another)
+/// are planned in a chain: each from where the one before it ends.
 ///
 /// ```
 /// use glam::DVec2;
@@ -243,11 +244,26 @@ pub struct LayerStats {
 /// ```
 pub fn optimize_sheet(sheet: &Sheet, opts: &OptimizeOptions) -> (Sheet, Vec<LayerStats>) {
     let mut stats = Vec::with_capacity(sheet.layers.len());
+    let mut home = opts.home;
     let layers = sheet
         .layers
         .iter()
         .map(|layer| {
-            let o = optimize(layer.lines.clone(), opts);
+            let o = if layer.colour.is_some() {
+                let o = optimize(
+                    layer.lines.clone(),
+                    &OptimizeOptions {
+                        home,
+                        ..opts.clone()
+                    },
+                );
+                if let Some(end) = o.lines.last().and_then(|l| l.stroke_points().last()) {
+                    home = end;
+                }
+                o
+            } else {
+                optimize(layer.lines.clone(), opts)
+            };
             stats.push(LayerStats {
                 name: layer.name.clone(),
                 before: o.before,
@@ -282,6 +298,33 @@ mod tests {
         assert_eq!(o.lines.len(), 2);
         assert!(o.after.pen_up.is_finite() && o.before.pen_up.is_finite());
         assert_eq!(o.before.polylines, 2);
+    }
+
+    #[test]
+    fn colour_layers_are_planned_each_from_where_the_one_before_ends() {
+        let seg = |a: (f64, f64), b: (f64, f64)| Polyline::open(vec![v(a.0, a.1), v(b.0, b.1)]);
+        let coloured = |n: usize, lines| {
+            let mut l = Layer::new(format!("{n}"), lines);
+            l.colour = Some(crate::colour::Rgb::new(n as u8, 0, 0));
+            l.number = Some(n);
+            l
+        };
+        let sheet = Sheet {
+            paper: crate::page::Paper::new("a4", 210.0, 297.0),
+            layers: vec![
+                coloured(1, vec![seg((100.0, 100.0), (110.0, 100.0))]),
+                coloured(
+                    2,
+                    vec![
+                        seg((1.0, 1.0), (2.0, 1.0)),
+                        seg((111.0, 100.0), (120.0, 100.0)),
+                    ],
+                ),
+            ],
+        };
+        let (out, _) = optimize_sheet(&sheet, &OptimizeOptions::default());
+        // The second pen starts beside the first one's end, not at home.
+        assert_eq!(out.layers[1].lines[0].points[0], v(111.0, 100.0));
     }
 
     #[test]
