@@ -1067,3 +1067,76 @@ fn the_bundled_colour_decks_draw_their_figures_in_several_pens() {
         assert_eq!(pauses, colours - 1, "{deck}");
     }
 }
+
+#[test]
+fn a_two_pen_7470a_swaps_the_pen_in_its_last_stall_for_the_colours_past_its_stalls() {
+    let hp = profile("hp7470a");
+    let job = JobOptions {
+        swap_pens: true,
+        ..JobOptions::default()
+    };
+    let (fitted, out) = device_job(&hp, &job);
+    let want = device_lines(&hp, &fitted, &out.sheets[0]);
+    // Black in stall 1, red in stall 2; blue and then green swapped into
+    // stall 2, the pen stored (SP0) before each swap.
+    let changes: Vec<(u32, Rgb)> = out
+        .job
+        .commands
+        .iter()
+        .filter_map(|c| match c.kind {
+            CommandKind::ChangePen { pen, colour } => Some((pen, colour)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(changes, [(2, BLUE), (2, GREEN)]);
+    let text = String::from_utf8_lossy(out.job.stream_bytes()).into_owned();
+    let selects: Vec<&str> = text.split(';').filter(|i| i.starts_with("SP")).collect();
+    assert_eq!(selects, ["SP1", "SP2", "SP0", "SP2", "SP0", "SP2", "SP0"]);
+    // Each colour's lines drawn between the pauses, read back command by
+    // command.
+    let cuts: Vec<usize> = out
+        .job
+        .commands
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| matches!(c.kind, CommandKind::ChangePen { .. }))
+        .map(|(i, _)| i)
+        .chain([out.job.commands.len()])
+        .collect();
+    let mut before = 0;
+    let mut drawn: Vec<Vec<Vec<DVec2>>> = Vec::new();
+    for cut in cuts {
+        let bytes: Vec<u8> = out.job.commands[..cut]
+            .iter()
+            .flat_map(|c| out.job.command_bytes(c).to_vec())
+            .collect();
+        let r = ovoid::sim::simulate(&bytes, &hp);
+        assert_eq!(r.errors().count(), 0);
+        drawn.push(
+            r.record.strokes[before..]
+                .iter()
+                .map(|s| s.points.iter().map(|&p| p * hp.unit_mm).collect())
+                .collect(),
+        );
+        before = r.record.strokes.len();
+    }
+    // Before the first swap: black and red; then blue; then green.
+    let lines = |c: Rgb| want.iter().find(|(k, _)| *k == c).unwrap().1.clone();
+    let first: Vec<Vec<DVec2>> = lines(Rgb::BLACK).into_iter().chain(lines(RED)).collect();
+    same_ink(&drawn[0], &first, 0.05, "black and red");
+    same_ink(&drawn[1], &lines(BLUE), 0.05, "blue");
+    same_ink(&drawn[2], &lines(GREEN), 0.05, "green");
+    let report = ovoid::sim::simulate_job(
+        &out.job,
+        &hp,
+        &ovoid::sim::default_placement(&hp).paper.name,
+    )
+    .unwrap();
+    assert_eq!(report.record.operator_pen_changes, 2);
+    // Without --swap-pens the same job is refused (above); the prompt
+    // names the stall.
+    assert_eq!(
+        ovoid::link::pen_prompt(GREEN, Some(2)),
+        "put the #14a014 pen in stall 2"
+    );
+}

@@ -77,8 +77,15 @@ fn check(
                     exact.push(e);
                 }
             }
+            // A colour layer's pen: its number in order of first use, the
+            // colours past the stalls sharing the last (--swap-pens); an
+            // uncoloured layer's: the next pen (--pen-per-layer).
+            let pen = match layer.number {
+                Some(n) if layer.colour.is_some() => (n as u32).min(profile.pens),
+                _ => 1 + li as u32 % profile.pens,
+            };
             if !rounded.is_empty() {
-                expected.push((1 + li as u32 % profile.pens, rounded, exact));
+                expected.push((pen, rounded, exact));
             }
         }
     }
@@ -385,7 +392,17 @@ fn every_deck_round_trips_on_every_profile() {
             };
             let opts = render::fit_to_device(&opts, profile).unwrap();
             let sheets = render::compose(&frames, &opts).unwrap();
-            let job = write_job(&sheets, profile, &per_layer())
+            // Pens by colour for a coloured deck (swapped past the stalls),
+            // else a pen per layer.
+            let pens = if ovoid::script::has_colour(&deck.actions) {
+                JobOptions {
+                    swap_pens: true,
+                    ..JobOptions::default()
+                }
+            } else {
+                per_layer()
+            };
+            let job = write_job(&sheets, profile, &pens)
                 .unwrap_or_else(|e| panic!("{} on {}: {e}", path.display(), profile.name));
             let files = job.files();
             for (i, sheet) in sheets.iter().enumerate() {

@@ -33,7 +33,7 @@ pub fn next_step(err: &anyhow::Error) -> Option<&'static str> {
     match device {
         Some(DeviceError::NoPenLeft { .. }) => {
             return Some(
-                "draw fewer colours, use a plotter with more pens, or give colours a shared pen with --pens \"#c82828=1,…\"",
+                "--swap-pens pauses to swap pens in the last stall; or give colours a shared pen with --pens \"#c82828=1,…\"",
             );
         }
         Some(DeviceError::NoSuchPen { .. }) => {

@@ -121,6 +121,10 @@ pub struct PlotArgs {
     /// of first use.
     #[arg(long, value_name = "COLOUR=PEN,…")]
     pub pens: Option<PenMap>,
+    /// More colours than the plotter has pens: the colours past its stalls
+    /// share the last one, the job pausing for you to swap the pen in it.
+    #[arg(long)]
+    pub swap_pens: bool,
     /// The serial link.
     #[command(flatten)]
     pub link: LinkArgs,
@@ -134,6 +138,7 @@ pub fn run(args: &PlotArgs, quiet: bool) -> Result<()> {
         clip: args.clip,
         pen_per_layer: args.pen_per_layer,
         pens: args.pens.clone().unwrap_or_default(),
+        swap_pens: args.swap_pens,
     };
     let job = deck_job(&args.deck, &args.draw, &profile, &opts)?.job;
     run_link(&job, &profile, &args.link, &args.deck, quiet)

@@ -301,6 +301,7 @@ fn draw_sheets(
             clip: args.target.clip,
             pen_per_layer: args.target.pen_per_layer,
             pens: args.target.pens.clone().unwrap_or_default(),
+            swap_pens: args.target.swap_pens,
             ..JobOptions::default()
         };
         return plotted_images(sheets, profile, &job, style, each);

@@ -149,6 +149,10 @@ pub struct DeviceArgs {
     /// of first use.
     #[arg(long, value_name = "COLOUR=PEN,…")]
     pub pens: Option<PenMap>,
+    /// More colours than the plotter has pens: the colours past its stalls
+    /// share the last one, the job pausing for you to swap the pen in it.
+    #[arg(long)]
+    pub swap_pens: bool,
 }
 
 impl DeviceArgs {
@@ -158,6 +162,7 @@ impl DeviceArgs {
             clip: self.clip,
             pen_per_layer: self.pen_per_layer,
             pens: self.pens.clone().unwrap_or_default(),
+            swap_pens: self.swap_pens,
             ..JobOptions::default()
         }
     }

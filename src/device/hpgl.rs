@@ -41,7 +41,12 @@ impl std::ops::Sub for IVec2 {
 }
 
 /// Write the HP-GL job for sheets already mapped to `profile`.
-pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
+///
+/// A coloured layer whose stall holds another colour's pen (a one-pen
+/// plotter, or `swap` with more colours than stalls) is preceded by a
+/// pause for the operator to put its pen in ([`CommandKind::ChangePen`]),
+/// the pen up and parked first.
+pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile, swap: bool) -> Job {
     let mut w = Writer {
         job: Job::new(Protocol::Hpgl, profile.sheet_feeder),
         max: profile.serial.buffer_bytes,
@@ -53,8 +58,8 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
         pts: Vec::new(),
     };
     let mut stroke = 0u32;
-    // The colour in the holder of a one-pen plotter.
-    let mut holder: Option<crate::colour::Rgb> = None;
+    // The colour of the pen in each stall (index pen - 1), once known.
+    let mut stalls: Vec<Option<crate::colour::Rgb>> = vec![None; profile.pens as usize];
     for (si, sheet) in sheets.iter().enumerate() {
         if si > 0 {
             w.job.push(CommandKind::Sync, JOB_SYNC, None);
@@ -77,10 +82,14 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
             if layer.lines.is_empty() {
                 continue;
             }
-            if let Some(colour) = layer.colour.filter(|_| profile.pens == 1) {
-                // One stall: a new colour is the operator's pen change,
-                // the pen up (and parked) first.
-                if holder.is_some_and(|h| h != colour) {
+            let stall = (layer.pen as usize).checked_sub(1);
+            if let (Some(colour), Some(s)) = (
+                layer.colour.filter(|_| profile.pens == 1 || swap),
+                stall.filter(|&s| s < stalls.len()),
+            ) {
+                // A stall holding another colour's pen: the operator's pen
+                // change, the pen up (and parked) first.
+                if stalls[s].is_some_and(|h| h != colour) {
                     w.pen_up();
                     if let Some(k) = sheet.placement.paper.park {
                         w.set_mode(false, None);
@@ -90,6 +99,10 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
                         w.job.push(CommandKind::End, &b, None);
                         w.pos = None;
                     }
+                    // The pen back in its stall, where the operator swaps
+                    // it; it is selected again after.
+                    w.job.push(CommandKind::SelectPen(0), b"SP0;", None);
+                    pen = 0;
                     w.job.push(CommandKind::Sync, JOB_SYNC, None);
                     w.job.push(
                         CommandKind::ChangePen {
@@ -100,7 +113,7 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
                         None,
                     );
                 }
-                holder = Some(colour);
+                stalls[s] = Some(colour);
             }
             if layer.pen != pen {
                 w.pen_up();

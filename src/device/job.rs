@@ -103,6 +103,10 @@ pub struct JobOptions {
     /// For a coloured deck: which pen draws which colour (the colours it
     /// leaves out take free stalls in order of first use).
     pub pens: super::PenMap,
+    /// A carousel with fewer stalls than colours: the colours past them
+    /// share the last stall, the job pausing for the operator to swap the
+    /// pen in it (else such a job is refused).
+    pub swap_pens: bool,
 }
 
 impl Job {
@@ -258,7 +262,7 @@ pub fn write_job(
             return Err(DeviceError::PenPerLayerWithColours);
         }
         let order: Vec<_> = colours.iter().map(|&(_, c)| c).collect();
-        let pens = super::assign_pens(&order, &opts.pens, profile)?;
+        let pens = super::assign_pens(&order, &opts.pens, profile, opts.swap_pens)?;
         for layer in mapped.iter_mut().flat_map(|s| s.layers.iter_mut()) {
             if let Some(c) = layer.colour {
                 layer.pen = pens.iter().find(|&&(k, _)| k == c).map_or(1, |&(_, p)| p);
@@ -270,7 +274,7 @@ pub fn write_job(
         }
     }
     Ok(match profile.gcode() {
-        None => super::hpgl::write_hpgl(&mapped, profile),
+        None => super::hpgl::write_hpgl(&mapped, profile, opts.swap_pens),
         Some(gcode) => super::gcode::write_gcode(&mapped, profile, gcode, opts),
     })
 }

@@ -83,15 +83,18 @@ impl PenMap {
 
 /// The pen of each of `colours` (in order of first use) on `profile`: the
 /// map's pen, else the lowest stall the map does not use and no earlier
-/// colour took. On a device with one pen every colour gets pen 1.
+/// colour took. On a device with one pen every colour gets pen 1; with
+/// `swap`, a colour with no stall left gets the last stall, where the
+/// operator swaps pens ([`JobOptions::swap_pens`](super::JobOptions)).
 ///
 /// Errors, before anything is written: a map entry naming a pen the device
 /// does not have ([`DeviceError::NoSuchPen`]); a colour with no stall left
-/// ([`DeviceError::NoPenLeft`]).
+/// ([`DeviceError::NoPenLeft`]) without `swap`.
 pub fn assign_pens(
     colours: &[Rgb],
     map: &PenMap,
     profile: &DeviceProfile,
+    swap: bool,
 ) -> Result<Vec<(Rgb, u32)>, DeviceError> {
     let stalls = profile.pens;
     if let Some(&(colour, pen)) = map.entries.iter().find(|&&(_, p)| p > stalls) {
@@ -109,6 +112,10 @@ pub fn assign_pens(
             None if stalls == 1 => 1,
             None => {
                 let Some(free) = (1..=stalls).find(|p| !taken.contains(p)) else {
+                    if swap {
+                        out.push((colour, stalls));
+                        continue;
+                    }
                     return Err(DeviceError::NoPenLeft {
                         colour: colour.to_string(),
                         device: profile.model.clone(),
@@ -156,13 +163,13 @@ mod tests {
         let reg = DeviceRegistry::builtin().unwrap();
         let hp = reg.get("hp7475a").unwrap();
         let m: PenMap = "#1414c8=1".parse().unwrap();
-        let got = assign_pens(&[RED, BLUE, GREEN], &m, hp).unwrap();
+        let got = assign_pens(&[RED, BLUE, GREEN], &m, hp, false).unwrap();
         assert_eq!(got, [(RED, 2), (BLUE, 1), (GREEN, 3)]);
-        let got = assign_pens(&[RED, BLUE], &PenMap::default(), hp).unwrap();
+        let got = assign_pens(&[RED, BLUE], &PenMap::default(), hp, false).unwrap();
         assert_eq!(got, [(RED, 1), (BLUE, 2)]);
         // One pen: every colour on it.
         let grbl = reg.get("grbl-servo").unwrap();
-        let got = assign_pens(&[RED, BLUE, GREEN], &PenMap::default(), grbl).unwrap();
+        let got = assign_pens(&[RED, BLUE, GREEN], &PenMap::default(), grbl, false).unwrap();
         assert_eq!(got, [(RED, 1), (BLUE, 1), (GREEN, 1)]);
     }
 
@@ -171,11 +178,14 @@ mod tests {
         let reg = DeviceRegistry::builtin().unwrap();
         let hp = reg.get("hp7470a").unwrap();
         let m: PenMap = "#c82828=7".parse().unwrap();
-        let e = assign_pens(&[RED], &m, hp).unwrap_err().to_string();
+        let e = assign_pens(&[RED], &m, hp, false).unwrap_err().to_string();
         assert!(e.contains("#c82828=7") && e.contains("2 pens"), "{e}");
-        let e = assign_pens(&[RED, BLUE, GREEN], &PenMap::default(), hp)
+        let e = assign_pens(&[RED, BLUE, GREEN], &PenMap::default(), hp, false)
             .unwrap_err()
             .to_string();
         assert!(e.contains("#14a014") && e.contains("no pen left"), "{e}");
+        // Swapping: the colours past the stalls share the last one.
+        let got = assign_pens(&[RED, BLUE, GREEN], &PenMap::default(), hp, true).unwrap();
+        assert_eq!(got, [(RED, 1), (BLUE, 2), (GREEN, 2)]);
     }
 }

@@ -37,6 +37,6 @@ pub use resume::{Plan, plan_resume};
 pub use session::{Connected, Session, SessionOptions, profile_handshake};
 pub use stream::{
     CancelToken, JobRun, Operator, Progress, ProgressInfo, Silent, Stopped, StreamOptions,
-    StreamReport, stream_job,
+    StreamReport, pen_prompt, stream_job,
 };
 pub use transport::{Io, OpenOptions, open};

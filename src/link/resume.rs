@@ -98,13 +98,13 @@ pub fn plan_resume(job: &Job, from: usize) -> Plan {
 /// The colour of the pen a run from command `from` draws with when a pen
 /// change for the operator ([`CommandKind::ChangePen`]) came before it:
 /// that of the last such change (a run that starts at a change asks for
-/// its pen there).
-pub fn pen_due(job: &Job, from: usize) -> Option<crate::colour::Rgb> {
+/// its pen there), and the stall it went in.
+pub fn pen_due(job: &Job, from: usize) -> Option<(crate::colour::Rgb, u32)> {
     job.commands[..from.min(job.commands.len())]
         .iter()
         .rev()
         .find_map(|c| match c.kind {
-            CommandKind::ChangePen { colour, .. } => Some(colour),
+            CommandKind::ChangePen { colour, pen } => Some((colour, pen)),
             _ => None,
         })
 }

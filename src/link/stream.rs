@@ -240,6 +240,7 @@ pub fn stream_job(
         progress,
         writer: None,
         first_saved: 0,
+        profile_pens: profile.pens,
     };
     // The journal must be writable before anything moves; after that it is
     // written off the streaming path.
@@ -335,6 +336,8 @@ struct Sender<'a> {
     writer: Option<JournalWriter>,
     /// Strokes drawn in the journal written before the run.
     first_saved: u32,
+    /// The device's pen stalls (a pen change names the stall when > 1).
+    profile_pens: u32,
 }
 
 impl Sender<'_> {
@@ -432,8 +435,9 @@ impl Sender<'_> {
         let job = self.job;
         self.driver.start(self.io)?;
         // Resumed past a pen change: the pen of that colour must be in.
-        if let Some(colour) = super::resume::pen_due(job, plan.start) {
-            let ask = format!("{} (the job resumes with it)", pen_prompt(colour));
+        if let Some((colour, pen)) = super::resume::pen_due(job, plan.start) {
+            let stall = (self.profile_pens > 1).then_some(pen);
+            let ask = format!("{} (the job resumes with it)", pen_prompt(colour, stall));
             if !self.progress.pause(&ask) {
                 return Err(LinkError::Cancelled { immediate: false });
             }
@@ -477,10 +481,11 @@ impl Sender<'_> {
                     }
                 }
                 // The host asks for the pen itself: its `M0` is for files.
-                CommandKind::ChangePen { colour, .. } => {
+                CommandKind::ChangePen { colour, pen } => {
                     self.driver.sync(self.io, i + 1)?;
                     self.drain()?;
-                    if !self.progress.pause(&pen_prompt(colour)) {
+                    let stall = (self.profile_pens > 1).then_some(pen);
+                    if !self.progress.pause(&pen_prompt(colour, stall)) {
                         return Err(LinkError::Cancelled { immediate: false });
                     }
                 }
@@ -544,9 +549,13 @@ impl Sender<'_> {
     }
 }
 
-/// What the operator is asked at a pen change (the pen is up and parked).
-pub fn pen_prompt(colour: crate::colour::Rgb) -> String {
-    format!("put in the {colour} pen")
+/// What the operator is asked at a pen change (the pen is up and parked):
+/// on a carousel, which stall the pen goes in.
+pub fn pen_prompt(colour: crate::colour::Rgb, stall: Option<u32>) -> String {
+    match stall {
+        Some(s) => format!("put the {colour} pen in stall {s}"),
+        None => format!("put in the {colour} pen"),
+    }
 }
 
 /// Apply confirmed sync tags to the journal; returns whether anything
