@@ -11,7 +11,7 @@ use clap::{Args, ValueEnum};
 
 use super::devices::registry;
 use super::render::{DrawArgs, deck_job};
-use ovoid::device::{DeviceProfile, DeviceRegistry, Handshake, Job, JobOptions};
+use ovoid::device::{DeviceProfile, DeviceRegistry, Handshake, Job, JobOptions, PenMap};
 use ovoid::link::{
     CancelToken, Connected, HpglHandshake, Lookahead, Progress, ProgressInfo, Session,
     SessionOptions, profile_handshake,
@@ -118,6 +118,15 @@ pub struct PlotArgs {
     /// pen in the carousel instead of pen 1 throughout.
     #[arg(long)]
     pub pen_per_layer: bool,
+    /// For a deck with colour cards: which pen draws which colour, e.g.
+    /// "#c82828=2,#1414c8=3"; colours left out take the free pens in order
+    /// of first use.
+    #[arg(long, value_name = "COLOUR=PEN,…")]
+    pub pens: Option<PenMap>,
+    /// More colours than the plotter has pens: the colours past its stalls
+    /// share the last one, the job pausing for you to swap the pen in it.
+    #[arg(long)]
+    pub swap_pens: bool,
     /// The serial link.
     #[command(flatten)]
     pub link: LinkArgs,
@@ -130,7 +139,8 @@ pub fn run(args: &PlotArgs, quiet: bool) -> Result<()> {
         paper: args.device_paper.clone(),
         clip: args.clip,
         pen_per_layer: args.pen_per_layer,
-        ..JobOptions::default()
+        pens: args.pens.clone().unwrap_or_default(),
+        swap_pens: args.swap_pens,
     };
     let job = deck_job(&args.deck, &args.draw, &profile, &opts)?.job;
     run_link(&job, &profile, &args.link, &args.deck, quiet)

@@ -44,7 +44,12 @@ impl std::ops::Sub for IVec2 {
 }
 
 /// Write the HP-GL job for sheets already mapped to `profile`.
-pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
+///
+/// A coloured layer whose stall holds another colour's pen (a one-pen
+/// plotter, or `swap` with more colours than stalls) is preceded by a
+/// pause for the operator to put its pen in ([`CommandKind::ChangePen`]),
+/// the pen up and parked first.
+pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile, swap: bool) -> Job {
     let mut w = Writer {
         job: Job::new(Protocol::Hpgl, profile.sheet_feeder),
         max: instruction_cap(profile.serial.buffer_bytes),
@@ -56,6 +61,8 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
         pts: Vec::new(),
     };
     let mut stroke = 0u32;
+    // The colour of the pen in each stall (index pen - 1), once known.
+    let mut stalls: Vec<Option<crate::colour::Rgb>> = vec![None; profile.pens as usize];
     for (si, sheet) in sheets.iter().enumerate() {
         if si > 0 {
             w.job.push(CommandKind::Sync, JOB_SYNC, None);
@@ -77,6 +84,39 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile) -> Job {
         for layer in &sheet.layers {
             if layer.lines.is_empty() {
                 continue;
+            }
+            let stall = (layer.pen as usize).checked_sub(1);
+            if let (Some(colour), Some(s)) = (
+                layer.colour.filter(|_| profile.pens == 1 || swap),
+                stall.filter(|&s| s < stalls.len()),
+            ) {
+                // A stall holding another colour's pen: the operator's pen
+                // change, the pen up (and parked) first.
+                if stalls[s].is_some_and(|h| h != colour) {
+                    w.pen_up();
+                    if let Some(k) = sheet.placement.paper.park {
+                        w.set_mode(false, None);
+                        let mut b = b"PU".to_vec();
+                        push_pair(&mut b, IVec2::new(k[0] as i32, k[1] as i32));
+                        b.push(b';');
+                        w.job.push(CommandKind::End, &b, None);
+                        w.pos = None;
+                    }
+                    // The pen back in its stall, where the operator swaps
+                    // it; it is selected again after.
+                    w.job.push(CommandKind::SelectPen(0), b"SP0;", None);
+                    pen = 0;
+                    w.job.push(CommandKind::Sync, JOB_SYNC, None);
+                    w.job.push(
+                        CommandKind::ChangePen {
+                            pen: layer.pen,
+                            colour,
+                        },
+                        b"",
+                        None,
+                    );
+                }
+                stalls[s] = Some(colour);
             }
             if layer.pen != pen {
                 w.pen_up();

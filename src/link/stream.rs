@@ -275,8 +275,10 @@ pub fn stream_job(
     let Operator { progress, cancel } = operator;
     let t0 = Instant::now();
     let before = strokes_before(job);
+    // A pause's bytes (`M0`) are for files: the link does not send them.
     let total_bytes: u64 = job.commands[plan.start..]
         .iter()
+        .filter(|c| !matches!(c.kind, CommandKind::Pause | CommandKind::ChangePen { .. }))
         .map(|c| c.len as u64)
         .sum();
     let first_stroke = before[plan.start];
@@ -295,6 +297,7 @@ pub fn stream_job(
         writer: None,
         first_saved: 0,
         first_command: 0,
+        profile_pens: profile.pens,
     };
     // The journal must be writable before anything moves; after that it is
     // written off the streaming path.
@@ -395,6 +398,8 @@ struct Sender<'a> {
     /// before the run.
     first_saved: u32,
     first_command: usize,
+    /// The device's pen stalls (a pen change names the stall when > 1).
+    profile_pens: u32,
 }
 
 impl Sender<'_> {
@@ -513,6 +518,14 @@ impl Sender<'_> {
     fn run(&mut self, plan: &Plan, cancel: &CancelToken) -> Result<(), LinkError> {
         let job = self.job;
         self.driver.start(self.io)?;
+        // Resumed past a pen change: the pen of that colour must be in.
+        if let Some((colour, pen)) = super::resume::pen_due(job, plan.start) {
+            let stall = (self.profile_pens > 1).then_some(pen);
+            let ask = format!("{} (the job resumes with it)", pen_prompt(colour, stall));
+            if !self.progress.pause(&ask) {
+                return Err(LinkError::Cancelled { immediate: false });
+            }
+        }
         for p in &plan.preamble {
             self.driver.send(self.io, p)?;
         }
@@ -533,7 +546,10 @@ impl Sender<'_> {
             // lookahead below asks for one when it needs it. A sync confirms
             // all strokes before `stroke_start`.
             if i > plan.start
-                && !matches!(c.kind, CommandKind::Sync | CommandKind::Pause)
+                && !matches!(
+                    c.kind,
+                    CommandKind::Sync | CommandKind::Pause | CommandKind::ChangePen { .. }
+                )
                 && self.driver.offer_sync(self.io, stroke_start, boundary)?
             {
                 synced = stroke_start;
@@ -583,6 +599,15 @@ impl Sender<'_> {
                         .progress
                         .pause("change the paper (or pen), then continue")
                     {
+                        return Err(LinkError::Cancelled { immediate: false });
+                    }
+                }
+                // The host asks for the pen itself: its `M0` is for files.
+                CommandKind::ChangePen { colour, pen } => {
+                    self.driver.sync(self.io, i + 1)?;
+                    self.drain()?;
+                    let stall = (self.profile_pens > 1).then_some(pen);
+                    if !self.progress.pause(&pen_prompt(colour, stall)) {
                         return Err(LinkError::Cancelled { immediate: false });
                     }
                 }
@@ -643,6 +668,15 @@ impl Sender<'_> {
             }
         }
         Ok(())
+    }
+}
+
+/// What the operator is asked at a pen change (the pen is up and parked):
+/// on a carousel, which stall the pen goes in.
+pub fn pen_prompt(colour: crate::colour::Rgb, stall: Option<u32>) -> String {
+    match stall {
+        Some(s) => format!("put the {colour} pen in stall {s}"),
+        None => format!("put in the {colour} pen"),
     }
 }
 
