@@ -87,6 +87,7 @@ fn engine(c: &mut Criterion) {
         method: Method::Exact,
         sampling: Sampling::Tolerance(0.01),
         pretest: true,
+        creases: false,
     };
     let r = render(&ln, &opts).expect("ln scene draws");
     eprintln!(

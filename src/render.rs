@@ -116,6 +116,8 @@ pub enum Layout {
 pub struct RenderOptions {
     /// The hidden-line method.
     pub method: Method,
+    /// Draw the creases where ellipsoids interpenetrate (exact method only).
+    pub creases: bool,
     /// Points per outline.
     pub detail: Detail,
     /// Which frames to draw (all when `None`).
@@ -139,6 +141,7 @@ impl Default for RenderOptions {
     fn default() -> Self {
         Self {
             method: Method::default(),
+            creases: true,
             detail: Detail::default(),
             frames: None,
             paper: Paper::new("a4", 210.0, 297.0),
@@ -358,6 +361,7 @@ impl<'a> FrameStream<'a> {
             engine: EngineOptions {
                 method: opts.method,
                 sampling: Sampling::Points(64),
+                creases: opts.creases,
                 ..EngineOptions::default()
             },
             detail: opts.detail,

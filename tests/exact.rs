@@ -20,6 +20,8 @@ fn exact(sampling: Sampling) -> EngineOptions {
         method: Method::Exact,
         sampling,
         pretest: true,
+        // The outlines alone: the oracle here draws no creases.
+        creases: false,
     }
 }
 
@@ -88,6 +90,7 @@ fn a_far_ellipsoid_converges_to_the_1974_outline() {
                 method: Method::Report1974,
                 sampling: Sampling::Points(40_000),
                 pretest: true,
+                creases: false,
             },
         )
         .unwrap();

@@ -30,6 +30,8 @@ fn every_deck_matches_the_ray_casting_oracle() {
                 method: Method::Exact,
                 sampling: Sampling::Tolerance(0.1 * tol),
                 pretest: true,
+                // The outlines alone (tests/creases.rs checks the creases).
+                creases: false,
             };
             let r = render(&frame, &opts).expect("frame draws");
             if let Err(e) = oracle::compare(&r.drawing, &truth, tol) {

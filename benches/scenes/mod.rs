@@ -254,5 +254,6 @@ pub fn options(method: Method, pretest: bool) -> EngineOptions {
         method,
         sampling: Sampling::Points(P),
         pretest,
+        creases: false,
     }
 }

@@ -36,10 +36,12 @@ pub enum Format {
 /// Hidden-line methods.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {
-    /// Exact: true perspective outlines, visibility along the eye rays, and
-    /// each visible run ending exactly where it is cut.
+    /// Exact: true perspective outlines, visibility along the eye rays,
+    /// each visible run ending exactly where it is cut, and the creases where
+    /// ellipsoids interpenetrate (unless --no-creases).
     Exact,
-    /// The report's method: orthographic profile and z-parallel visibility test.
+    /// The report's method: orthographic profile and z-parallel visibility
+    /// test (it never draws creases).
     #[value(name = "1974")]
     Report1974,
 }
@@ -62,6 +64,10 @@ pub struct DrawArgs {
     /// Hidden-line method.
     #[arg(long, value_enum, default_value = "exact")]
     pub method: MethodArg,
+    /// Leave out the creases (the curves where ellipsoids interpenetrate,
+    /// drawn by the exact method; the 1974 method never draws them).
+    #[arg(long)]
+    pub no_creases: bool,
     /// Points on every outline (instead of --tolerance).
     #[arg(long, value_name = "N", conflicts_with = "tolerance", value_parser = clap::value_parser!(u32).range(3..=ovoid::hidden::MAX_POINTS as i64))]
     pub points: Option<u32>,
@@ -104,6 +110,7 @@ impl DrawArgs {
         }
         Ok(RenderOptions {
             method: self.method.into(),
+            creases: !self.no_creases,
             detail: match self.points {
                 Some(n) => Detail::Points(n as usize),
                 None => Detail::ToleranceMm(self.tolerance),
@@ -280,11 +287,13 @@ impl EngineTotal {
         self.frames += 1;
         self.time += f.elapsed;
         eprintln!(
-            "frame {}: {} ellipsoids, {} outline points, {} runs, {} tests, {} transitions, {:.3} ms",
+            "frame {}: {} ellipsoids, {} outline points, {} runs, {} crease runs ({} points), {} tests, {} transitions, {:.3} ms",
             f.frame.index,
             f.frame.ellipsoids.len(),
             s.points,
             s.runs,
+            s.creases,
+            s.crease_points,
             s.tests,
             s.transitions,
             f.elapsed.as_secs_f64() * 1e3

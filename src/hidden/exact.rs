@@ -31,12 +31,13 @@ use crate::script::Frame;
 
 use super::broadphase::{Aabb, overlapping_pairs};
 use super::cover::Cover;
+use super::crease::CreaseJob;
 use super::error::{HiddenError, degenerate_why};
 use super::options::{EngineOptions, Parallelism};
 use super::projective::{MapFailure, Mapped, map_ellipsoid};
 use super::reject::{Footprint, inside, separated};
 use super::transition::{Root, TrigPoly};
-use super::{Drawing, Rendered, Run, Stats};
+use super::{Drawing, Rendered, Run, RunKind, Stats};
 
 /// Where an outline whose visibility cannot change is tested (radians).
 const PROBE: f64 = 2.4;
@@ -44,9 +45,11 @@ const PROBE: f64 = 2.4;
 /// One mapped ellipsoid as an occluder: `(x − c)ᵀM(x − c) = 1` and its
 /// profile conic S.
 #[derive(Debug, Clone, Copy)]
-struct Occluder {
-    centre: DVec3,
-    m: DMat3,
+pub(crate) struct Occluder {
+    /// The image's centre c′.
+    pub centre: DVec3,
+    /// The image's matrix M′.
+    pub m: DMat3,
     s: DMat2,
     /// The image's farthest z′ (its nearest is kept with the candidates).
     back: f64,
@@ -72,7 +75,7 @@ impl Occluder {
     /// `D = B² − A·C`: hidden ⇔ `f < 0 ∨ (D > 0 ∧ A·d_z + B > 0)` — the
     /// report's "nearer root in front of the point", without the √.
     #[inline]
-    fn hides(&self, q: DVec3) -> bool {
+    pub fn hides(&self, q: DVec3) -> bool {
         let d = q - self.centre;
         let m = &self.m;
         let (m11, m12, m13) = (m.col(0).x, m.col(1).x, m.col(2).x);
@@ -697,6 +700,16 @@ fn render_ordered(
         // Back to the frame's order (an outline's runs stay in order).
         runs.sort_by_key(|r| r.ellipsoid);
     }
+    if opts.creases {
+        let creases = CreaseJob {
+            frame,
+            images: &images,
+            occ: &occ,
+            index: index.as_deref(),
+            sampling: opts.sampling,
+        };
+        runs.extend(creases.runs(parallelism, &mut stats)?);
+    }
     stats.runs = runs.len();
     Ok(Rendered {
         drawing: Drawing { runs },
@@ -814,6 +827,7 @@ impl Job<'_> {
                 runs.push(Run {
                     ellipsoid: own,
                     line: Polyline::closed(pts),
+                    kind: RunKind::Outline,
                 });
             }
             Visibility::Arcs(arcs) => {
@@ -828,6 +842,7 @@ impl Job<'_> {
                     runs.push(Run {
                         ellipsoid: own,
                         line: Polyline::open(pts),
+                        kind: RunKind::Outline,
                     });
                 }
                 stats.hidden_points += p.saturating_sub(drawn);
@@ -944,7 +959,14 @@ mod tests {
         let (a, b) = (&plain.drawing.runs, &ordered.drawing.runs);
         assert!(a.len() > 100, "{} runs", a.len());
         assert_eq!(a.len(), b.len());
-        assert!(a.windows(2).all(|w| w[0].ellipsoid <= w[1].ellipsoid));
+        // Outlines first, in the frame's order; then the creases, by pair.
+        let outlines: Vec<&Run> = a.iter().filter(|r| !r.is_crease()).collect();
+        assert!(
+            outlines
+                .windows(2)
+                .all(|w| w[0].ellipsoid <= w[1].ellipsoid)
+        );
+        assert!(a.iter().skip(outlines.len()).all(Run::is_crease));
         for (ra, rb) in a.iter().zip(b) {
             assert_eq!(ra.ellipsoid, rb.ellipsoid);
             assert_eq!(ra.line.points.len(), rb.line.points.len());

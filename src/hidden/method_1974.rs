@@ -31,7 +31,7 @@ use super::error::{HiddenError, degenerate_why};
 use super::options::EngineOptions;
 use super::profile::{profile_polygon, profile_semi_major};
 use super::runs::{indices, stretches};
-use super::{Drawing, Rendered, Run, Stats, bound, pretest};
+use super::{Drawing, Rendered, Run, RunKind, Stats, bound, pretest};
 
 /// One ellipsoid's quadric, ready for the per-point test.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -145,7 +145,11 @@ pub fn render(frame: &Frame, opts: &EngineOptions) -> Result<Rendered, HiddenErr
                 }
                 super::runs::Stretch::Open { .. } => Polyline::open(pts),
             };
-            runs.push(Run { ellipsoid: i, line });
+            runs.push(Run {
+                ellipsoid: i,
+                line,
+                kind: RunKind::Outline,
+            });
         }
     }
     stats.runs = runs.len();

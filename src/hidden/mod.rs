@@ -10,6 +10,7 @@ pub(crate) mod atan;
 pub(crate) mod bound;
 pub(crate) mod broadphase;
 pub(crate) mod cover;
+pub(crate) mod crease;
 pub(crate) mod error;
 pub mod exact;
 pub(crate) mod ferrari;
@@ -32,14 +33,39 @@ pub use options::{
 };
 pub use profile::profile_polygon;
 
-/// A maximal visible stretch of one ellipsoid's outline, on the picture
-/// plane (model units, y up). A wholly visible outline is one closed run.
+/// A maximal visible stretch of one ellipsoid's outline, or of a crease
+/// where two ellipsoids meet, on the picture plane (model units, y up). A
+/// wholly visible outline or crease loop is one closed run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
-    /// The ellipsoid whose outline this is (0-based, definition order).
+    /// The ellipsoid whose outline this is (0-based, definition order); for
+    /// a crease, the first of its two ellipsoids in definition order.
     pub ellipsoid: usize,
     /// The points, in picture-plane coordinates p = ((x − d_x)·d_z/z, (y − d_y)·d_z/z).
     pub line: Polyline,
+    /// An outline or a crease.
+    pub kind: RunKind,
+}
+
+/// What a [`Run`] is a stretch of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RunKind {
+    /// The outline of [`Run::ellipsoid`].
+    #[default]
+    Outline,
+    /// The crease where [`Run::ellipsoid`] meets a later ellipsoid.
+    Crease {
+        /// The other ellipsoid (0-based, definition order; after
+        /// [`Run::ellipsoid`]).
+        with: usize,
+    },
+}
+
+impl Run {
+    /// Whether this run is part of a crease.
+    pub fn is_crease(&self) -> bool {
+        matches!(self.kind, RunKind::Crease { .. })
+    }
 }
 
 /// The visible runs of one frame.
@@ -72,6 +98,14 @@ pub struct Stats {
     pub transitions: usize,
     /// Evaluations of the transition polynomials (exact method).
     pub evaluations: usize,
+    /// Crease runs drawn (included in `runs`; exact method with creases).
+    pub creases: usize,
+    /// Points of the crease runs.
+    pub crease_points: usize,
+    /// Pairs of ellipsoids examined for a crease.
+    pub crease_pairs: usize,
+    /// Crease loops traced (visible or not).
+    pub crease_loops: usize,
 }
 
 /// One frame drawn: the visible runs, any warnings, and counts.

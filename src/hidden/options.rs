@@ -138,6 +138,9 @@ pub struct EngineOptions {
     /// Run the report's bounding-circle pretest (`false`: test every point
     /// against every other ellipsoid, the report's brute force).
     pub pretest: bool,
+    /// Draw the creases where ellipsoids interpenetrate (exact method
+    /// only; the 1974 method never draws them).
+    pub creases: bool,
 }
 
 impl Default for EngineOptions {
@@ -146,6 +149,7 @@ impl Default for EngineOptions {
             method: Method::default(),
             sampling: Sampling::Points(64),
             pretest: true,
+            creases: true,
         }
     }
 }

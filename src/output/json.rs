@@ -4,13 +4,15 @@
 //! {"frames":[{"index":1,"card":"FILE:LINE","eye":[dx,dy,0],"focal":dz,
 //!   "ellipsoids":[{"name":"…","centre":[x,y,z],"axes":[v1,v2,v3],
 //!                  "rotation":[[r11,r12,r13],[r21,r22,r23],[r31,r32,r33]]}],
-//!   "polylines":[[[px,py],…],…]}]}
+//!   "polylines":[[[px,py],…],…],"creases":[[[px,py],…],…]}]}
 //! ```
 //!
 //! `rotation` is the report's R (a point x is on the surface when
 //! `(x−u)ᵀRᵀVR(x−u) = 1`), row by row. The polylines are the visible runs on
 //! the picture plane, p = ((x−d_x)·d_z/z, (y−d_y)·d_z/z), before any page
-//! mapping; a closed run repeats its first point at the end.
+//! mapping; a closed run repeats its first point at the end. The creases
+//! (visible runs of the curves where two ellipsoids meet) are listed apart,
+//! in the same coordinates; `polylines` holds the outlines.
 
 use serde::Serialize;
 
@@ -30,6 +32,7 @@ struct FrameDump<'a> {
     focal: f64,
     ellipsoids: Vec<EllipsoidDump<'a>>,
     polylines: Vec<Vec<[f64; 2]>>,
+    creases: Vec<Vec<[f64; 2]>>,
 }
 
 #[derive(Serialize)]
@@ -68,11 +71,8 @@ pub fn frames_to_string<'a>(frames: impl IntoIterator<Item = (&'a Frame, &'a Dra
                         }
                     })
                     .collect(),
-                polylines: drawing
-                    .runs
-                    .iter()
-                    .map(|run| run.line.stroke_points().map(|p| p.to_array()).collect())
-                    .collect(),
+                polylines: lines(drawing, false),
+                creases: lines(drawing, true),
             })
             .collect(),
     };
@@ -81,6 +81,16 @@ pub fn frames_to_string<'a>(frames: impl IntoIterator<Item = (&'a Frame, &'a Dra
     let mut s = serde_json::to_string(&dump).unwrap_or_default();
     s.push('\n');
     s
+}
+
+/// The stroke points of the drawing's outline runs, or of its crease runs.
+fn lines(drawing: &Drawing, creases: bool) -> Vec<Vec<[f64; 2]>> {
+    drawing
+        .runs
+        .iter()
+        .filter(|run| run.is_crease() == creases)
+        .map(|run| run.line.stroke_points().map(|p| p.to_array()).collect())
+        .collect()
 }
 
 #[cfg(test)]
@@ -93,7 +103,7 @@ mod tests {
     use crate::deck::Span;
     use crate::figure::Ellipsoid;
     use crate::geom::Polyline;
-    use crate::hidden::Run;
+    use crate::hidden::{Run, RunKind};
 
     #[test]
     fn dump_matches_the_schema() {
@@ -114,10 +124,18 @@ mod tests {
             }],
         };
         let drawing = Drawing {
-            runs: vec![Run {
-                ellipsoid: 0,
-                line: Polyline::closed(vec![DVec2::ZERO, DVec2::X, DVec2::Y]),
-            }],
+            runs: vec![
+                Run {
+                    ellipsoid: 0,
+                    line: Polyline::closed(vec![DVec2::ZERO, DVec2::X, DVec2::Y]),
+                    kind: RunKind::Outline,
+                },
+                Run {
+                    ellipsoid: 0,
+                    line: Polyline::open(vec![DVec2::Y, DVec2::ONE]),
+                    kind: RunKind::Crease { with: 1 },
+                },
+            ],
         };
         let text = frames_to_string([(&frame, &drawing)]);
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -125,7 +143,8 @@ mod tests {
             "index":1,"card":"walk.deck:12","eye":[1.0,2.0,0.0],"focal":3.0,
             "ellipsoids":[{"name":"head","centre":[0.0,1.0,2.0],"axes":[1.0,2.0,3.0],
                 "rotation":[[0.0,1.0,0.0],[-1.0,0.0,0.0],[0.0,0.0,1.0]]}],
-            "polylines":[[[0.0,0.0],[1.0,0.0],[0.0,1.0],[0.0,0.0]]]}]});
+            "polylines":[[[0.0,0.0],[1.0,0.0],[0.0,1.0],[0.0,0.0]]],
+            "creases":[[[0.0,1.0],[1.0,1.0]]]}]});
         assert_eq!(v, expected);
         // Keys come in the documented order.
         let idx = |k: &str| text.find(k).unwrap();
@@ -133,6 +152,7 @@ mod tests {
         assert!(
             idx("\"focal\"") < idx("\"ellipsoids\"")
                 && idx("\"ellipsoids\"") < idx("\"polylines\"")
+                && idx("\"polylines\"") < idx("\"creases\"")
         );
     }
 }

@@ -1,0 +1,333 @@
+//! Creases: the visible parts of the curves where two ellipsoids
+//! interpenetrate (the exact engine, on unless `creases` is off).
+//!
+//! Everything happens in map space (`hidden::projective`), where every
+//! ellipsoid is again an ellipsoid, eye rays are z′-parallel lines and the
+//! picture-plane point is `d_z·(x′, y′)`; the map sends the curve where two
+//! ellipsoids meet to the curve where their images meet.
+//!
+//! 1. Pairs: outline boxes that overlap (`hidden::broadphase`), depth ranges
+//!    that overlap, and no separating plane across the centres.
+//! 2. In the first ellipsoid's frame (it the unit sphere) the critical
+//!    points of the second's equation on the sphere tell whether the
+//!    surfaces cross at all (the least and greatest values are among them)
+//!    and give a point on every loop ([`seeds`]).
+//! 3. Each loop is traced with points placed by the outlines' chord
+//!    tolerance on the page ([`trace`]).
+//! 4. A point is drawn when the eye ray reaches it before entering any
+//!    ellipsoid: it faces the eye on both its own surfaces (`∇F·e_z′ < 0`)
+//!    and no third ellipsoid hides it (the outlines' own test). Each visible
+//!    run ends where visibility changes, found by bisection along the curve
+//!    (each trial point Newton-projected back onto both surfaces) to
+//!    rounding — on the cutting outline, a third ellipsoid's or one of the
+//!    pair's own.
+
+pub(crate) mod seeds;
+pub(crate) mod trace;
+
+use glam::{DVec2, DVec3};
+
+use crate::geom::Polyline;
+use crate::script::Frame;
+
+use super::broadphase::{Aabb, overlapping_pairs};
+use super::exact::Occluder;
+use super::options::{Parallelism, Sampling};
+use super::projective::Mapped;
+use super::runs::{Stretch, indices, stretches};
+use super::{HiddenError, Run, RunKind, Stats};
+
+use trace::Pair;
+
+/// The most loops taken from one pair (two ellipsoids meet in two at most;
+/// the rest is a guard).
+const MAX_LOOPS: usize = 4;
+/// F at a critical point closer to 0 than this is a touching point.
+const TOUCH: f64 = 1e-12;
+/// Bisection steps for a visibility change along a chord.
+const BISECT: usize = 64;
+
+/// What the crease work of a frame is given (map-space ellipsoids in the
+/// engine's work order).
+pub(crate) struct CreaseJob<'a> {
+    /// The frame (for errors and the picture scale).
+    pub frame: &'a Frame,
+    /// The mapped ellipsoids.
+    pub images: &'a [Mapped],
+    /// The same as occluders.
+    pub occ: &'a [Occluder],
+    /// The frame's index of each, when not in its order.
+    pub index: Option<&'a [u32]>,
+    /// Points per outline or tolerance.
+    pub sampling: Sampling,
+}
+
+impl CreaseJob<'_> {
+    fn own(&self, i: usize) -> usize {
+        self.index.map_or(i, |ix| ix[i] as usize)
+    }
+
+    /// The visible crease runs of the frame, pairs in deck order, each run
+    /// carrying the first of its two ellipsoids (deck order).
+    pub fn runs(
+        &self,
+        parallelism: Parallelism,
+        stats: &mut Stats,
+    ) -> Result<Vec<Run>, HiddenError> {
+        let n = self.images.len();
+        let boxes: Vec<Aabb> = self.images.iter().map(Mapped::outline_box).collect();
+        let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        overlapping_pairs(&boxes, |i, j| {
+            neighbours[i].push(j as u32);
+            neighbours[j].push(i as u32);
+            let (a, b) = (&self.images[i], &self.images[j]);
+            if a.z_front() <= b.z_back() && b.z_front() <= a.z_back() && !apart(a, b) {
+                // The first in deck order is the pair's first.
+                if self.own(i) < self.own(j) {
+                    pairs.push((i, j));
+                } else {
+                    pairs.push((j, i));
+                }
+            }
+        });
+        for list in &mut neighbours {
+            list.sort_unstable_by(|&x, &y| {
+                self.images[x as usize]
+                    .z_front()
+                    .total_cmp(&self.images[y as usize].z_front())
+            });
+        }
+        pairs.sort_unstable_by_key(|&(a, b)| (self.own(a), self.own(b)));
+        stats.crease_pairs += pairs.len();
+        let one = |&(a, b): &(usize, usize)| -> Result<(Vec<Run>, usize), HiddenError> {
+            let mut out = Vec::new();
+            let loops = self.pair(a, b, &neighbours[a], &mut out)?;
+            Ok((out, loops))
+        };
+        let parts: Vec<Result<(Vec<Run>, usize), HiddenError>> = match parallelism {
+            Parallelism::Serial => pairs.iter().map(one).collect(),
+            Parallelism::Rayon => {
+                use rayon::prelude::*;
+                pairs.par_iter().with_min_len(16).map(one).collect()
+            }
+        };
+        let mut runs = Vec::new();
+        for part in parts {
+            let (out, loops) = part?;
+            stats.crease_loops += loops;
+            runs.extend(out);
+        }
+        stats.creases += runs.len();
+        stats.crease_points += runs.iter().map(|r| r.line.points.len()).sum::<usize>();
+        Ok(runs)
+    }
+
+    /// The chord tolerance on the page for the pair's crease: the
+    /// tolerance itself, or for p points per outline the chord error of
+    /// the smaller outline's polygon, `β(1 − cos(π/p))`.
+    fn tolerance(&self, a: usize, b: usize) -> Result<f64, HiddenError> {
+        let dz = self.frame.view.z.abs();
+        let beta = |i: usize| self.images[i].conic.semi_axes().0 * dz;
+        let small = beta(a).min(beta(b));
+        let eps = match self.sampling {
+            Sampling::Tolerance(e) => e,
+            Sampling::Points(_) => {
+                let p = self.sampling.points_in(self.frame, small)?;
+                small * (1.0 - (std::f64::consts::PI / p as f64).cos())
+            }
+        };
+        if !(eps > 0.0 && eps.is_finite()) {
+            return Err(HiddenError::BadSampling {
+                card: self.frame.card.clone(),
+                frame: self.frame.index,
+                sampling: self.sampling.to_string(),
+            });
+        }
+        // Far below any pen, and never so fine that a loop needs more
+        // points than an outline may have.
+        Ok(eps.max(small * 1e-9))
+    }
+
+    /// The visible runs of the crease of ellipsoids `a` (the first) and
+    /// `b`, pushed onto `out`; returns the loops traced.
+    fn pair(
+        &self,
+        a: usize,
+        b: usize,
+        neighbours: &[u32],
+        out: &mut Vec<Run>,
+    ) -> Result<usize, HiddenError> {
+        let (ia, ib) = (&self.images[a], &self.images[b]);
+        let dz = self.frame.view.z;
+        let Some(pair) = Pair::new(ia.centre, &ia.matrix, ib.centre, &ib.matrix, dz) else {
+            return Ok(0);
+        };
+        let loops = loops_of(&pair, self.tolerance(a, b)?);
+        for pts in &loops {
+            let qs: Vec<DVec3> = pts.iter().map(|&y| pair.map(y)).collect();
+            // The third ellipsoids that may hide part of this loop: near
+            // enough in the picture and in front of its farthest point.
+            let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+            let mut zmax = f64::NEG_INFINITY;
+            for q in &qs {
+                lo = lo.min(q.truncate());
+                hi = hi.max(q.truncate());
+                zmax = zmax.max(q.z);
+            }
+            let others: Vec<usize> = neighbours
+                .iter()
+                .map(|&k| k as usize)
+                .filter(|&k| k != b && k != a)
+                .filter(|&k| {
+                    let img = &self.images[k];
+                    let (blo, bhi) = img.outline_box();
+                    img.z_front() < zmax
+                        && blo.x <= hi.x
+                        && lo.x <= bhi.x
+                        && blo.y <= hi.y
+                        && lo.y <= bhi.y
+                })
+                .collect();
+            let vis = Visible {
+                occ: self.occ,
+                a,
+                b,
+                others: &others,
+            };
+            let flags: Vec<bool> = qs.iter().map(|&q| vis.at(q)).collect();
+            let first = self.own(a);
+            let with = self.own(b);
+            let page = |y: DVec3| pair.page(y);
+            let mut push = |points: Vec<DVec2>, closed: bool| {
+                if points.len() >= 2 && points.iter().all(|p| p.is_finite()) {
+                    out.push(Run {
+                        ellipsoid: first,
+                        line: if closed {
+                            Polyline::closed(points)
+                        } else {
+                            Polyline::open(points)
+                        },
+                        kind: RunKind::Crease { with },
+                    });
+                }
+            };
+            let n = pts.len();
+            for stretch in stretches(&flags) {
+                match stretch {
+                    Stretch::Whole => push(pts.iter().map(|&y| page(y)).collect(), true),
+                    Stretch::Open { start, len } => {
+                        let before = (start + n - 1) % n;
+                        let last = (start + len - 1) % n;
+                        let after = (last + 1) % n;
+                        let mut line = Vec::with_capacity(len + 2);
+                        line.push(page(cut(&pair, &vis, pts[before], pts[start])));
+                        line.extend(indices(stretch, n).map(|k| page(pts[k])));
+                        line.push(page(cut(&pair, &vis, pts[after], pts[last])));
+                        push(line, false);
+                    }
+                }
+            }
+        }
+        Ok(loops.len())
+    }
+}
+
+/// Whether two mapped ellipsoids are certainly apart: the plane across the
+/// line of their centres separates them (each one's reach along it, the
+/// support function `√(eᵀM⁻¹e)`, falls short).
+fn apart(a: &Mapped, b: &Mapped) -> bool {
+    let e = b.centre - a.centre;
+    let reach = |m: &Mapped| e.dot(m.inverse * e).max(0.0).sqrt();
+    e.length_squared() > (reach(a) + reach(b)) * (1.0 + 1e-9)
+}
+
+/// The loops of the pair's curve (points in A's frame), each traced to the
+/// page tolerance `eps`. None when the surfaces do not cross (apart, one
+/// inside the other, the same, or touching).
+pub(crate) fn loops_of(pair: &Pair, eps: f64) -> Vec<Vec<DVec3>> {
+    let cps = seeds::critical_points(&pair.n, pair.b);
+    let vals: Vec<f64> = cps.iter().map(|&y| pair.f(y)).collect();
+    let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mut loops: Vec<Vec<DVec3>> = Vec::new();
+    if !(lo < -TOUCH && hi > TOUCH) {
+        return loops;
+    }
+    let mut seeds_found = Vec::new();
+    for (&c, &v) in cps.iter().zip(&vals) {
+        if v.abs() <= TOUCH {
+            continue;
+        }
+        let (d1, d2) = seeds::tangents(c);
+        seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut seeds_found);
+        seeds::circle_crossings(&pair.n, pair.b, c, d2, &mut seeds_found);
+    }
+    for seed in seeds_found {
+        if loops.len() >= MAX_LOOPS {
+            break;
+        }
+        // Polished onto the sphere and B (the roots are to rounding
+        // already; this makes them so for the tracer's tests too).
+        let Some(t) = pair.tangent(seed) else {
+            continue;
+        };
+        let Some(seed) = pair.project(seed, t, 1e-3) else {
+            continue;
+        };
+        if loops.iter().any(|l| pair.on_loop(l, seed)) {
+            continue;
+        }
+        if let Some(l) = pair.trace(seed, eps) {
+            loops.push(l);
+        }
+    }
+    loops
+}
+
+/// The visibility of a crease point of ellipsoids a and b.
+struct Visible<'a> {
+    occ: &'a [Occluder],
+    a: usize,
+    b: usize,
+    others: &'a [usize],
+}
+
+impl Visible<'_> {
+    /// Whether the eye ray reaches map-space point `q` (on both surfaces)
+    /// before entering any ellipsoid: it faces the eye on a and on b, and
+    /// no other ellipsoid hides it.
+    fn at(&self, q: DVec3) -> bool {
+        let faces = |i: usize| {
+            let o = &self.occ[i];
+            (o.m * (q - o.centre)).z <= 0.0
+        };
+        faces(self.a) && faces(self.b) && !self.others.iter().any(|&k| self.occ[k].hides(q))
+    }
+}
+
+/// The point where visibility changes on the curve between the traced
+/// points `from` (on the other side) and `to` (visible): bisection along
+/// the chord, each trial point projected onto the curve.
+fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
+    let (mut lo, mut hi) = (0.0, 1.0); // lo: not visible, hi: visible
+    let mut best = to;
+    for _ in 0..BISECT {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        match pair.on_chord(from, to, mid) {
+            Some(y) => {
+                if vis.at(pair.map(y)) {
+                    hi = mid;
+                    best = y;
+                } else {
+                    lo = mid;
+                }
+            }
+            None => break,
+        }
+    }
+    best
+}
