@@ -10,6 +10,7 @@ mod util;
 mod actions;
 mod cli;
 mod cohen;
+mod creases;
 mod deck_errors;
 mod deck_parse;
 mod device_cli;

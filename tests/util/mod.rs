@@ -4,6 +4,7 @@
 
 pub mod bin;
 pub mod cards;
+pub mod crease_oracle;
 pub mod decks;
 pub mod link;
 pub mod numbers;

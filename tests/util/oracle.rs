@@ -218,10 +218,14 @@ impl PointGrid {
     }
 }
 
-/// The engine's ink of ellipsoid `i`, resampled every `step`.
+/// The engine's ink of ellipsoid `i`'s outline, resampled every `step`.
 pub fn ink(drawing: &Drawing, i: usize, step: f64) -> Vec<DVec2> {
     let mut out = Vec::new();
-    for run in drawing.runs.iter().filter(|r| r.ellipsoid == i) {
+    for run in drawing
+        .runs
+        .iter()
+        .filter(|r| r.ellipsoid == i && !r.is_crease())
+    {
         let pts: Vec<DVec2> = run.line.stroke_points().collect();
         if pts.len() == 1 {
             out.push(pts[0]);
@@ -257,7 +261,11 @@ pub fn compare(drawing: &Drawing, truth: &Truth, tol: f64) -> Result<(), String>
                 visible.insert(q);
             }
         }
-        for run in drawing.runs.iter().filter(|r| r.ellipsoid == i) {
+        for run in drawing
+            .runs
+            .iter()
+            .filter(|r| r.ellipsoid == i && !r.is_crease())
+        {
             for &q in &run.line.points {
                 if truth.visible_at(i, q) {
                     visible.insert(q);

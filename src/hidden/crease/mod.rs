@@ -164,7 +164,12 @@ impl CreaseJob<'_> {
             return Ok(0);
         };
         let loops = loops_of(&pair, self.tolerance(a, b)?);
+        let facing = [
+            Facing::of(&pair, &self.occ[a]),
+            Facing::of(&pair, &self.occ[b]),
+        ];
         for pts in &loops {
+            let pts = &refine(&pair, pts, &facing);
             let qs: Vec<DVec3> = pts.iter().map(|&y| pair.map(y)).collect();
             // The third ellipsoids that may hide part of this loop: near
             // enough in the picture and in front of its farthest point.
@@ -195,7 +200,8 @@ impl CreaseJob<'_> {
                 b,
                 others: &others,
             };
-            let flags: Vec<bool> = qs.iter().map(|&q| vis.at(q)).collect();
+            let masks: Vec<u64> = qs.iter().map(|&q| vis.mask(q)).collect();
+            let (pts, flags) = &windows(&pair, &vis, pts, &masks);
             let first = self.own(a);
             let with = self.own(b);
             let page = |y: DVec3| pair.page(y);
@@ -213,7 +219,7 @@ impl CreaseJob<'_> {
                 }
             };
             let n = pts.len();
-            for stretch in stretches(&flags) {
+            for stretch in stretches(flags) {
                 match stretch {
                     Stretch::Whole => push(pts.iter().map(|&y| page(y)).collect(), true),
                     Stretch::Open { start, len } => {
@@ -285,6 +291,84 @@ pub(crate) fn loops_of(pair: &Pair, eps: f64) -> Vec<Vec<DVec3>> {
     loops
 }
 
+/// Whether a crease point faces the eye on one of its two surfaces, as a
+/// linear function of y (A's frame): `g = n·(x − c)` with `n = M e_z′`,
+/// the z′ part of the outward normal (negative facing the eye), and
+/// `x = c_A + L⁻ᵀy`.
+struct Facing {
+    k: DVec3,
+    k0: f64,
+}
+
+impl Facing {
+    fn of(pair: &Pair, o: &Occluder) -> Self {
+        let n = o.m.col(2);
+        Self {
+            k: pair.to_map.transpose() * n,
+            k0: n.dot(pair.ca - o.centre),
+        }
+    }
+
+    fn at(&self, y: DVec3) -> f64 {
+        self.k.dot(y) + self.k0
+    }
+}
+
+/// The loop `pts` with a point added inside every chord along which one
+/// of the pair's own facing tests turns back across zero between its ends
+/// (the crease just touching an outline of its own: a visible or hidden
+/// sliver shorter than the chord): where, by its slopes at the ends, that
+/// test has an extremum within the chord, the extremum is found (golden
+/// section along the chord) and kept when its sign differs from the ends'.
+fn refine(pair: &Pair, pts: &[DVec3], facing: &[Facing; 2]) -> Vec<DVec3> {
+    let n = pts.len();
+    let tangents: Vec<Option<DVec3>> = pts.iter().map(|&y| pair.tangent(y)).collect();
+    let mut out = Vec::with_capacity(n + 4);
+    for k in 0..n {
+        let (a, b) = (pts[k], pts[(k + 1) % n]);
+        out.push(a);
+        let (Some(ta), Some(tb)) = (tangents[k], tangents[(k + 1) % n]) else {
+            continue;
+        };
+        let mut extra: Vec<(f64, DVec3)> = Vec::new();
+        for f in facing {
+            let (ga, gb) = (f.at(a), f.at(b));
+            let (da, db) = (f.k.dot(ta), f.k.dot(tb));
+            // Same sign at both ends, heading towards zero from a and away
+            // from it into b.
+            if !(ga * gb > 0.0 && da * ga < 0.0 && db * gb > 0.0) {
+                continue;
+            }
+            let sign = ga.signum();
+            let g = |s: f64| pair.on_chord(a, b, s).map(|y| (sign * f.at(y), y));
+            let (mut lo, mut hi) = (0.0, 1.0);
+            const R: f64 = 0.618_033_988_749_894_8;
+            for _ in 0..48 {
+                let (m1, m2) = (hi - R * (hi - lo), lo + R * (hi - lo));
+                match (g(m1), g(m2)) {
+                    (Some((v1, _)), Some((v2, _))) => {
+                        if v1 < v2 {
+                            hi = m2;
+                        } else {
+                            lo = m1;
+                        }
+                    }
+                    _ => break,
+                }
+            }
+            let s = 0.5 * (lo + hi);
+            if let Some((v, y)) = g(s)
+                && v < 0.0
+            {
+                extra.push((s, y));
+            }
+        }
+        extra.sort_by(|x, y| x.0.total_cmp(&y.0));
+        out.extend(extra.into_iter().map(|e| e.1));
+    }
+    out
+}
+
 /// The visibility of a crease point of ellipsoids a and b.
 struct Visible<'a> {
     occ: &'a [Occluder],
@@ -304,6 +388,86 @@ impl Visible<'_> {
         };
         faces(self.a) && faces(self.b) && !self.others.iter().any(|&k| self.occ[k].hides(q))
     }
+
+    /// What hides `q`, as bits (0 when visible): a's surface turned away
+    /// (bit 0), b's (bit 1), the third ellipsoid `others[i]` (bit 2 + i;
+    /// all from the 62nd on share bit 63).
+    fn mask(&self, q: DVec3) -> u64 {
+        let turned = |i: usize| {
+            let o = &self.occ[i];
+            (o.m * (q - o.centre)).z > 0.0
+        };
+        let mut m = u64::from(turned(self.a)) | (u64::from(turned(self.b)) << 1);
+        for (i, &k) in self.others.iter().enumerate() {
+            if self.occ[k].hides(q) {
+                m |= 1 << (i + 2).min(63);
+            }
+        }
+        m
+    }
+}
+
+/// How deep [`windows`] halves a chord looking for a visible point.
+const WINDOW_DEPTH: usize = 24;
+
+/// The loop's points with their visibility, with a visible point added
+/// inside every chord whose two ends are hidden by different things (a
+/// window between, say, one ellipsoid's outline and another's, shorter
+/// than the chord): the chord is halved, keeping halves whose ends are
+/// still hidden by different things, until a visible point is met.
+fn windows(
+    pair: &Pair,
+    vis: &Visible<'_>,
+    pts: &[DVec3],
+    masks: &[u64],
+) -> (Vec<DVec3>, Vec<bool>) {
+    let n = pts.len();
+    let mut out = Vec::with_capacity(n + 2);
+    let mut flags = Vec::with_capacity(n + 2);
+    for k in 0..n {
+        out.push(pts[k]);
+        flags.push(masks[k] == 0);
+        let (ma, mb) = (masks[k], masks[(k + 1) % n]);
+        if ma != 0 && mb != 0 && ma & mb == 0 {
+            let (a, b) = (pts[k], pts[(k + 1) % n]);
+            if let Some(y) = window(pair, vis, a, b, (0.0, ma), (1.0, mb), WINDOW_DEPTH) {
+                out.push(y);
+                flags.push(true);
+            }
+        }
+    }
+    (out, flags)
+}
+
+/// A visible point of the curve across the chord `a`–`b` between the
+/// fractions `lo` and `hi` (each with what hides it), if halving finds one.
+fn window(
+    pair: &Pair,
+    vis: &Visible<'_>,
+    a: DVec3,
+    b: DVec3,
+    lo: (f64, u64),
+    hi: (f64, u64),
+    depth: usize,
+) -> Option<DVec3> {
+    if depth == 0 {
+        return None;
+    }
+    let s = 0.5 * (lo.0 + hi.0);
+    let y = pair.on_chord(a, b, s)?;
+    let m = vis.mask(pair.map(y));
+    if m == 0 {
+        return Some(y);
+    }
+    if lo.1 & m == 0
+        && let Some(y) = window(pair, vis, a, b, lo, (s, m), depth - 1)
+    {
+        return Some(y);
+    }
+    if m & hi.1 == 0 {
+        return window(pair, vis, a, b, (s, m), hi, depth - 1);
+    }
+    None
 }
 
 /// The point where visibility changes on the curve between the traced

@@ -276,7 +276,10 @@ mod tests {
                 .map(|y| f(&n, b, *y))
                 .fold(f64::NEG_INFINITY, f64::max);
             for k in 0..2000 {
-                let (t, p) = (k as f64 * 0.618_034 * std::f64::consts::TAU, (k as f64 + 0.5) / 2000.0);
+                let (t, p) = (
+                    k as f64 * 0.618_034 * std::f64::consts::TAU,
+                    (k as f64 + 0.5) / 2000.0,
+                );
                 let zc = 1.0 - 2.0 * p;
                 let rr = (1.0 - zc * zc).sqrt();
                 let y = DVec3::new(rr * t.cos(), rr * t.sin(), zc);
