@@ -37,11 +37,11 @@ use super::projective::Mapped;
 use super::runs::{Stretch, indices, stretches};
 use super::{HiddenError, Run, RunKind, Stats};
 
-use trace::Pair;
+use trace::{Loop, Pair};
 
-/// The most loops taken from one pair (two ellipsoids meet in two at most;
-/// the rest is a guard).
-const MAX_LOOPS: usize = 4;
+/// The most loops taken from one pair: the curve where two ellipsoids meet
+/// has two at most.
+const MAX_LOOPS: usize = 2;
 /// F at a critical point closer to 0 than this is a touching point.
 const TOUCH: f64 = 1e-12;
 /// Bisection steps for a visibility change along a chord.
@@ -168,8 +168,8 @@ impl CreaseJob<'_> {
             Facing::of(&pair, &self.occ[a]),
             Facing::of(&pair, &self.occ[b]),
         ];
-        for pts in &loops {
-            let pts = &refine(&pair, pts, &facing);
+        for lp in &loops {
+            let pts = &refine(&pair, lp, &facing);
             let qs: Vec<DVec3> = pts.iter().map(|&y| pair.map(y)).collect();
             // The third ellipsoids that may hide part of this loop: near
             // enough in the picture and in front of its farthest point.
@@ -251,41 +251,51 @@ fn apart(a: &Mapped, b: &Mapped) -> bool {
 /// The loops of the pair's curve (points in A's frame), each traced to the
 /// page tolerance `eps`. None when the surfaces do not cross (apart, one
 /// inside the other, the same, or touching).
-pub(crate) fn loops_of(pair: &Pair, eps: f64) -> Vec<Vec<DVec3>> {
+pub(crate) fn loops_of(pair: &Pair, eps: f64) -> Vec<Loop> {
     let cps = seeds::critical_points(&pair.n, pair.b);
     let vals: Vec<f64> = cps.iter().map(|&y| pair.f(y)).collect();
     let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let mut loops: Vec<Vec<DVec3>> = Vec::new();
+    let mut loops: Vec<Loop> = Vec::new();
     if !(lo < -TOUCH && hi > TOUCH) {
         return loops;
     }
-    let mut seeds_found = Vec::new();
+    // The first crossing along one great circle from each critical point
+    // lies on the loop round it; should one of those fail to trace, every
+    // crossing along two circles from each is tried.
+    let mut first = Vec::new();
+    let mut all = Vec::new();
     for (&c, &v) in cps.iter().zip(&vals) {
         if v.abs() <= TOUCH {
             continue;
         }
         let (d1, d2) = seeds::tangents(c);
-        seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut seeds_found);
-        seeds::circle_crossings(&pair.n, pair.b, c, d2, &mut seeds_found);
+        let from = all.len();
+        seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut all);
+        if let Some(&y) = all.get(from) {
+            first.push(y);
+        }
+        seeds::circle_crossings(&pair.n, pair.b, c, d2, &mut all);
     }
-    for seed in seeds_found {
-        if loops.len() >= MAX_LOOPS {
+    let mut failed = false;
+    for (k, seed) in first.iter().chain(all.iter()).enumerate() {
+        if loops.len() >= MAX_LOOPS || (k >= first.len() && !failed) {
             break;
         }
         // Polished onto the sphere and B (the roots are to rounding
         // already; this makes them so for the tracer's tests too).
-        let Some(t) = pair.tangent(seed) else {
+        let Some(t) = pair.tangent(*seed) else {
             continue;
         };
-        let Some(seed) = pair.project(seed, t, 1e-3) else {
+        let Some(seed) = pair.project(*seed, t, 1e-3) else {
             continue;
         };
-        if loops.iter().any(|l| pair.on_loop(l, seed)) {
+        if loops.iter().any(|l| pair.on_loop(&l.pts, seed)) {
             continue;
         }
-        if let Some(l) = pair.trace(seed, eps) {
-            loops.push(l);
+        match pair.trace(seed, eps) {
+            Some(l) => loops.push(l),
+            None => failed = true,
         }
     }
     loops
@@ -320,7 +330,8 @@ impl Facing {
 /// sliver shorter than the chord): where, by its slopes at the ends, that
 /// test has an extremum within the chord, the extremum is found (golden
 /// section along the chord) and kept when its sign differs from the ends'.
-fn refine(pair: &Pair, pts: &[DVec3], facing: &[Facing; 2]) -> Vec<DVec3> {
+fn refine(pair: &Pair, lp: &Loop, facing: &[Facing; 2]) -> Vec<DVec3> {
+    let pts = &lp.pts;
     let n = pts.len();
     let tangents: Vec<Option<DVec3>> = pts.iter().map(|&y| pair.tangent(y)).collect();
     let mut out = Vec::with_capacity(n + 4);
@@ -337,6 +348,11 @@ fn refine(pair: &Pair, pts: &[DVec3], facing: &[Facing; 2]) -> Vec<DVec3> {
             // Same sign at both ends, heading towards zero from a and away
             // from it into b.
             if !(ga * gb > 0.0 && da * ga < 0.0 && db * gb > 0.0) {
+                continue;
+            }
+            // g is linear in y and the curve strays from the chord by about
+            // its bow: nearer zero than that, or it cannot turn back.
+            if ga.abs().min(gb.abs()) > 4.0 * f.k.length() * lp.bow[k] {
                 continue;
             }
             let sign = ga.signum();
@@ -470,10 +486,152 @@ fn window(
     None
 }
 
+/// What can make a crease point hidden, as a function of the map-space
+/// point whose sign change is the visibility change.
+#[derive(Debug, Clone, Copy)]
+enum Cause {
+    /// The surface of this ellipsoid of the pair turned away from the eye:
+    /// `(M(q − c))_z′`, positive hidden.
+    Turned(usize),
+    /// Inside this third ellipsoid: `1 − (q − c)ᵀM(q − c)`, positive hidden.
+    Inside(usize),
+    /// Behind this third ellipsoid's outline (outside it): the eye ray's
+    /// discriminant `B² − A·C`, positive hidden.
+    Behind(usize),
+}
+
+impl Cause {
+    fn value(self, occ: &[Occluder], q: DVec3) -> f64 {
+        match self {
+            Cause::Turned(i) => {
+                let o = &occ[i];
+                (o.m * (q - o.centre)).z
+            }
+            Cause::Inside(k) => {
+                let o = &occ[k];
+                let d = q - o.centre;
+                1.0 - d.dot(o.m * d)
+            }
+            Cause::Behind(k) => {
+                let (o, d) = (&occ[k], q - occ[k].centre);
+                let m = &o.m;
+                let (m11, m12, m13) = (m.col(0).x, m.col(1).x, m.col(2).x);
+                let (m22, m23, m33) = (m.col(1).y, m.col(2).y, m.col(2).z);
+                let b = m13 * d.x + m23 * d.y;
+                let c = m11 * d.x * d.x + 2.0 * m12 * d.x * d.y + m22 * d.y * d.y - 1.0;
+                b * b - m33 * c
+            }
+        }
+    }
+}
+
 /// The point where visibility changes on the curve between the traced
-/// points `from` (on the other side) and `to` (visible): bisection along
-/// the chord, each trial point projected onto the curve.
+/// points `from` (hidden) and `to` (visible): for each thing hiding
+/// `from` whose test changes sign along the chord, the root of that test
+/// along the curve (regula falsi, Illinois variant, each trial point
+/// projected onto the curve), the one nearest `to` kept; bisection on the
+/// whole test should none change sign.
 fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
+    // The chord sampled from its visible end back to the first hidden
+    // sample (so a change nearer `to` than another is not passed over).
+    let (mut s0, mut y0) = (0.0, from);
+    let (mut s1, mut y1) = (1.0, to);
+    for i in (1..CUT_SAMPLES).rev() {
+        let s = i as f64 / CUT_SAMPLES as f64;
+        let Some(y) = pair.on_chord(from, to, s) else {
+            break;
+        };
+        if vis.at(pair.map(y)) {
+            (s1, y1) = (s, y);
+        } else {
+            (s0, y0) = (s, y);
+            break;
+        }
+    }
+    let (qh, qv) = (pair.map(y0), pair.map(y1));
+    let mut causes: Vec<Cause> = Vec::with_capacity(4);
+    for i in [vis.a, vis.b] {
+        let c = Cause::Turned(i);
+        if c.value(vis.occ, qh) > 0.0 {
+            causes.push(c);
+        }
+    }
+    for &k in vis.others {
+        if vis.occ[k].hides(qh) {
+            let inside = Cause::Inside(k);
+            causes.push(if inside.value(vis.occ, qh) > 0.0 {
+                inside
+            } else {
+                Cause::Behind(k)
+            });
+        }
+    }
+    let mut best: Option<(f64, DVec3)> = None;
+    for c in causes {
+        let (g0, g1) = (c.value(vis.occ, qh), c.value(vis.occ, qv));
+        if !(g0 > 0.0 && g1 <= 0.0) {
+            continue;
+        }
+        if let Some((s, y)) = falsi(pair, vis.occ, c, (from, to), (s0, g0), (s1, g1, y1))
+            && best.is_none_or(|b| s > b.0)
+        {
+            best = Some((s, y));
+        }
+    }
+    best.map_or_else(|| bisect(pair, vis, from, to), |b| b.1)
+}
+
+/// Samples of a chord [`cut`] looks at before refining.
+const CUT_SAMPLES: usize = 8;
+
+/// The root of cause `c` along the curve across the chord `from`–`to`,
+/// bracketed by the fractions `s0` (value `g0 > 0`) and `s1` (value
+/// `g1 ≤ 0`, point `y1`): (fraction, point), the point on the visible side.
+fn falsi(
+    pair: &Pair,
+    occ: &[Occluder],
+    c: Cause,
+    (from, to): (DVec3, DVec3),
+    (mut s0, mut g0): (f64, f64),
+    (mut s1, mut g1, mut y1): (f64, f64, DVec3),
+) -> Option<(f64, DVec3)> {
+    if g1 == 0.0 {
+        return Some((s1, y1));
+    }
+    let mut side = 0;
+    for _ in 0..BISECT {
+        let s = (s0 * g1 - s1 * g0) / (g1 - g0);
+        if !(s > s0 && s < s1) {
+            break;
+        }
+        let y = pair.on_chord(from, to, s)?;
+        let g = c.value(occ, pair.map(y));
+        if g == 0.0 {
+            return Some((s, y));
+        }
+        if g < 0.0 {
+            (s1, g1, y1) = (s, g, y);
+            if side == -1 {
+                g0 *= 0.5;
+            }
+            side = -1;
+        } else {
+            (s0, g0) = (s, g);
+            if side == 1 {
+                g1 *= 0.5;
+            }
+            side = 1;
+        }
+        if s1 - s0 < 1e-14 {
+            break;
+        }
+    }
+    Some((s1, y1))
+}
+
+/// The visibility change across the chord `from` (hidden) – `to`
+/// (visible) by bisection on the whole test.
+fn bisect(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
     let (mut lo, mut hi) = (0.0, 1.0); // lo: not visible, hi: visible
     let mut best = to;
     for _ in 0..BISECT {

@@ -119,22 +119,18 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
         }
         z
     };
-    // Bisection for h(μ) = 1 on (lo, hi), h − 1 changing sign there.
-    let solve = |mut lo: f64, mut hi: f64| -> f64 {
-        let rising = h(hi) > h(lo);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if (h(mid) < 1.0) == rising {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
+    let d2h = |mu: f64| -> f64 {
+        poles
+            .iter()
+            .map(|&i| {
+                let d = l[i] - mu;
+                6.0 * w[i] * w[i] / (d * d * d * d)
+            })
+            .sum()
     };
+    // h(μ) = 1 on (lo, hi), h − 1 changing sign there.
+    let solve =
+        |lo: f64, hi: f64, rising: bool| root_in(|mu| (h(mu) - 1.0, dh(mu)), lo, hi, rising);
     let mut pl: Vec<f64> = poles.iter().map(|&i| l[i]).collect();
     pl.sort_by(f64::total_cmp);
     pl.dedup_by(|a, b| (*a - *b).abs() <= 1e-15 * scale);
@@ -142,29 +138,18 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
         // Outside the poles h is monotone from 0 to ∞: one root each side.
         let reach = 1.01 * wtot + 1e-300;
         let below = |x: f64| x - reach.max(1e-15 * x.abs());
-        push(z_of(solve(below(first), first)));
+        push(z_of(solve(below(first), first, true)));
         let above = |x: f64| x + reach.max(1e-15 * x.abs());
-        push(z_of(solve(last, above(last))));
+        push(z_of(solve(last, above(last), false)));
         // Between two poles h is convex: its minimum, then a root either
         // side of it when the minimum is below 1.
         for pair in pl.windows(2) {
             let (a, b) = (pair[0], pair[1]);
-            let (mut lo, mut hi) = (a, b);
-            for _ in 0..200 {
-                let mid = 0.5 * (lo + hi);
-                if mid <= lo || mid >= hi {
-                    break;
-                }
-                if dh(mid) < 0.0 {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            let m = 0.5 * (lo + hi);
+            // h′ rises from −∞ to ∞ between the poles.
+            let m = root_in(|mu| (dh(mu), d2h(mu)), a, b, true);
             if h(m) < 1.0 {
-                push(z_of(solve(a, m)));
-                push(z_of(solve(m, b)));
+                push(z_of(solve(a, m, false)));
+                push(z_of(solve(m, b, true)));
             } else if h(m) - 1.0 < 1e-9 {
                 // A double root (F tangent to a level): the minimum itself.
                 push(z_of(m));
@@ -207,6 +192,35 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
         }
     }
     out
+}
+
+/// The root of `f` (given as value and slope) in the open interval
+/// (lo, hi), over which f changes sign once (rising or not): Newton,
+/// kept inside the bracket by bisection (bounded steps).
+fn root_in(f: impl Fn(f64) -> (f64, f64), mut lo: f64, mut hi: f64, rising: bool) -> f64 {
+    let mut x = 0.5 * (lo + hi);
+    for _ in 0..200 {
+        let (v, d) = f(x);
+        if v == 0.0 || !v.is_finite() {
+            break;
+        }
+        if (v < 0.0) == rising {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let newton = x - v / d;
+        let next = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if next == x || !(next > lo && next < hi) {
+            break;
+        }
+        x = next;
+    }
+    x
 }
 
 /// Two unit vectors orthogonal to the unit vector `c` and to each other.

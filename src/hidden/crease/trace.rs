@@ -18,8 +18,20 @@ const MAX_TURN: f64 = 0.866;
 const MAX_STEP: f64 = 0.25;
 /// The shortest step before a loop is given up.
 const MIN_STEP: f64 = 1e-10;
+/// The most points on one loop.
+const MAX_POINTS: usize = crate::hidden::MAX_POINTS;
 /// The most attempted steps on one loop (kept or halved).
 const MAX_TRIES: usize = 400_000;
+
+/// One traced loop of the curve.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Loop {
+    /// Its points in y space (the first not repeated at the end).
+    pub pts: Vec<DVec3>,
+    /// For each chord (point k to k + 1, the last back to the first), the
+    /// distance in y space from its middle to the curve across it.
+    pub bow: Vec<f64>,
+}
 
 /// Two mapped ellipsoids in the first one's frame.
 #[derive(Debug, Clone, Copy)]
@@ -110,18 +122,22 @@ impl Pair {
         for _ in 0..24 {
             let g = self.n * (y - self.b);
             let r = DVec3::new(y.dot(y) - 1.0, (y - self.b).dot(g) - 1.0, (y - p).dot(nrm));
-            // Rows 2y, 2g, nrm.
-            let j = DMat3::from_cols(y * 2.0, g * 2.0, nrm).transpose();
-            let det = j.determinant();
+            // The Jacobian's rows are 2y, 2g and nrm; its inverse's columns
+            // are the cross products of pairs of rows over the determinant.
+            let (r0, r1) = (y * 2.0, g * 2.0);
+            let (c0, c1, c2) = (r1.cross(nrm), nrm.cross(r0), r0.cross(r1));
+            let det = r0.dot(c0);
             if det.abs() <= 1e-300 || !det.is_finite() {
                 return None;
             }
-            let step = j.inverse() * r;
+            let step = (c0 * r.x + c1 * r.y + c2 * r.z) / det;
             y -= step;
             if !y.is_finite() || (y - p).length() > reach {
                 return None;
             }
-            if step.length() <= 1e-15 * (1.0 + y.length()) {
+            // Newton converges quadratically: after a step this small the
+            // error left is at rounding.
+            if step.length() <= 1e-9 {
                 break;
             }
         }
@@ -146,22 +162,30 @@ impl Pair {
         (self.to_map * (a - b)).truncate().length() * self.dz.abs()
     }
 
-    /// The loop through `seed`, as points of y space (the first not
-    /// repeated at the end), with no chord's sagitta on the page above
+    /// The loop through `seed`, with no chord's sagitta on the page above
     /// `eps`; `None` when the march fails (a touching point on the way, or
     /// too many steps).
-    pub fn trace(&self, seed: DVec3, eps: f64) -> Option<Vec<DVec3>> {
+    pub fn trace(&self, seed: DVec3, eps: f64) -> Option<Loop> {
         let mut t = self.tangent(seed)?;
         let mut y = seed;
         let mut pts = vec![seed];
+        let mut bow = Vec::new();
         let mut h: f64 = 0.05;
         let mut travelled = 0.0;
         for _ in 0..MAX_TRIES {
+            if pts.len() > MAX_POINTS {
+                return None;
+            }
             let to_start = seed - y;
+
+            // The seed lies within this step's reach along the tangent
+            // (the step would pass it): the loop closes on it.
+            let ahead = to_start.dot(t);
             let closing = pts.len() >= 3
                 && travelled > 2.0 * to_start.length()
-                && to_start.length() <= h
-                && to_start.dot(t) > 0.0;
+                && ahead > 0.0
+                && ahead <= h
+                && to_start.length() <= 2.0 * h;
             let next = if closing {
                 Some(seed)
             } else {
@@ -176,27 +200,28 @@ impl Pair {
                 }
                 let mid = 0.5 * (y + nx);
                 let on = self.project(mid, chord / len, len)?;
-                Some((nx, tn, self.page_gap(on, mid), len))
+                Some((nx, tn, self.page_gap(on, mid), len, (on - mid).length()))
             });
+            // The sagitta goes as the step squared: the next step aims at
+            // half the tolerance.
+            let grow = |sag: f64| (0.7 * (eps / sag.max(1e-300)).sqrt()).clamp(0.2, 2.0);
             match good {
-                Some((nx, tn, sag, len)) if sag <= eps => {
+                Some((nx, tn, sag, len, off)) if sag <= eps => {
+                    bow.push(off);
                     if closing {
-                        return Some(pts);
+                        return Some(Loop { pts, bow });
                     }
                     pts.push(nx);
                     travelled += len;
                     y = nx;
                     t = tn;
-                    if sag < 0.25 * eps {
-                        h = (h * 1.5).min(MAX_STEP);
-                    }
+                    h = (h * grow(sag)).min(MAX_STEP);
                 }
-                _ => {
-                    h *= 0.5;
-                    if h < MIN_STEP {
-                        return None;
-                    }
-                }
+                Some((_, _, sag, _, _)) => h *= grow(sag).min(0.9),
+                None => h *= 0.5,
+            }
+            if h < MIN_STEP {
+                return None;
             }
         }
         None
@@ -244,7 +269,9 @@ mod tests {
         let x0: f64 = (1.0 + 1.44 - 0.64) / 2.4;
         let r = (1.0 - x0 * x0).sqrt();
         let seed = DVec3::new(x0, r, 0.0);
-        let pts = pair.trace(seed, 1e-4).unwrap();
+        let traced = pair.trace(seed, 1e-4).unwrap();
+        assert_eq!(traced.bow.len(), traced.pts.len());
+        let pts = traced.pts;
         for p in &pts {
             assert!((p.x - x0).abs() < 1e-12, "{p}");
             assert!((DVec2::new(p.y, p.z).length() - r).abs() < 1e-12);
@@ -259,5 +286,57 @@ mod tests {
         );
         assert!(pair.on_loop(&pts, DVec3::new(x0, -r, 0.0)));
         assert!(!pair.on_loop(&pts, DVec3::new(x0, 0.0, 1.0)));
+    }
+}
+
+#[cfg(test)]
+mod closing {
+    use super::*;
+    use crate::hidden::crease::seeds;
+
+    #[test]
+    fn a_loop_closes_on_a_seed_a_step_would_pass() {
+        // A pair from the walk deck (frame 16, knee and shin): from one of
+        // its seeds the march went on round the loop for ever, each round
+        // stepping over the seed (it was nearer along the tangent than the
+        // step but farther than the step in a straight line).
+        let pair = Pair {
+            n: DMat3::from_cols(
+                DVec3::new(2.0577560327939914, -0.740203007804649, -0.09434912981917713),
+                DVec3::new(-0.7402030078046491, 1.3078409500608177, 0.3108961440926637),
+                DVec3::new(-0.09434912981917713, 0.3108961440926636, 2.2240824390605463),
+            ),
+            b: DVec3::new(
+                -0.2832185796740419,
+                -1.7391069319245527,
+                -0.13084055718369442,
+            ),
+            ca: DVec3::new(
+                -0.02981803936250794,
+                -0.009055824443888886,
+                -0.004507124870186687,
+            ),
+            to_map: DMat3::from_cols(
+                DVec3::new(0.004915109020947999, -0.0, 0.0),
+                DVec3::new(-0.0014002182866497703, 0.013676060113943895, 0.0),
+                DVec3::new(
+                    -0.00040596047196445387,
+                    0.002492539810366437,
+                    0.004854130541289475,
+                ),
+            ),
+            dz: 1700.0,
+        };
+        let mut found = Vec::new();
+        for c in seeds::critical_points(&pair.n, pair.b) {
+            let (d1, d2) = seeds::tangents(c);
+            seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut found);
+            seeds::circle_crossings(&pair.n, pair.b, c, d2, &mut found);
+        }
+        assert!(found.len() >= 4);
+        for s in found {
+            let n = pair.trace(s, 0.0759).map(|l| l.pts.len());
+            assert!(n.is_some_and(|n| (10..40).contains(&n)), "{s}: {n:?}");
+        }
     }
 }
