@@ -28,6 +28,11 @@ ovoid preview decks/walk.deck --frames 13 --travel --no-optimize --dpi 72 -o "$o
 # The same frame as the HP 7475A would draw it, with its plot time.
 ovoid preview decks/walk.deck --frames 13 --travel --device hp7475a --dpi 72 -o "$out/walk-hp7475a.png"
 
+# The README's before/after pair: one frame with its creases (the default)
+# and without (the report's look).
+ovoid preview decks/walk.deck --frames 13 --dpi 72 -o "$out/walk-creases.png"
+ovoid preview decks/walk.deck --frames 13 --no-creases --dpi 72 -o "$out/walk-no-creases.png"
+
 # The first walk cycle as an animation (APNG in a .png file, which every
 # browser plays and every other viewer shows as its first frame).
 ovoid preview decks/walk.deck --frames 1-24 --animate --fps 12 --dpi 36 -o "$out/walk-animated.png"
