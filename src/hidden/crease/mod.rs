@@ -264,39 +264,26 @@ pub(crate) fn loops_of(pair: &Pair, eps: f64) -> Vec<Loop> {
     // lies on the loop round it; should one of those fail to trace, every
     // crossing along two circles from each is tried.
     let mut first = Vec::new();
-    let mut all = Vec::new();
+    let mut centres = Vec::new();
     for (&c, &v) in cps.iter().zip(&vals) {
         if v.abs() <= TOUCH {
             continue;
         }
-        let (d1, d2) = seeds::tangents(c);
-        let from = all.len();
-        seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut all);
-        if let Some(&y) = all.get(from) {
-            first.push(y);
-        }
-        seeds::circle_crossings(&pair.n, pair.b, c, d2, &mut all);
+        let (d1, _) = seeds::tangents(c);
+        let from = first.len();
+        seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut first);
+        first.truncate(from + 1);
+        centres.push(c);
     }
-    let mut failed = false;
-    for (k, seed) in first.iter().chain(all.iter()).enumerate() {
-        if loops.len() >= MAX_LOOPS || (k >= first.len() && !failed) {
-            break;
+    let failed = trace_seeds(pair, eps, &first, &mut loops);
+    if failed && loops.len() < MAX_LOOPS {
+        let mut all = Vec::new();
+        for c in centres {
+            let (d1, d2) = seeds::tangents(c);
+            seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut all);
+            seeds::circle_crossings(&pair.n, pair.b, c, d2, &mut all);
         }
-        // Polished onto the sphere and B (the roots are to rounding
-        // already; this makes them so for the tracer's tests too).
-        let Some(t) = pair.tangent(*seed) else {
-            continue;
-        };
-        let Some(seed) = pair.project(*seed, t, 1e-3) else {
-            continue;
-        };
-        if loops.iter().any(|l| pair.on_loop(&l.pts, seed)) {
-            continue;
-        }
-        match pair.trace(seed, eps) {
-            Some(l) => loops.push(l),
-            None => failed = true,
-        }
+        trace_seeds(pair, eps, &all, &mut loops);
     }
     loops
 }
@@ -383,6 +370,33 @@ fn refine(pair: &Pair, lp: &Loop, facing: &[Facing; 2]) -> Vec<DVec3> {
         out.extend(extra.into_iter().map(|e| e.1));
     }
     out
+}
+
+/// The loops through `seeds` not on one already in `loops`, traced and
+/// added (up to [`MAX_LOOPS`]); whether a trace failed.
+fn trace_seeds(pair: &Pair, eps: f64, seeds: &[DVec3], loops: &mut Vec<Loop>) -> bool {
+    let mut failed = false;
+    for &seed in seeds {
+        if loops.len() >= MAX_LOOPS {
+            break;
+        }
+        // Polished onto the sphere and B (the roots are to rounding
+        // already; this makes them so for the tracer's tests too).
+        let Some(t) = pair.tangent(seed) else {
+            continue;
+        };
+        let Some(seed) = pair.project(seed, t, 1e-3) else {
+            continue;
+        };
+        if loops.iter().any(|l| pair.on_loop(&l.pts, seed)) {
+            continue;
+        }
+        match pair.trace(seed, eps) {
+            Some(l) => loops.push(l),
+            None => failed = true,
+        }
+    }
+    failed
 }
 
 /// The visibility of a crease point of ellipsoids a and b.
