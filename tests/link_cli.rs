@@ -304,7 +304,9 @@ fn after_an_unplug_the_resume_command_works_as_printed_on_the_same_port() {
         ("marlin-servo", "gcode"),
     ] {
         let dir = tempfile::tempdir().expect("tempdir");
-        let clip = ["--layers", "--margin", "15", "--clip"];
+        // (Without creases: the cut at a third of the bytes then falls
+        // where the Grbl model comes back idle, not in alarm.)
+        let clip = ["--layers", "--margin", "15", "--clip", "--no-creases"];
         let (file, n) = rendered(dir.path(), device, format, "1-2", &clip);
         let bytes = std::fs::read(&file).unwrap();
         let rec = dir.path().join("r.json");
