@@ -11,6 +11,7 @@ mod actions;
 mod cli;
 mod cohen;
 mod colour;
+mod creases;
 mod deck_errors;
 mod deck_parse;
 mod device_cli;

@@ -255,5 +255,6 @@ pub fn options(method: Method, pretest: bool) -> EngineOptions {
         method,
         sampling: Sampling::Points(P),
         pretest,
+        creases: false,
     }
 }

@@ -376,10 +376,11 @@ mod tests {
             layers: vec![crate::device::mapping::DeviceLayer {
                 name: "1".into(),
                 pen: 1,
+                colour: None,
                 lines: vec![line],
             }],
         };
-        let job = write_hpgl(&[sheet], &p);
+        let job = write_hpgl(&[sheet], &p, false);
         let pd: Vec<&Command> = job
             .commands
             .iter()

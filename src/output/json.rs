@@ -5,7 +5,7 @@
 //!   "ellipsoids":[{"name":"…","centre":[x,y,z],"axes":[v1,v2,v3],
 //!                  "rotation":[[r11,r12,r13],[r21,r22,r23],[r31,r32,r33]],
 //!                  "colour":"#rrggbb"}],
-//!   "polylines":[[[px,py],…],…]}]}
+//!   "polylines":[[[px,py],…],…],"creases":[[[px,py],…],…]}]}
 //! ```
 //!
 //! `rotation` is the report's R (a point x is on the surface when
@@ -13,7 +13,9 @@
 //! the picture plane, p = ((x−d_x)·d_z/z, (y−d_y)·d_z/z), before any page
 //! mapping; a closed run repeats its first point at the end. `colour` is the
 //! ellipsoid's line colour in that frame (`#000000` unless a `colour` card
-//! gave it another).
+//! gave it another). The creases (visible runs of the curves where two
+//! ellipsoids meet) are listed apart, in the same coordinates; `polylines`
+//! holds the outlines.
 
 use serde::Serialize;
 
@@ -33,6 +35,7 @@ struct FrameDump<'a> {
     focal: f64,
     ellipsoids: Vec<EllipsoidDump<'a>>,
     polylines: Vec<Vec<[f64; 2]>>,
+    creases: Vec<Vec<[f64; 2]>>,
 }
 
 #[derive(Serialize)]
@@ -74,11 +77,8 @@ pub fn frames_to_string<'a>(frames: impl IntoIterator<Item = (&'a Frame, &'a Dra
                         }
                     })
                     .collect(),
-                polylines: drawing
-                    .runs
-                    .iter()
-                    .map(|run| run.line.stroke_points().map(|p| p.to_array()).collect())
-                    .collect(),
+                polylines: lines(drawing, false),
+                creases: lines(drawing, true),
             })
             .collect(),
     };
@@ -87,6 +87,16 @@ pub fn frames_to_string<'a>(frames: impl IntoIterator<Item = (&'a Frame, &'a Dra
     let mut s = serde_json::to_string(&dump).unwrap_or_default();
     s.push('\n');
     s
+}
+
+/// The stroke points of the drawing's outline runs, or of its crease runs.
+fn lines(drawing: &Drawing, creases: bool) -> Vec<Vec<[f64; 2]>> {
+    drawing
+        .runs
+        .iter()
+        .filter(|run| run.is_crease() == creases)
+        .map(|run| run.line.stroke_points().map(|p| p.to_array()).collect())
+        .collect()
 }
 
 #[cfg(test)]
@@ -99,7 +109,7 @@ mod tests {
     use crate::deck::Span;
     use crate::figure::Ellipsoid;
     use crate::geom::Polyline;
-    use crate::hidden::Run;
+    use crate::hidden::{Run, RunKind};
 
     #[test]
     fn dump_matches_the_schema() {
@@ -121,10 +131,18 @@ mod tests {
             colours: vec![crate::colour::Rgb::new(200, 40, 40)],
         };
         let drawing = Drawing {
-            runs: vec![Run {
-                ellipsoid: 0,
-                line: Polyline::closed(vec![DVec2::ZERO, DVec2::X, DVec2::Y]),
-            }],
+            runs: vec![
+                Run {
+                    ellipsoid: 0,
+                    line: Polyline::closed(vec![DVec2::ZERO, DVec2::X, DVec2::Y]),
+                    kind: RunKind::Outline,
+                },
+                Run {
+                    ellipsoid: 0,
+                    line: Polyline::open(vec![DVec2::Y, DVec2::ONE]),
+                    kind: RunKind::Crease { with: 1 },
+                },
+            ],
         };
         let text = frames_to_string([(&frame, &drawing)]);
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -133,7 +151,8 @@ mod tests {
             "ellipsoids":[{"name":"head","centre":[0.0,1.0,2.0],"axes":[1.0,2.0,3.0],
                 "rotation":[[0.0,1.0,0.0],[-1.0,0.0,0.0],[0.0,0.0,1.0]],
                 "colour":"#c82828"}],
-            "polylines":[[[0.0,0.0],[1.0,0.0],[0.0,1.0],[0.0,0.0]]]}]});
+            "polylines":[[[0.0,0.0],[1.0,0.0],[0.0,1.0],[0.0,0.0]]],
+            "creases":[[[0.0,1.0],[1.0,1.0]]]}]});
         assert_eq!(v, expected);
         // Keys come in the documented order.
         let idx = |k: &str| text.find(k).unwrap();
@@ -141,6 +160,7 @@ mod tests {
         assert!(
             idx("\"focal\"") < idx("\"ellipsoids\"")
                 && idx("\"ellipsoids\"") < idx("\"polylines\"")
+                && idx("\"polylines\"") < idx("\"creases\"")
         );
     }
 }

@@ -9,6 +9,7 @@ use std::time::Instant;
 use glam::DVec2;
 use serde::Serialize;
 
+use ovoid::colour::Palette;
 use ovoid::deck::{self, DeckError};
 use ovoid::device::{DeviceProfile, JobOptions};
 use ovoid::geom::Rect;
@@ -183,16 +184,19 @@ fn draw(
     }
     let map = render::held_page_map(&frames, opts)?;
     let mut out = Vec::with_capacity(frames.len());
+    // The colours numbered in order of first use over the frames, as
+    // `render` numbers them for its files.
+    let mut palette = Palette::new();
     for frame in &frames {
         if cancelled() {
             return Ok(None);
         }
-        let sheet = render::frame_sheet(frame, &map, opts);
-        let sheet = render::optimize_sheets(vec![sheet], opts)
+        let sheet = render::frame_sheet(frame, &map, opts, &mut palette);
+        let sheet = render::optimize_sheets(vec![sheet.clone()], opts)
             .0
             .into_iter()
             .next()
-            .unwrap_or_else(|| render::frame_sheet(frame, &map, opts));
+            .unwrap_or(sheet);
         out.push(frame_out(frame.frame.index, &sheet, setup, &mut warnings)?);
     }
     Ok(Some(Built {

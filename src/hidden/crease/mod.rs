@@ -1,0 +1,669 @@
+//! Creases: the visible parts of the curves where two ellipsoids
+//! interpenetrate (the exact engine, on unless `creases` is off).
+//!
+//! Everything happens in map space (`hidden::projective`), where every
+//! ellipsoid is again an ellipsoid, eye rays are z′-parallel lines and the
+//! picture-plane point is `d_z·(x′, y′)`; the map sends the curve where two
+//! ellipsoids meet to the curve where their images meet.
+//!
+//! 1. Pairs: outline boxes that overlap (`hidden::broadphase`), depth ranges
+//!    that overlap, and no separating plane across the centres.
+//! 2. In the first ellipsoid's frame (it the unit sphere) the critical
+//!    points of the second's equation on the sphere tell whether the
+//!    surfaces cross at all (the least and greatest values are among them)
+//!    and give a point on every loop ([`seeds`]).
+//! 3. Each loop is traced with points placed by the outlines' chord
+//!    tolerance on the page ([`trace`]).
+//! 4. A point is drawn when the eye ray reaches it before entering any
+//!    ellipsoid: it faces the eye on both its own surfaces (`∇F·e_z′ < 0`)
+//!    and no third ellipsoid hides it (the outlines' own test). Each visible
+//!    run ends where visibility changes, found by bisection along the curve
+//!    (each trial point Newton-projected back onto both surfaces) to
+//!    rounding — on the cutting outline, a third ellipsoid's or one of the
+//!    pair's own.
+
+pub(crate) mod seeds;
+pub(crate) mod trace;
+
+use glam::{DVec2, DVec3};
+
+use crate::geom::Polyline;
+use crate::script::Frame;
+
+use super::broadphase::{Aabb, overlapping_pairs};
+use super::exact::Occluder;
+use super::options::{Parallelism, Sampling};
+use super::projective::Mapped;
+use super::runs::{Stretch, indices, stretches};
+use super::{HiddenError, Run, RunKind, Stats};
+
+use trace::{Loop, Pair};
+
+/// The most loops taken from one pair: the curve where two ellipsoids meet
+/// has two at most.
+const MAX_LOOPS: usize = 2;
+/// F at a critical point closer to 0 than this is a touching point.
+const TOUCH: f64 = 1e-12;
+/// Bisection steps for a visibility change along a chord.
+const BISECT: usize = 64;
+
+/// What the crease work of a frame is given (map-space ellipsoids in the
+/// engine's work order).
+pub(crate) struct CreaseJob<'a> {
+    /// The frame (for errors and the picture scale).
+    pub frame: &'a Frame,
+    /// The mapped ellipsoids.
+    pub images: &'a [Mapped],
+    /// The same as occluders.
+    pub occ: &'a [Occluder],
+    /// The frame's index of each, when not in its order.
+    pub index: Option<&'a [u32]>,
+    /// Points per outline or tolerance.
+    pub sampling: Sampling,
+}
+
+impl CreaseJob<'_> {
+    fn own(&self, i: usize) -> usize {
+        self.index.map_or(i, |ix| ix[i] as usize)
+    }
+
+    /// The visible crease runs of the frame, pairs in deck order, each run
+    /// carrying the first of its two ellipsoids (deck order).
+    pub fn runs(
+        &self,
+        parallelism: Parallelism,
+        stats: &mut Stats,
+    ) -> Result<Vec<Run>, HiddenError> {
+        let n = self.images.len();
+        let boxes: Vec<Aabb> = self.images.iter().map(Mapped::outline_box).collect();
+        let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        overlapping_pairs(&boxes, |i, j| {
+            neighbours[i].push(j as u32);
+            neighbours[j].push(i as u32);
+            let (a, b) = (&self.images[i], &self.images[j]);
+            if a.z_front() <= b.z_back() && b.z_front() <= a.z_back() && !apart(a, b) {
+                // The first in deck order is the pair's first.
+                if self.own(i) < self.own(j) {
+                    pairs.push((i, j));
+                } else {
+                    pairs.push((j, i));
+                }
+            }
+        });
+        for list in &mut neighbours {
+            list.sort_unstable_by(|&x, &y| {
+                self.images[x as usize]
+                    .z_front()
+                    .total_cmp(&self.images[y as usize].z_front())
+            });
+        }
+        pairs.sort_unstable_by_key(|&(a, b)| (self.own(a), self.own(b)));
+        stats.crease_pairs += pairs.len();
+        let one = |&(a, b): &(usize, usize)| -> Result<(Vec<Run>, usize), HiddenError> {
+            let mut out = Vec::new();
+            let loops = self.pair(a, b, &neighbours[a], &mut out)?;
+            Ok((out, loops))
+        };
+        let parts: Vec<Result<(Vec<Run>, usize), HiddenError>> = match parallelism {
+            Parallelism::Serial => pairs.iter().map(one).collect(),
+            Parallelism::Rayon => {
+                use rayon::prelude::*;
+                pairs.par_iter().with_min_len(16).map(one).collect()
+            }
+        };
+        let mut runs = Vec::new();
+        for part in parts {
+            let (out, loops) = part?;
+            stats.crease_loops += loops;
+            runs.extend(out);
+        }
+        stats.creases += runs.len();
+        stats.crease_points += runs.iter().map(|r| r.line.points.len()).sum::<usize>();
+        Ok(runs)
+    }
+
+    /// The chord tolerance on the page for the pair's crease: the
+    /// tolerance itself, or for p points per outline the chord error of
+    /// the smaller outline's polygon, `β(1 − cos(π/p))`.
+    fn tolerance(&self, a: usize, b: usize) -> Result<f64, HiddenError> {
+        let dz = self.frame.view.z.abs();
+        let beta = |i: usize| self.images[i].conic.semi_axes().0 * dz;
+        let small = beta(a).min(beta(b));
+        let eps = match self.sampling {
+            Sampling::Tolerance(e) => e,
+            Sampling::Points(_) => {
+                let p = self.sampling.points_in(self.frame, small)?;
+                small * (1.0 - (std::f64::consts::PI / p as f64).cos())
+            }
+        };
+        if !(eps > 0.0 && eps.is_finite()) {
+            return Err(HiddenError::BadSampling {
+                card: self.frame.card.clone(),
+                frame: self.frame.index,
+                sampling: self.sampling.to_string(),
+            });
+        }
+        // Far below any pen, and never so fine that a loop needs more
+        // points than an outline may have.
+        Ok(eps.max(small * 1e-9))
+    }
+
+    /// The visible runs of the crease of ellipsoids `a` (the first) and
+    /// `b`, pushed onto `out`; returns the loops traced.
+    fn pair(
+        &self,
+        a: usize,
+        b: usize,
+        neighbours: &[u32],
+        out: &mut Vec<Run>,
+    ) -> Result<usize, HiddenError> {
+        let (ia, ib) = (&self.images[a], &self.images[b]);
+        let dz = self.frame.view.z;
+        let Some(pair) = Pair::new(ia.centre, &ia.matrix, ib.centre, &ib.matrix, dz) else {
+            return Ok(0);
+        };
+        let loops = loops_of(&pair, self.tolerance(a, b)?);
+        let facing = [
+            Facing::of(&pair, &self.occ[a]),
+            Facing::of(&pair, &self.occ[b]),
+        ];
+        for lp in &loops {
+            let pts = &refine(&pair, lp, &facing);
+            let qs: Vec<DVec3> = pts.iter().map(|&y| pair.map(y)).collect();
+            // The third ellipsoids that may hide part of this loop: near
+            // enough in the picture and in front of its farthest point.
+            let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+            let mut zmax = f64::NEG_INFINITY;
+            for q in &qs {
+                lo = lo.min(q.truncate());
+                hi = hi.max(q.truncate());
+                zmax = zmax.max(q.z);
+            }
+            let others: Vec<usize> = neighbours
+                .iter()
+                .map(|&k| k as usize)
+                .filter(|&k| k != b && k != a)
+                .filter(|&k| {
+                    let img = &self.images[k];
+                    let (blo, bhi) = img.outline_box();
+                    img.z_front() < zmax
+                        && blo.x <= hi.x
+                        && lo.x <= bhi.x
+                        && blo.y <= hi.y
+                        && lo.y <= bhi.y
+                })
+                .collect();
+            let vis = Visible {
+                occ: self.occ,
+                a,
+                b,
+                others: &others,
+            };
+            let masks: Vec<u64> = qs.iter().map(|&q| vis.mask(q)).collect();
+            let (pts, flags) = &windows(&pair, &vis, pts, &masks);
+            let first = self.own(a);
+            let with = self.own(b);
+            let page = |y: DVec3| pair.page(y);
+            let mut push = |points: Vec<DVec2>, closed: bool| {
+                if points.len() >= 2 && points.iter().all(|p| p.is_finite()) {
+                    out.push(Run {
+                        ellipsoid: first,
+                        line: if closed {
+                            Polyline::closed(points)
+                        } else {
+                            Polyline::open(points)
+                        },
+                        kind: RunKind::Crease { with },
+                    });
+                }
+            };
+            let n = pts.len();
+            for stretch in stretches(flags) {
+                match stretch {
+                    Stretch::Whole => push(pts.iter().map(|&y| page(y)).collect(), true),
+                    Stretch::Open { start, len } => {
+                        let before = (start + n - 1) % n;
+                        let last = (start + len - 1) % n;
+                        let after = (last + 1) % n;
+                        let mut line = Vec::with_capacity(len + 2);
+                        line.push(page(cut(&pair, &vis, pts[before], pts[start])));
+                        line.extend(indices(stretch, n).map(|k| page(pts[k])));
+                        line.push(page(cut(&pair, &vis, pts[after], pts[last])));
+                        push(line, false);
+                    }
+                }
+            }
+        }
+        Ok(loops.len())
+    }
+}
+
+/// Whether two mapped ellipsoids are certainly apart: the plane across the
+/// line of their centres separates them (each one's reach along it, the
+/// support function `√(eᵀM⁻¹e)`, falls short).
+fn apart(a: &Mapped, b: &Mapped) -> bool {
+    let e = b.centre - a.centre;
+    let reach = |m: &Mapped| e.dot(m.inverse * e).max(0.0).sqrt();
+    e.length_squared() > (reach(a) + reach(b)) * (1.0 + 1e-9)
+}
+
+/// The loops of the pair's curve (points in A's frame), each traced to the
+/// page tolerance `eps`. None when the surfaces do not cross (apart, one
+/// inside the other, the same, or touching).
+pub(crate) fn loops_of(pair: &Pair, eps: f64) -> Vec<Loop> {
+    let cps = seeds::critical_points(&pair.n, pair.b);
+    let vals: Vec<f64> = cps.iter().map(|&y| pair.f(y)).collect();
+    let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mut loops: Vec<Loop> = Vec::new();
+    if !(lo < -TOUCH && hi > TOUCH) {
+        return loops;
+    }
+    // The first crossing along one great circle from each critical point
+    // lies on the loop round it; should one of those fail to trace, every
+    // crossing along two circles from each is tried.
+    let mut first = Vec::new();
+    let mut centres = Vec::new();
+    for (&c, &v) in cps.iter().zip(&vals) {
+        if v.abs() <= TOUCH {
+            continue;
+        }
+        let (d1, _) = seeds::tangents(c);
+        let from = first.len();
+        seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut first);
+        first.truncate(from + 1);
+        centres.push(c);
+    }
+    let failed = trace_seeds(pair, eps, &first, &mut loops);
+    if failed && loops.len() < MAX_LOOPS {
+        let mut all = Vec::new();
+        for c in centres {
+            let (d1, d2) = seeds::tangents(c);
+            seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut all);
+            seeds::circle_crossings(&pair.n, pair.b, c, d2, &mut all);
+        }
+        trace_seeds(pair, eps, &all, &mut loops);
+    }
+    loops
+}
+
+/// Whether a crease point faces the eye on one of its two surfaces, as a
+/// linear function of y (A's frame): `g = n·(x − c)` with `n = M e_z′`,
+/// the z′ part of the outward normal (negative facing the eye), and
+/// `x = c_A + L⁻ᵀy`.
+struct Facing {
+    k: DVec3,
+    k0: f64,
+}
+
+impl Facing {
+    fn of(pair: &Pair, o: &Occluder) -> Self {
+        let n = o.m.col(2);
+        Self {
+            k: pair.to_map.transpose() * n,
+            k0: n.dot(pair.ca - o.centre),
+        }
+    }
+
+    fn at(&self, y: DVec3) -> f64 {
+        self.k.dot(y) + self.k0
+    }
+}
+
+/// The loop `pts` with a point added inside every chord along which one
+/// of the pair's own facing tests turns back across zero between its ends
+/// (the crease just touching an outline of its own: a visible or hidden
+/// sliver shorter than the chord): where, by its slopes at the ends, that
+/// test has an extremum within the chord, the extremum is found (golden
+/// section along the chord) and kept when its sign differs from the ends'.
+fn refine(pair: &Pair, lp: &Loop, facing: &[Facing; 2]) -> Vec<DVec3> {
+    let pts = &lp.pts;
+    let n = pts.len();
+    let tangents: Vec<Option<DVec3>> = pts.iter().map(|&y| pair.tangent(y)).collect();
+    let mut out = Vec::with_capacity(n + 4);
+    for k in 0..n {
+        let (a, b) = (pts[k], pts[(k + 1) % n]);
+        out.push(a);
+        let (Some(ta), Some(tb)) = (tangents[k], tangents[(k + 1) % n]) else {
+            continue;
+        };
+        let mut extra: Vec<(f64, DVec3)> = Vec::new();
+        for f in facing {
+            let (ga, gb) = (f.at(a), f.at(b));
+            let (da, db) = (f.k.dot(ta), f.k.dot(tb));
+            // Same sign at both ends, heading towards zero from a and away
+            // from it into b.
+            if !(ga * gb > 0.0 && da * ga < 0.0 && db * gb > 0.0) {
+                continue;
+            }
+            // g is linear in y and the curve strays from the chord by about
+            // its bow: nearer zero than that, or it cannot turn back.
+            if ga.abs().min(gb.abs()) > 4.0 * f.k.length() * lp.bow[k] {
+                continue;
+            }
+            let sign = ga.signum();
+            let g = |s: f64| pair.on_chord(a, b, s).map(|y| (sign * f.at(y), y));
+            let (mut lo, mut hi) = (0.0, 1.0);
+            const R: f64 = 0.618_033_988_749_894_8;
+            for _ in 0..48 {
+                let (m1, m2) = (hi - R * (hi - lo), lo + R * (hi - lo));
+                match (g(m1), g(m2)) {
+                    (Some((v1, _)), Some((v2, _))) => {
+                        if v1 < v2 {
+                            hi = m2;
+                        } else {
+                            lo = m1;
+                        }
+                    }
+                    _ => break,
+                }
+            }
+            let s = 0.5 * (lo + hi);
+            if let Some((v, y)) = g(s)
+                && v < 0.0
+            {
+                extra.push((s, y));
+            }
+        }
+        extra.sort_by(|x, y| x.0.total_cmp(&y.0));
+        out.extend(extra.into_iter().map(|e| e.1));
+    }
+    out
+}
+
+/// The loops through `seeds` not on one already in `loops`, traced and
+/// added (up to [`MAX_LOOPS`]); whether a trace failed.
+fn trace_seeds(pair: &Pair, eps: f64, seeds: &[DVec3], loops: &mut Vec<Loop>) -> bool {
+    let mut failed = false;
+    for &seed in seeds {
+        if loops.len() >= MAX_LOOPS {
+            break;
+        }
+        // Polished onto the sphere and B (the roots are to rounding
+        // already; this makes them so for the tracer's tests too).
+        let Some(t) = pair.tangent(seed) else {
+            continue;
+        };
+        let Some(seed) = pair.project(seed, t, 1e-3) else {
+            continue;
+        };
+        if loops.iter().any(|l| pair.on_loop(&l.pts, seed)) {
+            continue;
+        }
+        match pair.trace(seed, eps) {
+            Some(l) => loops.push(l),
+            None => failed = true,
+        }
+    }
+    failed
+}
+
+/// The visibility of a crease point of ellipsoids a and b.
+struct Visible<'a> {
+    occ: &'a [Occluder],
+    a: usize,
+    b: usize,
+    others: &'a [usize],
+}
+
+impl Visible<'_> {
+    /// Whether the eye ray reaches map-space point `q` (on both surfaces)
+    /// before entering any ellipsoid: it faces the eye on a and on b, and
+    /// no other ellipsoid hides it.
+    fn at(&self, q: DVec3) -> bool {
+        let faces = |i: usize| {
+            let o = &self.occ[i];
+            (o.m * (q - o.centre)).z <= 0.0
+        };
+        faces(self.a) && faces(self.b) && !self.others.iter().any(|&k| self.occ[k].hides(q))
+    }
+
+    /// What hides `q`, as bits (0 when visible): a's surface turned away
+    /// (bit 0), b's (bit 1), the third ellipsoid `others[i]` (bit 2 + i;
+    /// all from the 62nd on share bit 63).
+    fn mask(&self, q: DVec3) -> u64 {
+        let turned = |i: usize| {
+            let o = &self.occ[i];
+            (o.m * (q - o.centre)).z > 0.0
+        };
+        let mut m = u64::from(turned(self.a)) | (u64::from(turned(self.b)) << 1);
+        for (i, &k) in self.others.iter().enumerate() {
+            if self.occ[k].hides(q) {
+                m |= 1 << (i + 2).min(63);
+            }
+        }
+        m
+    }
+}
+
+/// How deep [`windows`] halves a chord looking for a visible point.
+const WINDOW_DEPTH: usize = 24;
+
+/// The loop's points with their visibility, with a visible point added
+/// inside every chord whose two ends are hidden by different things (a
+/// window between, say, one ellipsoid's outline and another's, shorter
+/// than the chord): the chord is halved, keeping halves whose ends are
+/// still hidden by different things, until a visible point is met.
+fn windows(
+    pair: &Pair,
+    vis: &Visible<'_>,
+    pts: &[DVec3],
+    masks: &[u64],
+) -> (Vec<DVec3>, Vec<bool>) {
+    let n = pts.len();
+    let mut out = Vec::with_capacity(n + 2);
+    let mut flags = Vec::with_capacity(n + 2);
+    for k in 0..n {
+        out.push(pts[k]);
+        flags.push(masks[k] == 0);
+        let (ma, mb) = (masks[k], masks[(k + 1) % n]);
+        if ma != 0 && mb != 0 && ma & mb == 0 {
+            let (a, b) = (pts[k], pts[(k + 1) % n]);
+            if let Some(y) = window(pair, vis, a, b, (0.0, ma), (1.0, mb), WINDOW_DEPTH) {
+                out.push(y);
+                flags.push(true);
+            }
+        }
+    }
+    (out, flags)
+}
+
+/// A visible point of the curve across the chord `a`–`b` between the
+/// fractions `lo` and `hi` (each with what hides it), if halving finds one.
+fn window(
+    pair: &Pair,
+    vis: &Visible<'_>,
+    a: DVec3,
+    b: DVec3,
+    lo: (f64, u64),
+    hi: (f64, u64),
+    depth: usize,
+) -> Option<DVec3> {
+    if depth == 0 {
+        return None;
+    }
+    let s = 0.5 * (lo.0 + hi.0);
+    let y = pair.on_chord(a, b, s)?;
+    let m = vis.mask(pair.map(y));
+    if m == 0 {
+        return Some(y);
+    }
+    if lo.1 & m == 0
+        && let Some(y) = window(pair, vis, a, b, lo, (s, m), depth - 1)
+    {
+        return Some(y);
+    }
+    if m & hi.1 == 0 {
+        return window(pair, vis, a, b, (s, m), hi, depth - 1);
+    }
+    None
+}
+
+/// What can make a crease point hidden, as a function of the map-space
+/// point whose sign change is the visibility change.
+#[derive(Debug, Clone, Copy)]
+enum Cause {
+    /// The surface of this ellipsoid of the pair turned away from the eye:
+    /// `(M(q − c))_z′`, positive hidden.
+    Turned(usize),
+    /// Inside this third ellipsoid: `1 − (q − c)ᵀM(q − c)`, positive hidden.
+    Inside(usize),
+    /// Behind this third ellipsoid's outline (outside it): the eye ray's
+    /// discriminant `B² − A·C`, positive hidden.
+    Behind(usize),
+}
+
+impl Cause {
+    fn value(self, occ: &[Occluder], q: DVec3) -> f64 {
+        match self {
+            Cause::Turned(i) => {
+                let o = &occ[i];
+                (o.m * (q - o.centre)).z
+            }
+            Cause::Inside(k) => {
+                let o = &occ[k];
+                let d = q - o.centre;
+                1.0 - d.dot(o.m * d)
+            }
+            Cause::Behind(k) => {
+                let (o, d) = (&occ[k], q - occ[k].centre);
+                let m = &o.m;
+                let (m11, m12, m13) = (m.col(0).x, m.col(1).x, m.col(2).x);
+                let (m22, m23, m33) = (m.col(1).y, m.col(2).y, m.col(2).z);
+                let b = m13 * d.x + m23 * d.y;
+                let c = m11 * d.x * d.x + 2.0 * m12 * d.x * d.y + m22 * d.y * d.y - 1.0;
+                b * b - m33 * c
+            }
+        }
+    }
+}
+
+/// The point where visibility changes on the curve between the traced
+/// points `from` (hidden) and `to` (visible): for each thing hiding
+/// `from` whose test changes sign along the chord, the root of that test
+/// along the curve (regula falsi, Illinois variant, each trial point
+/// projected onto the curve), the one nearest `to` kept; bisection on the
+/// whole test should none change sign.
+fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
+    // The chord sampled from its visible end back to the first hidden
+    // sample (so a change nearer `to` than another is not passed over).
+    let (mut s0, mut y0) = (0.0, from);
+    let (mut s1, mut y1) = (1.0, to);
+    for i in (1..CUT_SAMPLES).rev() {
+        let s = i as f64 / CUT_SAMPLES as f64;
+        let Some(y) = pair.on_chord(from, to, s) else {
+            break;
+        };
+        if vis.at(pair.map(y)) {
+            (s1, y1) = (s, y);
+        } else {
+            (s0, y0) = (s, y);
+            break;
+        }
+    }
+    let (qh, qv) = (pair.map(y0), pair.map(y1));
+    let mut causes: Vec<Cause> = Vec::with_capacity(4);
+    for i in [vis.a, vis.b] {
+        let c = Cause::Turned(i);
+        if c.value(vis.occ, qh) > 0.0 {
+            causes.push(c);
+        }
+    }
+    for &k in vis.others {
+        if vis.occ[k].hides(qh) {
+            let inside = Cause::Inside(k);
+            causes.push(if inside.value(vis.occ, qh) > 0.0 {
+                inside
+            } else {
+                Cause::Behind(k)
+            });
+        }
+    }
+    let mut best: Option<(f64, DVec3)> = None;
+    for c in causes {
+        let (g0, g1) = (c.value(vis.occ, qh), c.value(vis.occ, qv));
+        if !(g0 > 0.0 && g1 <= 0.0) {
+            continue;
+        }
+        if let Some((s, y)) = falsi(pair, vis.occ, c, (from, to), (s0, g0), (s1, g1, y1))
+            && best.is_none_or(|b| s > b.0)
+        {
+            best = Some((s, y));
+        }
+    }
+    best.map_or_else(|| bisect(pair, vis, from, to), |b| b.1)
+}
+
+/// Samples of a chord [`cut`] looks at before refining.
+const CUT_SAMPLES: usize = 8;
+
+/// The root of cause `c` along the curve across the chord `from`–`to`,
+/// bracketed by the fractions `s0` (value `g0 > 0`) and `s1` (value
+/// `g1 ≤ 0`, point `y1`): (fraction, point), the point on the visible side.
+fn falsi(
+    pair: &Pair,
+    occ: &[Occluder],
+    c: Cause,
+    (from, to): (DVec3, DVec3),
+    (mut s0, mut g0): (f64, f64),
+    (mut s1, mut g1, mut y1): (f64, f64, DVec3),
+) -> Option<(f64, DVec3)> {
+    if g1 == 0.0 {
+        return Some((s1, y1));
+    }
+    let mut side = 0;
+    for _ in 0..BISECT {
+        let s = (s0 * g1 - s1 * g0) / (g1 - g0);
+        if !(s > s0 && s < s1) {
+            break;
+        }
+        let y = pair.on_chord(from, to, s)?;
+        let g = c.value(occ, pair.map(y));
+        if g == 0.0 {
+            return Some((s, y));
+        }
+        if g < 0.0 {
+            (s1, g1, y1) = (s, g, y);
+            if side == -1 {
+                g0 *= 0.5;
+            }
+            side = -1;
+        } else {
+            (s0, g0) = (s, g);
+            if side == 1 {
+                g1 *= 0.5;
+            }
+            side = 1;
+        }
+        if s1 - s0 < 1e-14 {
+            break;
+        }
+    }
+    Some((s1, y1))
+}
+
+/// The visibility change across the chord `from` (hidden) – `to`
+/// (visible) by bisection on the whole test.
+fn bisect(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
+    let (mut lo, mut hi) = (0.0, 1.0); // lo: not visible, hi: visible
+    let mut best = to;
+    for _ in 0..BISECT {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        match pair.on_chord(from, to, mid) {
+            Some(y) => {
+                if vis.at(pair.map(y)) {
+                    hi = mid;
+                    best = y;
+                } else {
+                    lo = mid;
+                }
+            }
+            None => break,
+        }
+    }
+    best
+}
