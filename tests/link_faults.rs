@@ -232,3 +232,24 @@ fn short_stall_and_xoff_storm_are_survived() {
         assert_eq!(strokes(&d.report.record), want, "{dev} {hs:?}");
     }
 }
+
+#[test]
+fn an_answer_lost_on_the_line_is_a_timeout_not_a_wait_for_ever() {
+    // Grbl keeps answering `?` (Idle) while the link waits for an `ok`
+    // that line noise ate: the link stops after the timeout, with the
+    // journal, and the resume finishes the job.
+    let p = profile("grbl-servo");
+    let job = job_for(&p);
+    let f = Faults {
+        lose_answer_after: Some(job.bytes.len() as u64 / 2),
+        ..Faults::default()
+    };
+    let redrawn = fault_then_resume(
+        "grbl-servo",
+        HpglHandshake::Query,
+        f,
+        Lookahead::Strokes(1),
+        &|e| matches!(e, LinkError::Timeout { waiting, .. } if waiting.contains("reports Idle")),
+    );
+    assert!(redrawn <= 2, "{redrawn}");
+}

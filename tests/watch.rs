@@ -203,8 +203,9 @@ fn with_a_device_the_frames_fit_its_reach_and_the_plot_time_is_the_simulators() 
     } else {
         format!("{}:{:02}", t / 60, t % 60)
     };
+    // The preview's line goes on with the pen changes, when there are any.
     let want = format!(
-        "HP 7475A: estimated plot time {clock} in all (pen down {:.0} mm, pen up {:.0} mm)",
+        "HP 7475A: estimated plot time {clock} in all (pen down {:.0} mm, pen up {:.0} mm",
         s["totals"]["pen_down_mm"].as_f64().unwrap(),
         s["totals"]["pen_up_mm"].as_f64().unwrap()
     );

@@ -56,6 +56,10 @@ pub struct SimDeviceArgs {
     /// Put garbage on the line after this many bytes.
     #[arg(long, value_name = "BYTES")]
     pub garbage_after: Option<u64>,
+    /// Grbl: lose the `ok` of the first line parsed after this many bytes
+    /// (line noise ate it; the device goes on).
+    #[arg(long, value_name = "BYTES")]
+    pub lose_answer_after: Option<u64>,
     /// HP-GL: pause after this many bytes (VIEW pressed, paper lever
     /// raised or a jam: see --pause-kind) …
     #[arg(long, value_name = "BYTES")]
@@ -153,6 +157,7 @@ pub fn run(args: &SimDeviceArgs) -> Result<()> {
             error_at: args.error_at,
             reset_after: args.reset_after,
             garbage_after: args.garbage_after,
+            lose_answer_after: args.lose_answer_after,
             corrupt: Vec::new(),
             pause_after: args.pause_after,
             pause_ms: args.pause_ms,

@@ -14,7 +14,10 @@
 //! While an answer is due and Grbl is quiet, the driver asks for a status
 //! report every [`STATUS_EVERY`], never with one already outstanding, and
 //! times out only when status reports stop. The state is told in words when
-//! it is one that holds the job up (Hold, Door, Sleep, …).
+//! it is one that holds the job up (Hold, Door, Sleep, …). Grbl that
+//! reports Idle with lines unanswered for longer than the timeout (and the
+//! dwells among them, which it spends Idle) has lost an answer on the line:
+//! that is a timeout too, not a wait for ever.
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -37,7 +40,8 @@ pub const STATUS_EVERY: Duration = Duration::from_millis(250);
 #[derive(Debug)]
 pub struct Grbl {
     rx_size: usize,
-    inflight: VecDeque<(usize, Option<usize>)>,
+    /// Lines sent and not answered: length, sync tag, dwell seconds.
+    inflight: VecDeque<(usize, Option<usize>, f64)>,
     inflight_bytes: usize,
     syncs: usize,
     state: Option<String>,
@@ -46,6 +50,9 @@ pub struct Grbl {
     pending_done: Vec<usize>,
     /// When the `?` now outstanding was sent (never more than one).
     status_sent: Option<Instant>,
+    /// Since when Grbl has reported Idle with lines unanswered (reset by an
+    /// answer or another state).
+    idle_since: Option<Instant>,
     /// The state last told to the operator.
     told: String,
     /// What to tell the operator.
@@ -70,6 +77,45 @@ pub const LINE_FLUSH: &[u8] = b"$\n";
 /// dwell's `ok` that comes after an Idle report, the flush's) are known for
 /// what they are, and counting starts in step.
 pub const IN_STEP: &[u8] = b"$I\n";
+
+/// The seconds a line dwells (`G4 P…`: Grbl 1.1 takes P in seconds), 0 for
+/// any other line.
+fn dwell_seconds(line: &[u8]) -> f64 {
+    // Comments out, then word by word: a letter and the number after it.
+    let text: String = String::from_utf8_lossy(line)
+        .split(';')
+        .next()
+        .unwrap_or("")
+        .to_ascii_uppercase();
+    let mut dwell = false;
+    let mut p = None;
+    let mut chars = text.char_indices().peekable();
+    while let Some((i, c)) = chars.next() {
+        if !c.is_ascii_alphabetic() {
+            continue;
+        }
+        let start = i + 1;
+        let mut end = start;
+        while let Some(&(j, d)) = chars.peek() {
+            if d.is_ascii_digit() || d == '.' || d == '-' || d == ' ' {
+                end = j + d.len_utf8();
+                chars.next();
+            } else {
+                break;
+            }
+        }
+        let number: String = text[start..end].chars().filter(|c| *c != ' ').collect();
+        match c {
+            'G' if number.parse::<f64>() == Ok(4.0) => dwell = true,
+            'P' => p = number.parse::<f64>().ok(),
+            _ => {}
+        }
+    }
+    match (dwell, p) {
+        (true, Some(s)) if s.is_finite() && s > 0.0 => s,
+        _ => 0.0,
+    }
+}
 
 /// What the operator is told when Grbl enters `state` (its first word), if
 /// anything: the states that hold a job up.
@@ -100,6 +146,7 @@ impl Grbl {
             cancel,
             pending_done: Vec::new(),
             status_sent: None,
+            idle_since: None,
             told: String::new(),
             notes: Vec::new(),
             flushing: false,
@@ -126,6 +173,20 @@ impl Grbl {
     /// [`STATUS_EVERY`]; fail when a status report asked for does not come
     /// within the timeout.
     fn keep_alive(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        if let Some(since) = self.idle_since {
+            let dwells: f64 = self.inflight.iter().map(|l| l.2).sum();
+            let quiet = since.elapsed();
+            if quiet.as_secs_f64() > io.timeout.as_secs_f64() + dwells {
+                return Err(LinkError::Timeout {
+                    seconds: quiet.as_secs_f64(),
+                    waiting: format!(
+                        "an 'ok' from Grbl for {} line(s): it reports Idle with them unanswered \
+                         (an answer was lost on the line)",
+                        self.inflight.len()
+                    ),
+                });
+            }
+        }
         match self.status_sent {
             Some(_) => self.status_overdue(io),
             None if io.quiet_for() >= STATUS_EVERY => {
@@ -152,7 +213,8 @@ impl Grbl {
             return Ok(());
         }
         if line == "ok" {
-            let Some((len, tag)) = self.inflight.pop_front() else {
+            self.idle_since = None;
+            let Some((len, tag, _)) = self.inflight.pop_front() else {
                 return Err(LinkError::Garbage(format!(
                     "{line} with no line outstanding"
                 )));
@@ -181,6 +243,11 @@ impl Grbl {
         } else if let Some(s) = line.strip_prefix('<') {
             let state = s.split(['|', '>', ':']).next().unwrap_or("").to_string();
             self.observe(&state);
+            if state == "Idle" && !self.inflight.is_empty() {
+                self.idle_since.get_or_insert_with(Instant::now);
+            } else {
+                self.idle_since = None;
+            }
             if state == "Alarm" && !self.inflight.is_empty() {
                 return Err(LinkError::Locked { state });
             }
@@ -310,7 +377,7 @@ impl Driver for Grbl {
             io.expect_reply();
         }
         io.write_all(bytes)?;
-        self.inflight.push_back((len, None));
+        self.inflight.push_back((len, None, dwell_seconds(bytes)));
         self.inflight_bytes += len;
         Ok(())
     }
@@ -379,7 +446,20 @@ fn is_status_fragment(line: &str) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::is_status_fragment;
+    use super::{dwell_seconds, is_status_fragment};
+
+    #[test]
+    fn a_dwell_is_read_from_its_g4_and_p_words() {
+        assert_eq!(dwell_seconds(b"G4 P0.15\n"), 0.15);
+        assert_eq!(dwell_seconds(b"g4p2\n"), 2.0);
+        assert_eq!(dwell_seconds(b"G04 P1.5\n"), 1.5);
+        assert_eq!(dwell_seconds(b"G4 P0\n"), 0.0);
+        // Not dwells: G40..G49, a P on another command, a comment.
+        assert_eq!(dwell_seconds(b"G43 P3\n"), 0.0);
+        assert_eq!(dwell_seconds(b"G1 X4 Y5 F600\n"), 0.0);
+        assert_eq!(dwell_seconds(b"G1 X1 ; G4 P9\n"), 0.0);
+        assert_eq!(dwell_seconds(b"\xff\xfe"), 0.0);
+    }
 
     #[test]
     fn only_the_tail_of_a_status_report_is_taken_for_one() {

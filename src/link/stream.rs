@@ -505,11 +505,28 @@ impl Sender<'_> {
 
     /// Wait until every sync point sent is confirmed.
     fn drain(&mut self) -> Result<(), LinkError> {
+        let mut reported = self.journal.next_command;
         loop {
             self.poll(Wait::ForReply)?;
+            self.report(&mut reported);
             if self.driver.pending() == 0 && self.done.is_empty() {
                 return Ok(());
             }
+        }
+    }
+
+    /// Tell the progress when the confirmed command has moved on from
+    /// `reported`.
+    fn report(&mut self, reported: &mut usize) {
+        if self.journal.next_command != *reported {
+            *reported = self.journal.next_command;
+            self.progress.update(&ProgressInfo {
+                strokes_done: self.journal.strokes_done,
+                strokes: self.job.strokes,
+                bytes_sent: self.sent_bytes,
+                bytes: self.total_bytes,
+                remaining_s: self.remaining(self.journal.next_command),
+            });
         }
     }
 
@@ -617,16 +634,7 @@ impl Sender<'_> {
                 }
             }
             self.poll(Wait::ArrivedOnly)?;
-            if self.journal.next_command != reported {
-                reported = self.journal.next_command;
-                self.progress.update(&ProgressInfo {
-                    strokes_done: self.journal.strokes_done,
-                    strokes: job.strokes,
-                    bytes_sent: self.sent_bytes,
-                    bytes: self.total_bytes,
-                    remaining_s: self.remaining(self.journal.next_command),
-                });
-            }
+            self.report(&mut reported);
             i += 1;
         }
         self.driver.sync(self.io, job.commands.len())?;

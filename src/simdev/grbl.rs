@@ -15,6 +15,9 @@ pub(super) struct Grbl {
     lines: Lines,
     alarm: bool,
     hold: bool,
+    /// Whether the answer [`super::Faults::lose_answer_after`] asks to lose
+    /// is lost already.
+    answer_lost: bool,
 }
 
 impl Grbl {
@@ -23,6 +26,7 @@ impl Grbl {
             lines: Lines::new(profile, spec),
             alarm: start_in_alarm,
             hold: false,
+            answer_lost: false,
         }
     }
 }
@@ -84,7 +88,18 @@ impl Firmware for Grbl {
                 );
                 continue;
             }
-            let ok_at = self.lines.run(w, &line, &line.text, b"ok\r\n");
+            let lose = !self.answer_lost
+                && w.opts
+                    .faults
+                    .lose_answer_after
+                    .is_some_and(|n| w.received >= n);
+            if lose {
+                self.answer_lost = true;
+                w.fired
+                    .push(format!("answer lost after {} bytes", w.received));
+            }
+            let ok: &[u8] = if lose { b"" } else { b"ok\r\n" };
+            let ok_at = self.lines.run(w, &line, &line.text, ok);
             if w.opts.chatty {
                 w.reply(ok_at, grbl::status_report("Run").as_bytes());
             }

@@ -65,6 +65,10 @@ pub struct Faults {
     /// `cancel`: the name given) once this many bytes are received, as the
     /// printer's own buttons do.
     pub host_actions: Vec<(u64, String)>,
+    /// Grbl: the answer (`ok`) to the first motion line parsed once this
+    /// many bytes are received is lost on the line, as line noise can eat
+    /// it; the device goes on as if it had been sent.
+    pub lose_answer_after: Option<u64>,
 }
 
 /// Why a simulated HP plotter pauses (what `ESC.O` reports).
