@@ -150,6 +150,10 @@ fn main() {
     let ropts = RenderOptions {
         layout: Layout::Layers,
         margin: 15.0,
+        // The outlines only, as the figures before creases were measured:
+        // the link-heavier job of the two (creases add moves, not bytes
+        // per second of motion).
+        creases: false,
         frames: Some(FrameRange {
             first: 1,
             last: Some(4),
