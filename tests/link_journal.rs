@@ -111,7 +111,11 @@ fn disk_full_mid_job_stops_safely_and_keeps_the_last_journal() {
     assert!(ok, "this test mounts a 64 KiB tmpfs (needs root)");
     let _guard = Tmpfs(mnt.clone());
     let jpath = mnt.join("plot.journal");
-    let so = stream_opts(HpglHandshake::Query, Some(jpath.clone()));
+    let mut so = stream_opts(HpglHandshake::Query, Some(jpath.clone()));
+    // One stroke at a time, so that the progress sees stroke 4 confirmed
+    // whatever the machine's load (with more in flight the confirmations
+    // can come in one jump past it, and the disk is never filled).
+    so.lookahead = ovoid::link::Lookahead::Strokes(0);
     let mut fill = OnceAt::new(4, || fill_disk(&mnt));
     let (r, d1) = run_with(
         &job,
