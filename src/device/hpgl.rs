@@ -95,12 +95,7 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile, swap: bool) -
                 if stalls[s].is_some_and(|h| h != colour) {
                     w.pen_up();
                     if let Some(k) = sheet.placement.paper.park {
-                        w.set_mode(false, None);
-                        let mut b = b"PU".to_vec();
-                        push_pair(&mut b, IVec2::new(k[0] as i32, k[1] as i32));
-                        b.push(b';');
-                        w.job.push(CommandKind::End, &b, None);
-                        w.pos = None;
+                        w.park(k);
                     }
                     // The pen back in its stall, where the operator swaps
                     // it; it is selected again after.
@@ -133,11 +128,7 @@ pub fn write_hpgl(sheets: &[DeviceSheet], profile: &DeviceProfile, swap: bool) -
         }
         w.pen_up();
         if let Some(k) = sheet.placement.paper.park {
-            w.set_mode(false, None);
-            let mut b = b"PU".to_vec();
-            push_pair(&mut b, IVec2::new(k[0] as i32, k[1] as i32));
-            b.push(b';');
-            w.job.push(CommandKind::End, &b, None);
+            w.park(k);
         }
         for s in &profile.end {
             w.job.push(CommandKind::End, s.as_bytes(), None);
@@ -177,6 +168,18 @@ impl Writer {
             self.job.push(CommandKind::PenUp, b"PU;", None);
             self.pen_down = false;
         }
+    }
+
+    /// The pen (already up) to the park position `k`, in absolute
+    /// coordinates; the pen's position is then left unknown, so the next
+    /// stroke starts absolute.
+    fn park(&mut self, k: [f64; 2]) {
+        self.set_mode(false, None);
+        let mut b = b"PU".to_vec();
+        push_pair(&mut b, IVec2::new(k[0] as i32, k[1] as i32));
+        b.push(b';');
+        self.job.push(CommandKind::End, &b, None);
+        self.pos = None;
     }
 
     fn set_mode(&mut self, relative: bool, stroke: Option<u32>) {
