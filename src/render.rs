@@ -508,9 +508,21 @@ impl<'a> FrameStream<'a> {
     /// Every selected frame drawn and held, refused ([`RenderError::TooManyPoints`])
     /// as soon as their outline points pass [`MAX_HELD_POINTS`].
     pub fn hold(&self) -> Result<Vec<RenderedFrame>, RenderError> {
+        Ok(self.hold_unless(&|| false)?.unwrap_or_default())
+    }
+
+    /// [`FrameStream::hold`], stopped (`None`) before any frame for which
+    /// `cancelled()` says so.
+    pub fn hold_unless(
+        &self,
+        cancelled: &dyn Fn() -> bool,
+    ) -> Result<Option<Vec<RenderedFrame>>, RenderError> {
         let mut points = 0u64;
         let mut held = Vec::new();
         for frame in self.iter() {
+            if cancelled() {
+                return Ok(None);
+            }
             let frame = frame?;
             points = points.saturating_add(frame.stats.points as u64);
             if points > MAX_HELD_POINTS {
@@ -521,7 +533,7 @@ impl<'a> FrameStream<'a> {
             }
             held.push(frame);
         }
-        Ok(held)
+        Ok(Some(held))
     }
 
     /// The selected frames drawn, in frame order; the first error (in frame

@@ -16,9 +16,7 @@ use ovoid::geom::Rect;
 use ovoid::output::preview::{device as plotted, travel};
 use ovoid::output::svg::{self, SvgOptions};
 use ovoid::page::{PageMap, Scaling, Sheet};
-use ovoid::render::{
-    self, Detail, Layout, MAX_HELD_POINTS, RenderError, RenderOptions, RenderedFrame,
-};
+use ovoid::render::{self, Detail, Layout, RenderError, RenderOptions};
 
 use super::files::Recording;
 
@@ -157,22 +155,9 @@ fn draw(
     let Some(stream) = settled(deck, opts, cancelled)? else {
         return Ok(None);
     };
-    let mut frames: Vec<RenderedFrame> = Vec::new();
-    let mut points = 0u64;
-    for frame in stream.iter() {
-        if cancelled() {
-            return Ok(None);
-        }
-        let frame = frame?;
-        points = points.saturating_add(frame.stats.points as u64);
-        if points > MAX_HELD_POINTS {
-            return Err(RenderError::TooManyPoints {
-                frames: stream.len(),
-                points,
-            });
-        }
-        frames.push(frame);
-    }
+    let Some(frames) = stream.hold_unless(cancelled)? else {
+        return Ok(None);
+    };
     let mut warnings = Vec::new();
     for f in &frames {
         for w in &f.warnings {
