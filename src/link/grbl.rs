@@ -81,38 +81,12 @@ pub const IN_STEP: &[u8] = b"$I\n";
 /// The seconds a line dwells (`G4 P…`: Grbl 1.1 takes P in seconds), 0 for
 /// any other line.
 fn dwell_seconds(line: &[u8]) -> f64 {
-    // Comments out, then word by word: a letter and the number after it.
-    let text: String = String::from_utf8_lossy(line)
-        .split(';')
-        .next()
-        .unwrap_or("")
-        .to_ascii_uppercase();
-    let mut dwell = false;
-    let mut p = None;
-    let mut chars = text.char_indices().peekable();
-    while let Some((i, c)) = chars.next() {
-        if !c.is_ascii_alphabetic() {
-            continue;
-        }
-        let start = i + 1;
-        let mut end = start;
-        while let Some(&(j, d)) = chars.peek() {
-            if d.is_ascii_digit() || d == '.' || d == '-' || d == ' ' {
-                end = j + d.len_utf8();
-                chars.next();
-            } else {
-                break;
-            }
-        }
-        let number: String = text[start..end].chars().filter(|c| *c != ' ').collect();
-        match c {
-            'G' if number.parse::<f64>() == Ok(4.0) => dwell = true,
-            'P' => p = number.parse::<f64>().ok(),
-            _ => {}
-        }
+    let words = crate::protocol::gcode::words(line);
+    if !words.iter().any(|w| w.is(b'G', 4.0)) {
+        return 0.0;
     }
-    match (dwell, p) {
-        (true, Some(s)) if s.is_finite() && s > 0.0 => s,
+    match words.iter().find(|w| w.letter == b'P') {
+        Some(p) if p.value.is_finite() && p.value > 0.0 => p.value,
         _ => 0.0,
     }
 }
