@@ -12,7 +12,7 @@ use std::time::Duration;
 
 use crate::util::link::*;
 use crate::util::{ovoid_in, profile, repo, text};
-use ovoid::device::{Job, Protocol};
+use ovoid::device::{CommandKind, Job, Protocol};
 use ovoid::link::file::file_job;
 use ovoid::link::{CancelToken, HpglHandshake, Journal, LinkError, Plan, Progress};
 use ovoid::simdev::{DEFAULT_PARSE_RATE, Faults, OutputOverlap, PauseKind, SimOptions, SimResult};
@@ -66,6 +66,66 @@ pub fn assert_whole(what: &str, job: &Job, r: Result<(), String>, d: &SimResult)
         got == want,
         "{what}: the strokes drawn differ from the job's"
     );
+}
+
+#[test]
+fn xon_xoff_does_not_hold_the_line_at_every_stroke_boundary() {
+    // With Xon/Xoff the room comes on its own, and the link waited at each
+    // stroke boundary for the sync before it: the line stood still while
+    // the plotter had only the last stroke's bytes to draw (1.7 % of the
+    // plot time idle at 9600 baud on the link benchmark). A boundary whose
+    // sync before it is still due, less than a buffer behind, is now left
+    // to the next sync; past a buffer the link waits, so that the plotter
+    // never goes more than a buffer and a stroke without a sync point.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let job = contact_sheet(dir.path());
+    let p = profile("hp7475a");
+    let so = stream_opts(HpglHandshake::XonXoff, None);
+    let (r, d) = run_fresh(
+        &job,
+        &p,
+        plotter(OutputOverlap::Refused, Faults::default()),
+        &so,
+    );
+    assert_whole(
+        "Xon/Xoff",
+        &job,
+        r.map(|_| ()).map_err(|s| s.error.to_string()),
+        &d,
+    );
+    let syncs: Vec<usize> = d
+        .outputs
+        .iter()
+        .filter(|(m, _)| m == "OE")
+        .map(|&(_, at)| at)
+        .collect();
+    // The strokes of the sheet are short beside the buffer: a sync at each
+    // boundary would be one per stroke.
+    assert!(
+        syncs.len() * 2 < job.strokes as usize,
+        "{} sync points for {} strokes",
+        syncs.len(),
+        job.strokes
+    );
+    // The longest stroke, travel to travel, in the job's bytes.
+    let travels: Vec<usize> = job
+        .commands
+        .iter()
+        .filter(|c| c.kind == CommandKind::Travel)
+        .map(|c| c.start)
+        .chain([job.bytes.len()])
+        .collect();
+    let longest = travels.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0);
+    let bound = p.serial.buffer_bytes + longest;
+    for w in syncs.windows(2) {
+        assert!(
+            w[1] - w[0] <= bound,
+            "{} bytes drawn between two sync points (at {}), over a buffer and the longest \
+             stroke ({bound})",
+            w[1] - w[0],
+            w[0]
+        );
+    }
 }
 
 /// Everything the link said in words.

@@ -132,6 +132,8 @@ pub struct Hpgl {
     pending: usize,
     /// Whether a sync point has been sent in this run.
     synced: bool,
+    /// Bytes written since the last sync point was placed.
+    since_sync: usize,
 }
 
 impl Hpgl {
@@ -153,6 +155,7 @@ impl Hpgl {
             done: Vec::new(),
             pending: 0,
             synced: false,
+            since_sync: 0,
         }
     }
 
@@ -396,10 +399,12 @@ impl Hpgl {
         self.request(io, Request::Sync(tag), SYNC)?;
         self.credit += SYNC.len();
         self.pending = 1;
+        self.since_sync = 0;
         self.poll_with(io, Wait::ArrivedOnly)
     }
 
     fn write_block(&mut self, io: &mut Io, chunk: &[u8]) -> Result<(), LinkError> {
+        self.since_sync += chunk.len();
         match self.mode {
             HpglHandshake::Query => {
                 // The plotter parses as bytes come, so a command may go in
@@ -501,15 +506,27 @@ impl Driver for Hpgl {
         if !boundary {
             return Ok(false);
         }
-        if self.slot.is_some() && matches!(self.mode, HpglHandshake::Query | HpglHandshake::EnqAck)
-        {
-            // The sync before this one is still due, and until it is
-            // answered no ESC.B or ENQ can go: the link keeps sending within
-            // the room it knows rather than wait, and the next sync
-            // confirms this stroke too. (With Xon/Xoff or hardwire the room
-            // comes on its own: the sync waits for the one before, which
-            // keeps the confirmed stroke close behind the pen.)
-            return Ok(false);
+        if self.slot.is_some() {
+            match self.mode {
+                // The sync before this one is still due, and until it is
+                // answered no ESC.B or ENQ can go: the link keeps sending
+                // within the room it knows rather than wait, and the next
+                // sync confirms this stroke too.
+                HpglHandshake::Query | HpglHandshake::EnqAck => return Ok(false),
+                // The room comes on its own. Waiting here for the sync
+                // before would hold the line while the plotter has only the
+                // bytes since it left to draw: under a buffer of them, the
+                // next boundary's sync confirms this stroke too. Past a
+                // buffer the wait costs nothing (the plotter has a buffer to
+                // draw while its answer comes) and keeps the confirmed
+                // stroke within reach of the lookahead.
+                HpglHandshake::XonXoff | HpglHandshake::Hardwire
+                    if self.since_sync < self.buffer =>
+                {
+                    return Ok(false);
+                }
+                _ => {}
+            }
         }
         self.wait_slot(io)?;
         if self.mode == HpglHandshake::EnqAck && self.free < self.buffer / 2 {

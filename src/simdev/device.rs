@@ -278,5 +278,6 @@ fn result(mut d: Wire, end: f64, report: SimReport) -> SimResult {
         busy_s: d.busy,
         wire_busy_s: d.wire_busy,
         faults_fired: d.fired,
+        outputs: d.outputs,
     }
 }

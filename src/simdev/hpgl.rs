@@ -301,6 +301,7 @@ impl Exec {
         if OUTPUT.contains(&&mnemonic) {
             w.exec_free = start;
             let what = String::from_utf8_lossy(&mnemonic).to_string();
+            w.outputs.push((what.clone(), w.executed.len()));
             let answer = match &mnemonic {
                 b"OE" => {
                     let e = self.hpgl_error;

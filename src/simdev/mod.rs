@@ -177,6 +177,10 @@ pub struct SimResult {
     pub wire_busy_s: f64,
     /// Faults that fired, in words.
     pub faults_fired: Vec<String>,
+    /// HP-GL output instructions executed (answered or refused), in order:
+    /// the mnemonic, and how many bytes of [`SimResult::executed`] came
+    /// before it.
+    pub outputs: Vec<(String, usize)>,
 }
 
 /// A running simulated device.

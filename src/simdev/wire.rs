@@ -61,6 +61,9 @@ pub(super) struct Wire {
     pub halted: bool,
     /// Rebooting until then: bytes arriving are lost.
     pub boot_until: f64,
+    /// Output instructions executed: mnemonic, and the executed bytes
+    /// before it.
+    pub outputs: Vec<(String, usize)>,
 }
 
 impl Wire {
@@ -87,6 +90,7 @@ impl Wire {
             storm_until: 0.0,
             halted: false,
             boot_until: 0.0,
+            outputs: Vec::new(),
             opts,
         }
     }
