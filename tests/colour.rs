@@ -585,8 +585,14 @@ fn grbl_pauses_for_each_new_colour_with_the_pen_parked_and_draws_each_colour_bet
     let file = out.job.files().remove(0);
     let text = String::from_utf8(file.clone()).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    let pauses: Vec<usize> = (0..lines.len()).filter(|&i| lines[i] == "M0").collect();
+    let pauses: Vec<usize> = (0..lines.len())
+        .filter(|&i| lines[i] == "M0" || lines[i].starts_with("M0 "))
+        .collect();
     assert_eq!(pauses.len(), 3, "{text}");
+    // Each pause names the pen to put in, for whoever runs the file.
+    for (&i, want) in pauses.iter().zip(["#c82828", "#1414c8", "#14a014"]) {
+        assert_eq!(lines[i], format!("M0 ; put in the {want} pen"));
+    }
     // Parked before each: the line before is the park move with the pen up.
     for &i in &pauses {
         assert!(lines[i - 1].starts_with("G0"), "{}", lines[i - 1]);

@@ -697,3 +697,33 @@ fn an_unplug_half_way_then_a_resume_draws_every_move() {
     let (first, resumed) = got.split_at(first_run.min(got.len()));
     check_runs(&want, &[first, resumed], 2);
 }
+
+#[test]
+fn an_m0_in_a_file_is_the_operators_pause_not_a_hold_for_ever() {
+    // A coloured job as `render --format gcode` writes it: the pen parked
+    // and `M0` before the next colour. Sent to Grbl, `M0` holds the machine
+    // until a cycle start that nothing sends; the link waited for ever,
+    // reporting Hold. It is the host's pause (the operator asked, here
+    // with stdin no terminal, at once) and the job goes on.
+    let Some(exe) = grbl_sim() else { return };
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (file, want) = gcode_file(
+        dir.path(),
+        "pens.gcode",
+        "G21\nG90\nM5\nG0 X10 Y10\nM3 S1000\nG1 X30 Y10 F600\nM5\nG0 X0 Y0\n\
+         M0 ; put in the #c82828 pen\nG0 X10 Y20\nM3 S1000\nG1 X30 Y20 F600\nM5\nG0 X0 Y0\n",
+    );
+    let grbl = Grbl::start(&exe, &FAST_SETTINGS);
+    let port = grbl.port().to_string();
+    let d = dir.path().to_path_buf();
+    let f = file.clone();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(send(&d, &f, &port, &["--timeout", "5"]));
+    });
+    let o = rx
+        .recv_timeout(Duration::from_secs(90))
+        .expect("the send finished: M0 held Grbl and the link waited for ever");
+    assert!(o.status.success(), "{}", text(&o));
+    check_moves(&want, &grbl.executed());
+}

@@ -77,12 +77,15 @@ pub fn write_gcode(
                         w.emit(CommandKind::End, None);
                     }
                     w.job.push(CommandKind::Sync, sync, None);
+                    // The colour in a comment, for whoever runs the file:
+                    // Grbl and Marlin both drop `;` to the end of the line.
+                    let pause = format!("M0 ; put in the {colour} pen\n");
                     w.job.push(
                         CommandKind::ChangePen {
                             pen: layer.pen,
                             colour,
                         },
-                        b"M0\n",
+                        pause.as_bytes(),
                         None,
                     );
                 }

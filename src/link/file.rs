@@ -9,7 +9,10 @@
 //! line; a line whose first word ([`crate::protocol::gcode`]) is `G0` is a
 //! travel leading to a new stroke; the non-motion lines just before it are
 //! the lift, those after it the lowering; lines before the first travel are
-//! setup.
+//! setup. `M0` and `M1` (a pause for the operator) are the host's pauses, as
+//! in a job written from a deck: the link asks the operator there and does
+//! not send them (Grbl would hold until a cycle start, Marlin until its
+//! button is pressed).
 
 use crate::device::{CommandKind, Job, Protocol};
 use crate::protocol::gcode;
@@ -132,19 +135,34 @@ fn gcode(bytes: &[u8], job: &mut Job) {
     };
     let is_travel = |l: &[u8]| motion(l) == Some(0.0);
     let is_draw = |l: &[u8]| motion(l) == Some(1.0);
+    let is_pause = |l: &[u8]| {
+        gcode::words(l)
+            .first()
+            .is_some_and(|w| w.is(b'M', 0.0) || w.is(b'M', 1.0))
+    };
     let mut kinds = vec![CommandKind::Setup; lines.len()];
     let mut travelled = false;
     let mut after_travel = false;
     for (i, l) in lines.iter().enumerate() {
-        if is_travel(l) {
+        if is_pause(l) {
+            kinds[i] = CommandKind::Pause;
+        } else if is_travel(l) {
             travelled = true;
             kinds[i] = CommandKind::Travel;
             after_travel = true;
             // The non-motion lines just before are the lift.
+            // The non-motion lines just before are the lift (a pause among
+            // them stays a pause).
             let mut k = i;
-            while k > 0 && kinds[k - 1] == CommandKind::Draw && !is_draw(lines[k - 1]) {
-                k -= 1;
-                kinds[k] = CommandKind::PenUp;
+            while k > 0 {
+                match kinds[k - 1] {
+                    CommandKind::Pause => k -= 1,
+                    CommandKind::Draw if !is_draw(lines[k - 1]) => {
+                        k -= 1;
+                        kinds[k] = CommandKind::PenUp;
+                    }
+                    _ => break,
+                }
             }
         } else if travelled {
             kinds[i] = if after_travel && !is_draw(l) {
@@ -189,6 +207,24 @@ mod tests {
         );
         assert_eq!(job.strokes, 2);
         assert_eq!(job.commands[7].stroke, Some(1));
+    }
+
+    #[test]
+    fn m0_and_m1_are_the_operators_pauses_and_draw_no_stroke() {
+        // As the writers lay out a pen change (park, pause, next travel),
+        // and a pause between a stroke and its lift.
+        let g = b"G21\nG0 X1 Y1\nM3\nG1 X2 Y2\nM5\nG0 X0 Y0\nM0 ; put in the #c82828 pen\nG0 X3 Y3\nM3\nG1 X4 Y4\nM1\nM5\nG0 X0 Y0\nM30\n";
+        let job = file_job(g, Protocol::Gcode);
+        let kinds: Vec<CommandKind> = job.commands.iter().map(|c| c.kind).collect();
+        use CommandKind::*;
+        assert_eq!(
+            kinds,
+            vec![
+                Setup, Travel, PenDown, Draw, PenUp, Travel, Pause, Travel, PenDown, Draw, Pause,
+                PenUp, Travel, PenDown
+            ]
+        );
+        assert_eq!(job.strokes, 2);
     }
 
     #[test]

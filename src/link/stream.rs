@@ -612,10 +612,7 @@ impl Sender<'_> {
                 CommandKind::Pause => {
                     self.driver.sync(self.io, i + 1)?;
                     self.drain()?;
-                    if !self
-                        .progress
-                        .pause("change the paper (or pen), then continue")
-                    {
+                    if !self.progress.pause(&pause_prompt(job, &c)) {
                         return Err(LinkError::Cancelled { immediate: false });
                     }
                 }
@@ -686,6 +683,20 @@ pub fn pen_prompt(colour: crate::colour::Rgb, stall: Option<u32>) -> String {
         Some(s) => format!("put the {colour} pen in stall {s}"),
         None => format!("put in the {colour} pen"),
     }
+}
+
+/// What the operator is asked at a pause: what the file's own comment on
+/// its `M0` says (`M0 ; put in the #c82828 pen`), else to change the paper
+/// or pen.
+fn pause_prompt(job: &Job, c: &crate::device::Command) -> String {
+    match job.protocol {
+        crate::device::Protocol::Gcode => crate::protocol::gcode::comment(job.command_bytes(c)),
+        crate::device::Protocol::Hpgl => None,
+    }
+    .map_or_else(
+        || "change the paper (or pen), then continue".to_string(),
+        |said| format!("{said} (the file pauses here), then continue"),
+    )
 }
 
 /// Apply confirmed sync tags to the journal; returns whether anything

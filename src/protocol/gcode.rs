@@ -93,6 +93,20 @@ pub fn compact(raw: &[u8], out: &mut Vec<u8>) {
     }
 }
 
+/// The text of the first comment on `raw` (`(…)`, or `;` to the end of
+/// the line), trimmed; `None` when there is none or it is blank.
+pub fn comment(raw: &[u8]) -> Option<String> {
+    let start = raw.iter().position(|&c| c == b'(' || c == b';')?;
+    let rest = &raw[start + 1..];
+    let text = if raw[start] == b'(' {
+        &rest[..rest.iter().position(|&c| c == b')').unwrap_or(rest.len())]
+    } else {
+        rest
+    };
+    let text = String::from_utf8_lossy(text).trim().to_string();
+    (!text.is_empty()).then_some(text)
+}
+
 /// The words of a compact line, each with its number as written (sign
 /// included).
 pub fn scan(line: &[u8]) -> impl Iterator<Item = Result<(u8, &[u8]), WordError>> {
@@ -164,6 +178,21 @@ mod tests {
             w.iter().map(|w| (w.letter as char, w.value)).collect(),
             r.err().map(|e| format!("{}: {e}", e.grbl_code())),
         )
+    }
+
+    #[test]
+    fn a_comment_is_read_in_either_form() {
+        assert_eq!(
+            comment(b"M0 ; put in the #c82828 pen\n").as_deref(),
+            Some("put in the #c82828 pen")
+        );
+        assert_eq!(
+            comment(b"M0 (change the paper) G4 P1").as_deref(),
+            Some("change the paper")
+        );
+        assert_eq!(comment(b"M0 (unclosed").as_deref(), Some("unclosed"));
+        assert_eq!(comment(b"M0"), None);
+        assert_eq!(comment(b"M0 ;   \r\n"), None);
     }
 
     #[test]
