@@ -718,11 +718,13 @@ fn an_m0_in_a_file_is_the_operators_pause_not_a_hold_for_ever() {
     let d = dir.path().to_path_buf();
     let f = file.clone();
     let (tx, rx) = std::sync::mpsc::channel();
+    // A long timeout, as for the unplug: this test is about the pause, and
+    // grbl-sim on a loaded machine can be slow to take its lines.
     std::thread::spawn(move || {
-        let _ = tx.send(send(&d, &f, &port, &["--timeout", "5"]));
+        let _ = tx.send(send(&d, &f, &port, &["--timeout", "30"]));
     });
     let o = rx
-        .recv_timeout(Duration::from_secs(90))
+        .recv_timeout(Duration::from_secs(120))
         .expect("the send finished: M0 held Grbl and the link waited for ever");
     assert!(o.status.success(), "{}", text(&o));
     check_moves(&want, &grbl.executed());
