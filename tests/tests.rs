@@ -28,6 +28,7 @@ mod exact;
 mod exact_decks;
 mod grbl_firmware;
 mod hidden;
+mod lang1974;
 mod link_cli;
 mod link_faults;
 mod link_hpgl_timing;
