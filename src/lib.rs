@@ -82,6 +82,7 @@ pub mod input;
 pub mod link;
 pub mod optimize;
 pub mod output;
+pub mod pace;
 pub mod page;
 pub mod protocol;
 pub mod render;

@@ -1,9 +1,11 @@
-//! Running a deck's action cards: one [`Frame`] per `draw`.
+//! Running a deck's action cards: one [`Frame`] per `draw`, and one per
+//! frame of an `animate` block.
 //!
 //! [`frames`] builds the figure and checks the deck statically (a `draw`
 //! reached before any `view`, a bad `view`), then returns a lazy [`Script`]:
 //! an iterator that performs the action cards in order, `repeat` blocks
-//! nesting, and stops at each `draw`. Callers can stop early, or step over
+//! nesting, and stops at each `draw` and after each frame of an `animate`
+//! block (its paced cards acting with their shares, see [`crate::pace`]). Callers can stop early, or step over
 //! frames without copying their ellipsoids ([`Script::skip_frame`],
 //! [`Script::next_frame_where`], [`Script::within`]).
 
@@ -11,15 +13,17 @@ use glam::DVec3;
 use thiserror::Error;
 
 use crate::colour::Rgb;
-use crate::deck::{Action, ActionCard, Deck, RotateCentre, Span};
+use crate::deck::{Action, ActionCard, Animate, Deck, Pace, PacedCard, RotateCentre, Span};
 use crate::figure::{ActionError, Ellipsoid, Figure, FigureError};
+use crate::pace::{fraction, share_of, view_step};
 
 /// What one `draw` card sees: the posed ellipsoids and the camera.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
-    /// 1-based frame number, in the order the `draw` cards ran.
+    /// 1-based frame number, in the order the frames were made (by `draw`
+    /// cards and `animate` blocks alike).
     pub index: usize,
-    /// The `draw` card that made it.
+    /// The `draw` card that made it, or the `animate` card of its block.
     pub card: Span,
     /// The window centre (d_x, d_y, d_z) from the last `view`: the eye is at
     /// (d_x, d_y, 0) and the picture plane at distance d_z.
@@ -85,8 +89,8 @@ pub enum ScriptError {
 }
 
 /// How many frames the deck's action cards make: the number of `draw` cards
-/// each multiplied by the counts of the `repeat` blocks around it,
-/// saturating at `u64::MAX`.
+/// and the frames of the `animate` blocks, each multiplied by the counts of
+/// the `repeat` blocks around it, saturating at `u64::MAX`.
 pub fn frame_count(deck: &Deck) -> u64 {
     count_draws(&deck.actions)
 }
@@ -95,10 +99,55 @@ fn count_draws(cards: &[ActionCard]) -> u64 {
     cards.iter().fold(0u64, |n, card| {
         n.saturating_add(match &card.action {
             Action::Draw => 1,
+            Action::Animate(block) => block.frames,
             Action::Repeat { count, body } => count.saturating_mul(count_draws(body)),
             _ => 0,
         })
     })
+}
+
+/// Where an `animate` block's frames fall in the deck (for `check`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnimateBlock<'a> {
+    /// The `animate` card.
+    pub span: &'a Span,
+    /// The block.
+    pub block: &'a Animate,
+    /// The deck frame number of its first frame, the first time it runs.
+    pub first: u64,
+    /// How many times it runs (the product of the `repeat` counts around it).
+    pub runs: u64,
+}
+
+/// The deck's `animate` blocks in order, each with where its frames first
+/// fall; blocks inside a `repeat 0` never run and are left out. Frame
+/// numbers saturate at `u64::MAX`.
+pub fn animate_blocks(deck: &Deck) -> Vec<AnimateBlock<'_>> {
+    fn walk<'a>(cards: &'a [ActionCard], start: u64, runs: u64, out: &mut Vec<AnimateBlock<'a>>) {
+        let mut made = start;
+        for card in cards {
+            match &card.action {
+                Action::Draw => made = made.saturating_add(1),
+                Action::Animate(block) => {
+                    out.push(AnimateBlock {
+                        span: &card.span,
+                        block,
+                        first: made.saturating_add(1),
+                        runs,
+                    });
+                    made = made.saturating_add(block.frames);
+                }
+                Action::Repeat { count, body } if *count > 0 => {
+                    walk(body, made, runs.saturating_mul(*count), out);
+                    made = made.saturating_add(count.saturating_mul(count_draws(body)));
+                }
+                _ => {}
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(&deck.actions, 0, 1, &mut out);
+    out
 }
 
 /// Whether any of `cards` (inside `repeat` blocks too) is a `colour` card.
@@ -106,6 +155,10 @@ pub fn has_colour(cards: &[ActionCard]) -> bool {
     cards.iter().any(|c| match &c.action {
         Action::Colour { .. } => true,
         Action::Repeat { body, .. } => has_colour(body),
+        Action::Animate(block) => block
+            .cards
+            .iter()
+            .any(|c| matches!(c.action, Action::Colour { .. })),
         _ => false,
     })
 }
@@ -122,7 +175,7 @@ pub fn frames(deck: &Deck) -> Result<Script<'_>, ScriptError> {
     Ok(Script {
         figure,
         view: None,
-        stack: vec![Level {
+        stack: vec![Level::Cards {
             cards: &deck.actions,
             pos: 0,
             remaining: 0,
@@ -140,7 +193,25 @@ fn check_views(cards: &[ActionCard], seen_view: &mut bool) -> Result<(), ScriptE
     for card in cards {
         match &card.action {
             Action::View(v) => {
-                check_view(card, *v)?;
+                check_view(&card.span, *v)?;
+                *seen_view = true;
+            }
+            Action::Animate(block) => {
+                for c in &block.cards {
+                    if let Action::View(v) = c.action {
+                        check_view(&c.span, v)?;
+                    }
+                }
+                // Its frame 1 is drawn after the cards acting at frame 1.
+                let view_at_1 = block
+                    .cards
+                    .iter()
+                    .any(|c| c.first == 1 && matches!(c.action, Action::View(_)));
+                if !*seen_view && !view_at_1 {
+                    return Err(ScriptError::DrawBeforeView {
+                        span: card.span.clone(),
+                    });
+                }
                 *seen_view = true;
             }
             Action::Draw if !*seen_view => {
@@ -155,25 +226,36 @@ fn check_views(cards: &[ActionCard], seen_view: &mut bool) -> Result<(), ScriptE
     Ok(())
 }
 
-fn check_view(card: &ActionCard, view: DVec3) -> Result<(), ScriptError> {
+fn check_view(span: &Span, view: DVec3) -> Result<(), ScriptError> {
     if view.is_finite() && view.z > 0.0 {
         Ok(())
     } else {
         Err(ScriptError::BadView {
-            span: card.span.clone(),
+            span: span.clone(),
             view,
         })
     }
 }
 
-/// One block of cards being run.
+/// One block being run.
 #[derive(Debug, Clone)]
-struct Level<'a> {
-    cards: &'a [ActionCard],
-    /// The next card to run.
-    pos: usize,
-    /// Passes still to run after the current one.
-    remaining: u64,
+enum Level<'a> {
+    /// Action cards: the file level or a `repeat` block.
+    Cards {
+        cards: &'a [ActionCard],
+        /// The next card to run.
+        pos: usize,
+        /// Passes still to run after the current one.
+        remaining: u64,
+    },
+    /// An `animate` block.
+    Animate {
+        block: &'a Animate,
+        /// Its `animate` card.
+        span: &'a Span,
+        /// The next frame to make (1-based within the block).
+        next: u64,
+    },
 }
 
 /// The lazy run of a deck's action cards; yields one [`Frame`] per `draw`.
@@ -203,14 +285,16 @@ impl<'a> Script<'a> {
         self.view
     }
 
-    /// How many `draw` cards have run so far.
+    /// How many frames have been made so far (by `draw` cards and
+    /// `animate` blocks).
     pub fn frames_drawn(&self) -> usize {
         self.drawn
     }
 
-    /// Runs the cards up to and including the next `draw` and returns that
-    /// frame's 1-based index, without copying the ellipsoids; `None` when the
-    /// cards are done.
+    /// Runs the cards up to and including the next frame (a `draw`, or the
+    /// next frame of an `animate` block) and returns that frame's 1-based
+    /// index, without copying the ellipsoids; `None` when the cards are
+    /// done.
     pub fn skip_frame(&mut self) -> Option<Result<usize, ScriptError>> {
         match self.advance()? {
             Ok(()) => Some(Ok(self.drawn)),
@@ -221,7 +305,7 @@ impl<'a> Script<'a> {
         }
     }
 
-    /// The frame of the last `draw` reached (`None` before the first).
+    /// The last frame made (`None` before the first).
     pub fn current_frame(&self) -> Option<Frame> {
         let span = self.last_draw?;
         Some(Frame {
@@ -273,17 +357,32 @@ impl<'a> Script<'a> {
                 self.done = true;
                 return None;
             };
-            let cards = top.cards;
-            let Some(card) = cards.get(top.pos) else {
-                if top.remaining > 0 {
-                    top.remaining -= 1;
-                    top.pos = 0;
+            let (cards, pos, remaining) = match top {
+                Level::Cards {
+                    cards,
+                    pos,
+                    remaining,
+                } => (*cards, pos, remaining),
+                Level::Animate { block, span, next } => {
+                    let (block, span, f) = (*block, *span, *next);
+                    if f > block.frames {
+                        self.stack.pop();
+                        continue;
+                    }
+                    *next += 1;
+                    return Some(self.animate_frame(block, span, f));
+                }
+            };
+            let Some(card) = cards.get(*pos) else {
+                if *remaining > 0 {
+                    *remaining -= 1;
+                    *pos = 0;
                 } else {
                     self.stack.pop();
                 }
                 continue;
             };
-            top.pos += 1;
+            *pos += 1;
             if let Err(e) = self.run(card) {
                 return Some(Err(e));
             }
@@ -293,7 +392,84 @@ impl<'a> Script<'a> {
         }
     }
 
-    /// Performs one card (a `repeat` only enters its block).
+    /// Makes frame `f` of an `animate` block: every paced card whose range
+    /// holds `f` acts with its share, in written order; then the frame is
+    /// drawn.
+    fn animate_frame(
+        &mut self,
+        block: &'a Animate,
+        span: &'a Span,
+        f: u64,
+    ) -> Result<(), ScriptError> {
+        for card in &block.cards {
+            if card.first <= f && f <= card.last {
+                self.paced(card, f - card.first + 1, card.last - card.first + 1)?;
+            }
+        }
+        if self.view.is_none() {
+            return Err(ScriptError::DrawBeforeView { span: span.clone() });
+        }
+        self.drawn = self.drawn.saturating_add(1);
+        self.last_draw = Some(span);
+        Ok(())
+    }
+
+    /// Performs frame `k` of the `n` frames of a paced card's range.
+    fn paced(&mut self, card: &PacedCard, k: u64, n: u64) -> Result<(), ScriptError> {
+        let pace = card.pace;
+        let fig = &mut self.figure;
+        let result = match &card.action {
+            Action::Shift(d) => fig.shift(DVec3::new(
+                share_of(pace, d.x, k, n),
+                share_of(pace, d.y, k, n),
+                share_of(pace, d.z, k, n),
+            )),
+            Action::Rotate {
+                angle,
+                axis,
+                centre,
+            } => {
+                let a = share_of(pace, *angle, k, n);
+                match *centre {
+                    RotateCentre::Point(p) => fig.rotate(a, *axis, p),
+                    RotateCentre::Ellipsoid(e) => fig.rotate_about_ellipsoid(a, *axis, e),
+                }
+            }
+            Action::Bend {
+                joint,
+                ellipsoid,
+                angle,
+                axis,
+            } => fig.bend(*joint, *ellipsoid, share_of(pace, *angle, k, n), *axis),
+            Action::Grow(f) => fig.grow(if pace == Pace::Every {
+                *f
+            } else {
+                f.powf(fraction(pace, k, n))
+            }),
+            Action::Ground => fig.ground(),
+            Action::Colour { ellipsoid, colour } => fig.colour(*ellipsoid, *colour),
+            Action::View(target) => {
+                check_view(&card.span, *target)?;
+                let d = match self.view {
+                    Some(d) if k < n => d + view_step(pace, k, n) * (*target - d),
+                    // No window yet to move from, or the range's last
+                    // frame: exactly the target.
+                    _ => *target,
+                };
+                check_view(&card.span, d)?;
+                self.view = Some(d);
+                Ok(())
+            }
+            // The parser lets no other action into a paced card.
+            Action::Draw | Action::Repeat { .. } | Action::Animate(_) => Ok(()),
+        };
+        result.map_err(|error| ScriptError::Action {
+            span: card.span.clone(),
+            error,
+        })
+    }
+
+    /// Performs one card (a `repeat` or `animate` only enters its block).
     fn run(&mut self, card: &'a ActionCard) -> Result<(), ScriptError> {
         let fig = &mut self.figure;
         let result = match &card.action {
@@ -308,13 +484,21 @@ impl<'a> Script<'a> {
                 Ok(())
             }
             Action::View(v) => {
-                check_view(card, *v)?;
+                check_view(&card.span, *v)?;
                 self.view = Some(*v);
+                Ok(())
+            }
+            Action::Animate(block) => {
+                self.stack.push(Level::Animate {
+                    block,
+                    span: &card.span,
+                    next: 1,
+                });
                 Ok(())
             }
             Action::Repeat { count, body } => {
                 if *count > 0 && !body.is_empty() {
-                    self.stack.push(Level {
+                    self.stack.push(Level::Cards {
                         cards: body,
                         pos: 0,
                         remaining: count - 1,

@@ -116,6 +116,37 @@ pub fn run(args: &CheckArgs, quiet: bool) -> Result<()> {
         }
     }
     let _ = writeln!(out, "frames: {count}");
+    for a in script::animate_blocks(&deck) {
+        let last = a.first.saturating_add(a.block.frames - 1);
+        let _ = write!(
+            out,
+            "  animate {}: frames {}-{last}",
+            a.span.file_line(),
+            a.first
+        );
+        if a.runs > 1 {
+            let _ = write!(out, ", then {} more times", a.runs - 1);
+        }
+        // The sequences it calls, in order of first call, with how often.
+        let mut calls: Vec<(&str, usize)> = Vec::new();
+        for c in &a.block.calls {
+            match calls.iter_mut().find(|(n, _)| *n == c.name) {
+                Some((_, times)) => *times += 1,
+                None => calls.push((&c.name, 1)),
+            }
+        }
+        if !calls.is_empty() {
+            let listed: Vec<String> = calls
+                .iter()
+                .map(|&(name, times)| match times {
+                    1 => name.to_string(),
+                    t => format!("{name} ({t} times)"),
+                })
+                .collect();
+            let _ = write!(out, "; calls {}", listed.join(", "));
+        }
+        let _ = writeln!(out);
+    }
     if args.frames.is_some() {
         let (first, last) = stream.range();
         let _ = writeln!(

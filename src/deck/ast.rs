@@ -135,6 +135,80 @@ pub enum Action {
         /// The enclosed cards.
         body: Vec<ActionCard>,
     },
+    /// `animate N` … `end`: N frames, each drawn after the paced cards
+    /// whose range holds it have acted (deck language 2).
+    Animate(Animate),
+}
+
+/// How an action is spread over the frames of its range (deck language 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Pace {
+    /// `linear`: the share 1/n at each of the n frames (also `at A`, n = 1).
+    Linear,
+    /// `accelerate`: k/T at the k-th frame, T = n(n+1)/2.
+    Accelerate,
+    /// `decelerate`: (n+1-k)/T at the k-th frame.
+    Decelerate,
+    /// `smooth`: min(k, n+1-k)/S, speeding up, then slowing to rest.
+    Smooth,
+    /// `every`: the whole action at every frame of the range.
+    Every,
+}
+
+impl Pace {
+    /// The pace's keyword.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Pace::Linear => "linear",
+            Pace::Accelerate => "accelerate",
+            Pace::Decelerate => "decelerate",
+            Pace::Smooth => "smooth",
+            Pace::Every => "every",
+        }
+    }
+}
+
+/// One action spread over frames `first..=last` of its block with a pace:
+/// a `PACE A B ACTION` or `at A ACTION` card, or one of a called
+/// sequence's cards, its range moved to where the call puts it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PacedCard {
+    /// How the action is spread.
+    pub pace: Pace,
+    /// The first frame of the range (1-based within the block).
+    pub first: u64,
+    /// The last frame of the range, `first <= last <= N`.
+    pub last: u64,
+    /// The action: `shift`, `rotate`, `bend`, `grow`, `ground`, `view` or `colour`.
+    pub action: Action,
+    /// Where the paced card stands (in the sequence, for a called card).
+    pub span: Span,
+}
+
+/// A `call A NAME` card of an `animate` block, as written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Call {
+    /// The sequence's name.
+    pub name: String,
+    /// The block frame that is the sequence's frame 1.
+    pub at: u64,
+    /// The sequence's length in frames.
+    pub frames: u64,
+    /// Where the `call` card stands.
+    pub span: Span,
+}
+
+/// An `animate N` block: its frames and its paced cards, every `call`
+/// already replaced by the called sequence's cards (in the order they act
+/// within a frame).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Animate {
+    /// N, the block's frame count (>= 1).
+    pub frames: u64,
+    /// The paced cards in written order, calls expanded where they stand.
+    pub cards: Vec<PacedCard>,
+    /// The block's own `call` cards, in written order (for `check`).
+    pub calls: Vec<Call>,
 }
 
 /// An action card and where it stands.

@@ -100,6 +100,32 @@ pub(crate) fn repeat_count(r: &mut CardReader<'_>, tok: &Token<'_>) -> Option<u6
     count
 }
 
+/// The frame count of an `animate N` or `sequence NAME M` card: a whole
+/// number >= 1 that fits in a u64.
+pub(crate) fn frame_count(r: &mut CardReader<'_>, tok: &Token<'_>) -> Option<u64> {
+    let kw = r.keyword.as_str();
+    let what = if r.keyword == Keyword::Sequence {
+        "M"
+    } else {
+        "N"
+    };
+    let v = r.number(tok, what)?;
+    if v < 1.0 || v.fract() != 0.0 || v >= u64::MAX as f64 {
+        r.error_help(
+            tok,
+            ErrorKind::BadFrameCount,
+            format!(
+                "'{kw}' frame count {what} must be a whole number >= 1, found {}",
+                clip(tok.text)
+            ),
+            (v >= u64::MAX as f64).then(|| format!("at most {}", u64::MAX)),
+        );
+        return None;
+    }
+    // Whole, >= 1 and below 2^64: exact.
+    Some(v as u64)
+}
+
 /// One component (`what`: R, G or B) of a `colour` card: a whole number
 /// from 0 to 255.
 fn colour_component(r: &mut CardReader<'_>, tok: &Token<'_>, what: &str) -> Option<u8> {
@@ -198,8 +224,6 @@ pub(crate) fn action(
                 colour: Rgb::new(red?, green?, blue?),
             })
         }
-        Keyword::Ellipsoid | Keyword::Joint | Keyword::Repeat | Keyword::End | Keyword::Include => {
-            None
-        }
+        _ => None,
     }
 }

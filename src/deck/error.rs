@@ -67,6 +67,35 @@ pub enum ErrorKind {
     MissingInclude,
     /// Includes nested deeper than [`super::MAX_INCLUDE_DEPTH`].
     IncludeTooDeep,
+    /// A `$NAME` with no `set NAME` card before it.
+    UnknownVariable,
+    /// An `animate` or `sequence` frame count that is not a whole number >= 1.
+    BadFrameCount,
+    /// A paced card's frame range outside the block's frames 1..N, with
+    /// A > B, or a frame that is not a whole number.
+    BadFrameRange,
+    /// A `call` whose sequence runs past the end of its block.
+    CallPastEnd,
+    /// A `call` of a sequence no `sequence` card defines before it.
+    UnknownSequence,
+    /// A paced card whose action cannot be spread over frames (`repeat`,
+    /// `set`, an `animate`…).
+    NotAllowedInRange,
+    /// A `draw` inside an `animate` or `sequence` block, bare or paced.
+    DrawInAnimate,
+    /// A paced card (`linear A B`, `at A`) with no action after its frames.
+    MissingAction,
+    /// An action card inside an `animate` or `sequence` block without a pace.
+    ExpectedPace,
+    /// A card in a place it cannot stand: a pace, `at` or `call` outside an
+    /// `animate` or `sequence` block; `set`, `sequence`, `animate` or
+    /// `repeat` inside one.
+    MisplacedCard,
+    /// A `sequence` or `animate` never closed by `end` (in the same file).
+    UnclosedBlock,
+    /// Calls of sequences that expand to more paced cards than
+    /// [`super::MAX_PACED_CARDS`].
+    TooManyPacedCards,
     /// So many errors that the parser stopped looking for more.
     TooManyErrors,
     /// A bug in the parser: it could not build the deck yet found no error.

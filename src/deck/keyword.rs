@@ -1,5 +1,7 @@
 //! The card keywords: spelling (any case) and the arguments each takes.
 
+use super::Pace;
+
 /// A card keyword.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Keyword {
@@ -16,11 +18,21 @@ pub(crate) enum Keyword {
     Repeat,
     End,
     Include,
+    Set,
+    Sequence,
+    Animate,
+    Linear,
+    Accelerate,
+    Decelerate,
+    Smooth,
+    Every,
+    At,
+    Call,
 }
 
 /// Every keyword with its spelling and what it takes, in the order the
 /// deck language page lists them.
-pub(crate) const KEYWORDS: [(Keyword, &str); 14] = [
+pub(crate) const KEYWORDS: [(Keyword, &str); 24] = [
     (Keyword::Ellipsoid, "ellipsoid"),
     (Keyword::Joint, "joint"),
     (Keyword::Include, "include"),
@@ -35,7 +47,25 @@ pub(crate) const KEYWORDS: [(Keyword, &str); 14] = [
     (Keyword::End, "end"),
     (Keyword::Colour, "colour"),
     (Keyword::Colour, "color"),
+    (Keyword::Set, "set"),
+    (Keyword::Sequence, "sequence"),
+    (Keyword::Animate, "animate"),
+    (Keyword::Linear, "linear"),
+    (Keyword::Accelerate, "accelerate"),
+    (Keyword::Decelerate, "decelerate"),
+    (Keyword::Smooth, "smooth"),
+    (Keyword::Every, "every"),
+    (Keyword::At, "at"),
+    (Keyword::Call, "call"),
 ];
+
+/// The actions a paced card may spread over frames, as written.
+pub(crate) const PACED_ACTIONS: [&str; 8] = [
+    "shift", "rotate", "bend", "grow", "ground", "view", "colour", "color",
+];
+
+/// The list of actions for a message.
+pub(crate) const PACED_ACTIONS_TEXT: &str = "shift, rotate, bend, grow, ground, view or colour";
 
 impl Keyword {
     /// The keyword spelled `word` in any case.
@@ -44,6 +74,38 @@ impl Keyword {
             .iter()
             .find(|(_, s)| s.eq_ignore_ascii_case(word))
             .map(|&(k, _)| k)
+    }
+
+    /// The pace a pace keyword (not `at`, `call`) names.
+    pub(crate) fn pace(self) -> Option<Pace> {
+        Some(match self {
+            Keyword::Linear => Pace::Linear,
+            Keyword::Accelerate => Pace::Accelerate,
+            Keyword::Decelerate => Pace::Decelerate,
+            Keyword::Smooth => Pace::Smooth,
+            Keyword::Every => Pace::Every,
+            _ => return None,
+        })
+    }
+
+    /// Whether the card only stands inside `animate` and `sequence` blocks
+    /// (a pace, `at`, `call`).
+    pub(crate) fn is_paced(self) -> bool {
+        self.pace().is_some() || matches!(self, Keyword::At | Keyword::Call)
+    }
+
+    /// Whether a paced card may spread this action over frames.
+    pub(crate) fn can_be_paced(self) -> bool {
+        matches!(
+            self,
+            Keyword::Shift
+                | Keyword::Rotate
+                | Keyword::Bend
+                | Keyword::Grow
+                | Keyword::Ground
+                | Keyword::View
+                | Keyword::Colour
+        )
     }
 
     /// The lower-case spelling.
@@ -79,6 +141,17 @@ impl Keyword {
             Keyword::Colour => (&[4], "ELLIPSOID R G B"),
             Keyword::Repeat => (&[1], "N"),
             Keyword::Include => (&[1], "\"PATH\""),
+            Keyword::Set => (&[2], "NAME NUMBER"),
+            Keyword::Sequence => (&[2], "NAME M"),
+            Keyword::Animate => (&[1], "N"),
+            Keyword::Call => (&[2], "A NAME"),
+            // Read by the paced-card reader, which counts the words itself.
+            Keyword::At => (&[], "A ACTION"),
+            Keyword::Linear
+            | Keyword::Accelerate
+            | Keyword::Decelerate
+            | Keyword::Smooth
+            | Keyword::Every => (&[], "A B ACTION"),
         }
     }
 
@@ -86,7 +159,7 @@ impl Keyword {
     fn takes_only_numbers(self) -> bool {
         matches!(
             self,
-            Keyword::Shift | Keyword::View | Keyword::Grow | Keyword::Repeat
+            Keyword::Shift | Keyword::View | Keyword::Grow | Keyword::Repeat | Keyword::Animate
         )
     }
 

@@ -20,17 +20,23 @@ mod error;
 mod keyword;
 mod lexer;
 mod loader;
+mod paced;
 mod parser;
 mod resolve;
+mod vars;
 mod words;
 
 use std::path::Path;
 use std::sync::Arc;
 
-pub use ast::{Action, ActionCard, Axis, Deck, EllipsoidCard, JointCard, RotateCentre, Span};
+pub use ast::{
+    Action, ActionCard, Animate, Axis, Call, Deck, EllipsoidCard, JointCard, Pace, PacedCard,
+    RotateCentre, Span,
+};
 pub use error::{DeckError, Diagnostic, ErrorKind};
 pub use loader::{FsLoader, MemoryLoader, NotUtf8, SourceLoader, decode_utf8};
 pub use parser::{MAX_INCLUDE_DEPTH, MAX_REPEAT_DEPTH};
+pub use resolve::MAX_PACED_CARDS;
 
 /// Parses the deck file at `path`, reading its includes from disk. The
 /// file's name in errors is `path` as given.

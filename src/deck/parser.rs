@@ -1,18 +1,23 @@
-//! Reading cards top to bottom: definitions, action cards, `repeat` blocks
-//! and `include`s, every error reported where it stands.
+//! Reading cards top to bottom: definitions, action cards, `repeat`,
+//! `sequence` and `animate` blocks, `set` and `include`, every error
+//! reported where it stands.
 
+use std::collections::HashMap;
 use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use super::cards::{action, ellipsoid, joint, repeat_count};
+use super::cards::{action, ellipsoid, frame_count, joint, repeat_count};
 use super::error::{DeckError, Diagnostics, ErrorKind};
 use super::keyword::{KEYWORDS, Keyword};
 use super::lexer::{Token, TokenKind, lex};
 use super::loader::{NotUtf8, SourceLoader};
+use super::paced::{PacedBlock, paced};
 use super::resolve::{
-    Pending, PendingAction, PendingCard, PendingEllipsoid, PendingJoint, resolve,
+    Pending, PendingAction, PendingCard, PendingEllipsoid, PendingJoint, PendingPaced,
+    PendingSequence, resolve,
 };
+use super::vars::Vars;
 use super::words::{CardReader, clip, is_name};
 use super::{Deck, Span};
 use crate::suggest::{is_close, nearest};
@@ -22,15 +27,56 @@ pub const MAX_REPEAT_DEPTH: usize = 64;
 /// `include`s may nest this deep.
 pub const MAX_INCLUDE_DEPTH: usize = 64;
 
-/// An open block: the file level or a `repeat`.
+/// What kind of block is open.
+#[derive(Debug, Clone)]
+enum BlockKind {
+    /// The file level.
+    Top,
+    /// `repeat N`.
+    Repeat(u64),
+    /// `sequence NAME M` (`None`: the name could not be read).
+    Sequence(Option<String>, u64),
+    /// `animate N`.
+    Animate(u64),
+}
+
+/// An open block: the file level, a `repeat`, a `sequence` or an `animate`.
 struct Block {
-    /// The `repeat` card and its reading order (`None`: the top level).
+    /// The opening card and its reading order (`None`: the top level).
     opener: Option<(Span, u64)>,
-    count: u64,
+    kind: BlockKind,
+    /// The action cards (file level and `repeat`).
     body: Vec<PendingCard>,
-    /// False for a block nested too deep: on `end` its cards join the
-    /// enclosing block (still checked), so the tree never gets deeper.
+    /// The paced cards (`sequence` and `animate`).
+    paced: Vec<PendingPaced>,
+    /// False for a block nested too deep, or opened where it cannot stand:
+    /// on `end` its action cards join the enclosing block (still checked)
+    /// and its paced cards are dropped, so the tree never gets deeper.
     keep: bool,
+}
+
+impl Block {
+    /// The keyword that opened it.
+    fn keyword(&self) -> &'static str {
+        match self.kind {
+            BlockKind::Top => "",
+            BlockKind::Repeat(_) => "repeat",
+            BlockKind::Sequence(..) => "sequence",
+            BlockKind::Animate(_) => "animate",
+        }
+    }
+}
+
+/// A `call` of a name that no sequence closed before it defines; reported
+/// once the whole deck is read (it may be defined later).
+struct UnresolvedCall {
+    name: String,
+    span: Span,
+    order: u64,
+    /// How many sequences were defined when the call was read.
+    known: usize,
+    /// The sequence the call stands in, if any.
+    inside: Option<String>,
 }
 
 /// The state of one parse.
@@ -47,6 +93,14 @@ pub(crate) struct Parser<'l> {
     chain: Vec<(PathBuf, Arc<str>)>,
     /// Reading order of the current card, across files.
     order: u64,
+    /// The variables set so far.
+    vars: Vars,
+    /// The sequences closed so far: index into `pending.sequences`.
+    sequences: HashMap<String, usize>,
+    /// Every `sequence` card read so far, by name: where it stands.
+    sequence_cards: HashMap<String, Span>,
+    /// Calls of sequences not (yet) defined.
+    unresolved: Vec<UnresolvedCall>,
 }
 
 impl<'l> Parser<'l> {
@@ -58,8 +112,9 @@ impl<'l> Parser<'l> {
             pending: Pending::default(),
             blocks: vec![Block {
                 opener: None,
-                count: 1,
+                kind: BlockKind::Top,
                 body: Vec::new(),
+                paced: Vec::new(),
                 keep: true,
             }],
             first_action: None,
@@ -67,6 +122,10 @@ impl<'l> Parser<'l> {
             too_deep_reported: false,
             chain: Vec::new(),
             order: 0,
+            vars: Vars::default(),
+            sequences: HashMap::new(),
+            sequence_cards: HashMap::new(),
+            unresolved: Vec::new(),
         }
     }
 
@@ -80,6 +139,7 @@ impl<'l> Parser<'l> {
         self.chain
             .push((self.loader.identity(path), Arc::clone(&file)));
         self.source(text, Arc::clone(&file), path);
+        self.report_unresolved_calls();
         let top = self.blocks.pop().map(|b| b.body).unwrap_or_default();
         self.pending.actions = top;
         let deck = resolve(self.pending, &mut self.diags);
@@ -146,13 +206,21 @@ impl<'l> Parser<'l> {
             self.card(line, &file, line_no, &dir, base);
         }
         while self.blocks.len() > base {
-            let opener = self.blocks.last().and_then(|b| b.opener.clone());
-            if let Some((span, order)) = opener.filter(|_| !self.diags.is_full()) {
+            let opener = self
+                .blocks
+                .last()
+                .and_then(|b| Some((b.opener.clone()?, b.keyword())));
+            if let Some(((span, order), kw)) = opener.filter(|_| !self.diags.is_full()) {
+                let kind = if kw == "repeat" {
+                    ErrorKind::UnclosedRepeat
+                } else {
+                    ErrorKind::UnclosedBlock
+                };
                 self.diags.push(
                     order,
                     span,
-                    ErrorKind::UnclosedRepeat,
-                    "'repeat' is never closed: expected a matching 'end'".into(),
+                    kind,
+                    format!("'{kw}' is never closed: expected a matching 'end'"),
                     None,
                 );
             }
@@ -193,8 +261,59 @@ impl<'l> Parser<'l> {
         };
         if matches!(kw, Keyword::Ellipsoid | Keyword::Joint) {
             self.check_definition_place(kw, &span, order);
-        } else if !matches!(kw, Keyword::End | Keyword::Include) && self.first_action.is_none() {
+        } else if !matches!(kw, Keyword::End | Keyword::Include | Keyword::Set)
+            && self.first_action.is_none()
+        {
             self.first_action = Some(span.clone());
+        }
+        if self.misplaced(kw, &span, order) {
+            return;
+        }
+        if kw.is_paced() {
+            let block = self.paced_block();
+            let mut r = CardReader {
+                diags: &mut self.diags,
+                file,
+                line: line_no,
+                order,
+                keyword: kw,
+                failed: false,
+                refs: Vec::new(),
+                vars: &self.vars,
+            };
+            let card = match &block {
+                Some(b) => paced(
+                    &mut r,
+                    b,
+                    kw,
+                    args,
+                    span,
+                    (&self.sequences, &self.pending.sequences),
+                ),
+                None => None,
+            };
+            let failed = r.failed;
+            let mut refs = std::mem::take(&mut r.refs);
+            match card {
+                Some(Ok(card)) if !failed => {
+                    if let Some(b) = self.blocks.last_mut() {
+                        b.paced.push(card);
+                    }
+                }
+                Some(Err((name, name_span))) => {
+                    let inside = self.open_sequence_name();
+                    self.unresolved.push(UnresolvedCall {
+                        name,
+                        span: name_span,
+                        order,
+                        known: self.pending.sequences.len(),
+                        inside,
+                    });
+                    self.pending.loose.append(&mut refs);
+                }
+                _ => self.pending.loose.append(&mut refs),
+            }
+            return;
         }
         if let Some(message) = kw.count_error(args.len()) {
             let help = kw.usage_help();
@@ -216,6 +335,7 @@ impl<'l> Parser<'l> {
             keyword: kw,
             failed: false,
             refs: Vec::new(),
+            vars: &self.vars,
         };
         let action = match kw {
             Keyword::Ellipsoid => {
@@ -230,7 +350,34 @@ impl<'l> Parser<'l> {
             }
             Keyword::Repeat => {
                 let count = repeat_count(&mut r, &args[0]);
-                self.open(span, order, count.unwrap_or(0));
+                self.open(span, order, BlockKind::Repeat(count.unwrap_or(0)), true);
+                return;
+            }
+            Keyword::Animate => {
+                let frames = frame_count(&mut r, &args[0]);
+                let ok = frames.is_some();
+                let kind = BlockKind::Animate(frames.unwrap_or(u64::MAX));
+                self.open(span, order, kind, ok);
+                return;
+            }
+            Keyword::Sequence => {
+                let name = r.name(&args[0]);
+                let frames = frame_count(&mut r, &args[1]);
+                let name_span = r.span(args[0].col);
+                let ok = name.is_some() && frames.is_some();
+                let fresh = name
+                    .as_ref()
+                    .is_some_and(|n| self.new_sequence_name(n, name_span, order));
+                let kind = BlockKind::Sequence(name, frames.unwrap_or(u64::MAX));
+                self.open(span, order, kind, ok && fresh);
+                return;
+            }
+            Keyword::Set => {
+                let name = r.name(&args[0]);
+                let value = r.number(&args[1], "NUMBER");
+                if let (Some(name), Some(value)) = (name, value) {
+                    self.vars.set(&name, value);
+                }
                 return;
             }
             Keyword::End => {
@@ -287,7 +434,11 @@ impl<'l> Parser<'l> {
                 span,
                 order,
             }),
-            Keyword::Repeat => self.open(span, order, 0),
+            Keyword::Repeat => self.open(span, order, BlockKind::Repeat(0), true),
+            Keyword::Animate => self.open(span, order, BlockKind::Animate(u64::MAX), false),
+            Keyword::Sequence => {
+                self.open(span, order, BlockKind::Sequence(None, u64::MAX), false);
+            }
             Keyword::End if self.blocks.len() > base => self.close(true),
             _ => {}
         }
@@ -325,7 +476,11 @@ impl<'l> Parser<'l> {
         // A misspelt `repeat` or `end` still opens or closes its block, so
         // that its partner is not reported too.
         match near {
-            Some("repeat") => self.open(span, order, 0),
+            Some("repeat") => self.open(span, order, BlockKind::Repeat(0), true),
+            Some("animate") => self.open(span, order, BlockKind::Animate(u64::MAX), false),
+            Some("sequence") => {
+                self.open(span, order, BlockKind::Sequence(None, u64::MAX), false);
+            }
             Some("end") if self.blocks.len() > base => self.close(true),
             _ => {}
         }
@@ -356,11 +511,11 @@ impl<'l> Parser<'l> {
         );
     }
 
-    /// Opens a `repeat` block.
-    fn open(&mut self, span: Span, order: u64, count: u64) {
+    /// Opens a block (`keep`: false for one whose cards are to be dropped).
+    fn open(&mut self, span: Span, order: u64, kind: BlockKind, keep: bool) {
         let depth = self.blocks.len() - 1;
-        let keep = depth < MAX_REPEAT_DEPTH;
-        if !keep && !self.too_deep_reported {
+        let shallow = depth < MAX_REPEAT_DEPTH;
+        if !shallow && !self.too_deep_reported {
             self.too_deep_reported = true;
             self.diags.push(
                 order,
@@ -372,9 +527,10 @@ impl<'l> Parser<'l> {
         }
         self.blocks.push(Block {
             opener: Some((span, order)),
-            count,
+            kind,
             body: Vec::new(),
-            keep,
+            paced: Vec::new(),
+            keep: keep && shallow,
         });
     }
 
@@ -397,8 +553,9 @@ impl<'l> Parser<'l> {
         );
     }
 
-    /// Closes the innermost block into the one around it (as a `repeat`
-    /// card when `ended` and the block is kept).
+    /// Closes the innermost block into the one around it (as a `repeat` or
+    /// `animate` card, or a defined sequence, when `ended` and the block is
+    /// kept).
     fn close(&mut self, ended: bool) {
         if self.blocks.len() < 2 {
             return;
@@ -406,18 +563,198 @@ impl<'l> Parser<'l> {
         let Some(block) = self.blocks.pop() else {
             return;
         };
+        let kept = ended && block.keep;
+        if let (true, BlockKind::Sequence(Some(name), frames)) = (kept, &block.kind) {
+            self.sequences
+                .insert(name.clone(), self.pending.sequences.len());
+            self.pending.sequences.push(PendingSequence {
+                name: name.clone(),
+                frames: *frames,
+                cards: block.paced,
+            });
+            return;
+        }
         let Some(parent) = self.blocks.last_mut() else {
             return;
         };
+        let action = match block.kind {
+            BlockKind::Repeat(count) => PendingAction::Repeat {
+                count,
+                body: block.body,
+            },
+            BlockKind::Animate(frames) => PendingAction::Animate {
+                frames,
+                body: block.paced,
+            },
+            BlockKind::Top | BlockKind::Sequence(..) => {
+                parent.body.extend(block.body);
+                return;
+            }
+        };
         match block.opener {
-            Some((span, _)) if ended && block.keep => parent.body.push(PendingCard {
-                action: PendingAction::Repeat {
-                    count: block.count,
-                    body: block.body,
-                },
-                span,
+            Some((span, _)) if kept => parent.body.push(PendingCard { action, span }),
+            _ => {
+                if let PendingAction::Repeat { body, .. } = action {
+                    parent.body.extend(body);
+                }
+            }
+        }
+    }
+
+    /// The innermost open block if it holds paced cards: its frames and
+    /// how to name it in a message.
+    fn paced_block(&self) -> Option<PacedBlock> {
+        match &self.blocks.last()?.kind {
+            BlockKind::Animate(n) => Some(PacedBlock {
+                frames: *n,
+                name: "the 'animate' block".into(),
             }),
-            _ => parent.body.extend(block.body),
+            BlockKind::Sequence(name, m) => Some(PacedBlock {
+                frames: *m,
+                name: match name {
+                    Some(n) => format!("sequence '{n}'"),
+                    None => "the sequence".into(),
+                },
+            }),
+            BlockKind::Top | BlockKind::Repeat(_) => None,
+        }
+    }
+
+    /// The name of the innermost open `sequence` block, if it is one.
+    fn open_sequence_name(&self) -> Option<String> {
+        match &self.blocks.last()?.kind {
+            BlockKind::Sequence(name, _) => name.clone(),
+            _ => None,
+        }
+    }
+
+    /// Records a `sequence` card's name; false (and an error) if a
+    /// sequence of that name is already defined.
+    fn new_sequence_name(&mut self, name: &str, span: Span, order: u64) -> bool {
+        if let Some(first) = self.sequence_cards.get(name) {
+            let where_ = if first.file == span.file {
+                format!("line {}", first.line)
+            } else {
+                first.file_line()
+            };
+            self.diags.push(
+                order,
+                span,
+                ErrorKind::DuplicateName,
+                format!("duplicate sequence name '{name}': already defined at {where_}"),
+                Some("give each sequence its own name".into()),
+            );
+            return false;
+        }
+        self.sequence_cards.insert(name.to_string(), span);
+        true
+    }
+
+    /// Reports a card that cannot stand where it is (true if it did): a
+    /// paced card outside a paced block; `draw`, an unpaced action, `set`,
+    /// `sequence`, `animate` or `repeat` inside one. A misplaced block
+    /// opener still opens a block (dropped at its `end`), so that its `end`
+    /// is not reported too.
+    fn misplaced(&mut self, kw: Keyword, span: &Span, order: u64) -> bool {
+        let inside = self.paced_block();
+        let word = kw.as_str();
+        let (kind, message, help) = match (&inside, kw) {
+            (None, _) if kw.is_paced() => (
+                ErrorKind::MisplacedCard,
+                format!("'{word}' outside an 'animate' or 'sequence' block"),
+                Some(format!(
+                    "a paced card stands between `animate N` (or `sequence NAME M`) and its `end`: write: {word} {}",
+                    kw.arity().1
+                )),
+            ),
+            (None, _) => return false,
+            (Some(b), Keyword::Draw) => (
+                ErrorKind::DrawInAnimate,
+                format!("'draw' inside {}", b.name),
+                Some("an 'animate' block draws each of its frames itself: remove the `draw`".into()),
+            ),
+            (Some(b), Keyword::Set | Keyword::Sequence | Keyword::Animate | Keyword::Repeat) => (
+                ErrorKind::MisplacedCard,
+                format!("'{word}' inside {}", b.name),
+                Some(match kw {
+                    Keyword::Repeat => {
+                        "spread an action over frames with a pace instead: `linear 1 12 bend knee thigh 30 x`".to_string()
+                    }
+                    _ => "`set` and `sequence` stand outside 'animate' blocks, and blocks do not nest in them".to_string(),
+                }),
+            ),
+            (Some(b), _) if kw.can_be_paced() => (
+                ErrorKind::ExpectedPace,
+                format!(
+                    "expected a pace before '{word}' in {}: linear, accelerate, decelerate, smooth, every or at",
+                    b.name
+                ),
+                Some(format!("write: linear A B {word} {}", kw.arity().1)),
+            ),
+            (Some(_), _) => return false,
+        };
+        self.diags.push(order, span.clone(), kind, message, help);
+        match kw {
+            Keyword::Repeat | Keyword::Animate | Keyword::Sequence => {
+                let kind = match kw {
+                    Keyword::Repeat => BlockKind::Repeat(0),
+                    Keyword::Animate => BlockKind::Animate(u64::MAX),
+                    _ => BlockKind::Sequence(None, u64::MAX),
+                };
+                self.open(span.clone(), order, kind, false);
+            }
+            _ => {}
+        }
+        true
+    }
+
+    /// Reports every call of a sequence that no sequence before it defines.
+    fn report_unresolved_calls(&mut self) {
+        for call in std::mem::take(&mut self.unresolved) {
+            let name = clip(&call.name);
+            let (message, help) = if call.inside.as_deref() == Some(call.name.as_str()) {
+                (
+                    format!("sequence '{name}' calls itself"),
+                    "a sequence may call only the sequences defined before it".to_string(),
+                )
+            } else if let Some(at) = self.sequence_cards.get(&call.name) {
+                let where_ = if at.file == call.span.file {
+                    format!("line {}", at.line)
+                } else {
+                    at.file_line()
+                };
+                (
+                    format!("sequence '{name}' is defined later, at {where_}"),
+                    format!(
+                        "a call may use only a sequence defined before it: move `sequence {name}` … `end` above this card"
+                    ),
+                )
+            } else {
+                let known: Vec<&str> = self.pending.sequences
+                    [..call.known.min(self.pending.sequences.len())]
+                    .iter()
+                    .map(|s| s.name.as_str())
+                    .collect();
+                match nearest(&call.name, known.iter().copied()) {
+                    Some((near, _)) => (
+                        format!("unknown sequence '{name}'"),
+                        format!("did you mean `{near}`?"),
+                    ),
+                    None => (
+                        format!(
+                            "unknown sequence '{name}': no sequences are defined before this card"
+                        ),
+                        format!("define it first: `sequence {name} M`, its paced cards, `end`"),
+                    ),
+                }
+            };
+            self.diags.push(
+                call.order,
+                call.span,
+                ErrorKind::UnknownSequence,
+                message,
+                Some(help),
+            );
         }
     }
 

@@ -7,7 +7,10 @@ use glam::DVec3;
 
 use super::error::{Diagnostics, ErrorKind};
 use super::words::{Ref, RefWord, clip};
-use super::{Action, ActionCard, Axis, Deck, EllipsoidCard, JointCard, RotateCentre, Span};
+use super::{
+    Action, ActionCard, Animate, Axis, Call, Deck, EllipsoidCard, JointCard, Pace, PacedCard,
+    RotateCentre, Span,
+};
 use crate::colour::Rgb;
 use crate::suggest::nearest;
 
@@ -55,7 +58,43 @@ pub(crate) enum PendingAction {
         count: u64,
         body: Vec<PendingCard>,
     },
+    Animate {
+        frames: u64,
+        body: Vec<PendingPaced>,
+    },
 }
+
+/// A card of an `animate` or `sequence` block as read, its frame range
+/// already checked against the block's.
+#[derive(Debug, Clone)]
+pub(crate) enum PendingPaced {
+    /// `PACE A B ACTION` or `at A ACTION`.
+    Card {
+        pace: Pace,
+        first: u64,
+        last: u64,
+        action: PendingAction,
+        span: Span,
+    },
+    /// `call A NAME` of the sequence at `seq` in [`Pending::sequences`].
+    Call {
+        at: u64,
+        seq: usize,
+        span: Span,
+        order: u64,
+    },
+}
+
+/// A `sequence NAME M` … `end` block as read.
+#[derive(Debug, Clone)]
+pub(crate) struct PendingSequence {
+    pub(crate) name: String,
+    pub(crate) frames: u64,
+    pub(crate) cards: Vec<PendingPaced>,
+}
+
+/// The calls of one block may expand to at most this many paced cards.
+pub const MAX_PACED_CARDS: usize = 100_000;
 
 /// An action card as read.
 #[derive(Debug, Clone)]
@@ -70,6 +109,8 @@ pub(crate) struct Pending {
     pub(crate) ellipsoids: Vec<PendingEllipsoid>,
     pub(crate) joints: Vec<PendingJoint>,
     pub(crate) actions: Vec<PendingCard>,
+    /// The sequences, in the order their blocks closed.
+    pub(crate) sequences: Vec<PendingSequence>,
     /// References on cards that failed otherwise: resolved only to report
     /// unknown names.
     pub(crate) loose: Vec<(What, Ref)>,
@@ -291,11 +332,16 @@ pub(crate) fn resolve(pending: Pending, diags: &mut Diagnostics) -> Option<Deck>
         };
     }
 
-    let ctx = Ctx {
+    let mut ctx = Ctx {
         e_names: &e_names,
         j_names: &j_names,
         joint_ends: &joint_ends,
+        sequences: Vec::new(),
     };
+    for seq in pending.sequences {
+        let cards = ctx.paced(seq.cards, diags).map(|(cards, _)| cards);
+        ctx.sequences.push((seq.name, seq.frames, cards));
+    }
     let actions = ctx.cards(pending.actions, diags);
 
     let ellipsoids: Vec<EllipsoidCard> = pending
@@ -323,6 +369,9 @@ struct Ctx<'a> {
     e_names: &'a Names,
     j_names: &'a Names,
     joint_ends: &'a [Option<[usize; 2]>],
+    /// The sequences resolved so far: name, frames, and the paced cards
+    /// with their own calls expanded (`None`: a card failed).
+    sequences: Vec<(String, u64, Option<Vec<PacedCard>>)>,
 }
 
 impl Ctx<'_> {
@@ -340,7 +389,95 @@ impl Ctx<'_> {
     }
 
     fn card(&self, card: PendingCard, diags: &mut Diagnostics) -> Option<ActionCard> {
-        let action = match card.action {
+        let action = self.action(card.action, diags)?;
+        Some(ActionCard {
+            action,
+            span: card.span,
+        })
+    }
+
+    /// The paced cards of a block, each call replaced by the called
+    /// sequence's cards (ranges moved to the call's frame), and the block's
+    /// own calls; `None` if any card failed (all are still checked).
+    fn paced(
+        &self,
+        cards: Vec<PendingPaced>,
+        diags: &mut Diagnostics,
+    ) -> Option<(Vec<PacedCard>, Vec<Call>)> {
+        let mut out = Some(Vec::with_capacity(cards.len()));
+        let mut calls = Vec::new();
+        let mut too_many = false;
+        for card in cards {
+            match card {
+                PendingPaced::Card {
+                    pace,
+                    first,
+                    last,
+                    action,
+                    span,
+                } => {
+                    let action = self.action(action, diags);
+                    out = out.zip(action).map(|(mut v, action)| {
+                        v.push(PacedCard {
+                            pace,
+                            first,
+                            last,
+                            action,
+                            span,
+                        });
+                        v
+                    });
+                }
+                PendingPaced::Call {
+                    at,
+                    seq,
+                    span,
+                    order,
+                } => {
+                    let Some((name, frames, body)) = self.sequences.get(seq) else {
+                        out = None;
+                        continue;
+                    };
+                    calls.push(Call {
+                        name: name.clone(),
+                        at,
+                        frames: *frames,
+                        span: span.clone(),
+                    });
+                    let (Some(v), Some(body)) = (out.as_mut(), body.as_ref()) else {
+                        out = None;
+                        continue;
+                    };
+                    if v.len().saturating_add(body.len()) > MAX_PACED_CARDS {
+                        if !too_many {
+                            too_many = true;
+                            diags.push(
+                                order,
+                                span,
+                                ErrorKind::TooManyPacedCards,
+                                format!(
+                                    "the calls of this block expand to more than {MAX_PACED_CARDS} paced cards"
+                                ),
+                                Some("call fewer sequences, or sequences that call fewer".into()),
+                            );
+                        }
+                        out = None;
+                        continue;
+                    }
+                    let shift = at - 1;
+                    v.extend(body.iter().map(|c| PacedCard {
+                        first: c.first + shift,
+                        last: c.last + shift,
+                        ..c.clone()
+                    }));
+                }
+            }
+        }
+        out.map(|cards| (cards, calls))
+    }
+
+    fn action(&self, action: PendingAction, diags: &mut Diagnostics) -> Option<Action> {
+        match action {
             PendingAction::Ready(a) => Some(a),
             PendingAction::RotateAbout {
                 angle,
@@ -374,11 +511,16 @@ impl Ctx<'_> {
             PendingAction::Repeat { count, body } => self
                 .cards(body, diags)
                 .map(|body| Action::Repeat { count, body }),
-        }?;
-        Some(ActionCard {
-            action,
-            span: card.span,
-        })
+            PendingAction::Animate { frames, body } => {
+                self.paced(body, diags).map(|(cards, calls)| {
+                    Action::Animate(Animate {
+                        frames,
+                        cards,
+                        calls,
+                    })
+                })
+            }
+        }
     }
 
     fn bend(

@@ -9,6 +9,7 @@ use super::error::{Diagnostics, ErrorKind};
 use super::keyword::Keyword;
 use super::lexer::{Token, TokenKind};
 use super::resolve::What;
+use super::vars::Vars;
 use super::{Axis, Span};
 
 /// How a card refers to an ellipsoid or a joint.
@@ -40,6 +41,14 @@ enum NumberError {
 /// Whether `c` starts a number (a word starting with a digit, sign or `.`).
 pub(crate) fn starts_number(c: char) -> bool {
     c.is_ascii_digit() || matches!(c, '+' | '-' | '.')
+}
+
+/// The name of a variable word, `$NAME` or `-$NAME`, and whether it is negated.
+pub(crate) fn variable_word(text: &str) -> Option<(&str, bool)> {
+    match text.strip_prefix('$') {
+        Some(name) => Some((name, false)),
+        None => text.strip_prefix("-$").map(|name| (name, true)),
+    }
 }
 
 /// Whether `text` is spelled as infinity or NaN (with or without a sign).
@@ -124,6 +133,8 @@ pub(crate) struct CardReader<'a> {
     pub(crate) failed: bool,
     /// Every reference read so far (checked even if the card failed).
     pub(crate) refs: Vec<(What, Ref)>,
+    /// The variables set before this card.
+    pub(crate) vars: &'a Vars,
 }
 
 impl CardReader<'_> {
@@ -154,10 +165,16 @@ impl CardReader<'_> {
         self.diags.push(self.order, span, kind, message, help);
     }
 
-    /// A number for the argument called `what`.
+    /// A number for the argument called `what`: written out, or a
+    /// variable (`$NAME`, `-$NAME`).
     pub(crate) fn number(&mut self, tok: &Token<'_>, what: &str) -> Option<f64> {
         let kw = self.keyword.as_str();
         let text = &clip(tok.text);
+        if tok.kind == TokenKind::Word
+            && let Some((name, negated)) = variable_word(tok.text)
+        {
+            return self.variable(tok, what, name, negated);
+        }
         if tok.kind == TokenKind::Quoted {
             self.error(
                 tok,
@@ -196,6 +213,43 @@ impl CardReader<'_> {
                 None
             }
         }
+    }
+
+    /// The value of the variable `name` (negated for `-$NAME`) for the
+    /// argument `what`.
+    fn variable(&mut self, tok: &Token<'_>, what: &str, name: &str, negated: bool) -> Option<f64> {
+        let kw = self.keyword.as_str();
+        if !is_name(name) {
+            self.error(
+                tok,
+                ErrorKind::InvalidName,
+                format!(
+                    "'{}' for {what} in '{kw}' is not a variable: expected `$NAME` ({NAME_RULE})",
+                    clip(tok.text)
+                ),
+            );
+            return None;
+        }
+        if let Some(v) = self.vars.get(name) {
+            return Some(if negated { -v } else { v });
+        }
+        let help = match self.vars.nearest(name) {
+            Some(near) => format!("did you mean `${near}`?"),
+            None => format!(
+                "write `set {} NUMBER` on a card before this one",
+                clip(name)
+            ),
+        };
+        self.error_help(
+            tok,
+            ErrorKind::UnknownVariable,
+            format!(
+                "variable '${}' for {what} in '{kw}' is used before its `set` card",
+                clip(name)
+            ),
+            Some(help),
+        );
+        None
     }
 
     /// Three numbers called `names`.
@@ -255,7 +309,7 @@ impl CardReader<'_> {
                 ),
             );
             return None;
-        } else if text.starts_with(starts_number) {
+        } else if text.starts_with(starts_number) || text.starts_with('$') {
             RefWord::Number(self.number(tok, label)?, text.to_string())
         } else if is_name(text) {
             RefWord::Name(text.to_string())
