@@ -8,6 +8,7 @@ mod util;
 
 // The tests.
 mod actions;
+mod anim_errors;
 mod cli;
 mod cohen;
 mod colour;

@@ -697,7 +697,11 @@ impl<'l> Parser<'l> {
         match kw {
             Keyword::Repeat | Keyword::Animate | Keyword::Sequence => {
                 let kind = match kw {
-                    Keyword::Repeat => BlockKind::Repeat(0),
+                    // Its cards are still read as the enclosing block's.
+                    Keyword::Repeat => self
+                        .blocks
+                        .last()
+                        .map_or(BlockKind::Repeat(0), |b| b.kind.clone()),
                     Keyword::Animate => BlockKind::Animate(u64::MAX),
                     _ => BlockKind::Sequence(None, u64::MAX),
                 };
