@@ -9,6 +9,7 @@ mod util;
 // The tests.
 mod actions;
 mod anim_errors;
+mod animate;
 mod cli;
 mod cohen;
 mod colour;
