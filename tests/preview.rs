@@ -187,8 +187,18 @@ fn jump() {
 }
 
 #[test]
+fn throw() {
+    check_reference("throw");
+}
+
+#[test]
 fn walk() {
     check_reference("walk");
+}
+
+#[test]
+fn walk2() {
+    check_reference("walk2");
 }
 
 #[test]
@@ -210,7 +220,9 @@ fn every_bundled_deck_has_a_reference() {
         "dog_colour",
         "dog_trot",
         "jump",
+        "throw",
         "walk",
+        "walk2",
         "wave",
         "wave_colour",
     ];
