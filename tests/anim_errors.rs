@@ -436,10 +436,7 @@ fn a_deck_with_errors_writes_nothing() {
     // Valid up to a paced card whose range runs past the block.
     fs::write(
         &deck,
-        format!(
-            "{}ground\nshift 0 0 30\nanimate 4\n  linear 1 5 shift 0 1 0\nend\n",
-            FIG.replace("view 0 0 30\n", "view 0 0 30\n")
-        ),
+        format!("{FIG}ground\nshift 0 0 30\nanimate 4\n  linear 1 5 shift 0 1 0\nend\n"),
     )
     .expect("write deck");
     let out = dir.join("out");
