@@ -254,6 +254,17 @@ fn call_of_a_sequence_defined_later() {
 }
 
 #[test]
+fn a_call_of_a_sequence_with_errors_reports_only_the_sequences() {
+    only(
+        "sequence step 0\n  at 1 ground\nend\nanimate 4\n  call 1 step\nend\n",
+        ErrorKind::BadFrameCount,
+        (7, 15),
+        "'sequence' frame count M must be a whole number >= 1, found 0",
+        None,
+    );
+}
+
+#[test]
 fn call_of_an_unknown_sequence_suggests_the_nearest() {
     only(
         "sequence step 4\n  linear 1 4 shift 0 0 1\nend\nanimate 8\n  call 1 stpe\nend\n",

@@ -97,8 +97,9 @@ pub(crate) struct Parser<'l> {
     vars: Vars,
     /// The sequences closed so far: index into `pending.sequences`.
     sequences: HashMap<String, usize>,
-    /// Every `sequence` card read so far, by name: where it stands.
-    sequence_cards: HashMap<String, Span>,
+    /// Every `sequence` card read so far, by name: where it stands and
+    /// its reading order.
+    sequence_cards: HashMap<String, (Span, u64)>,
     /// Calls of sequences not (yet) defined.
     unresolved: Vec<UnresolvedCall>,
 }
@@ -631,7 +632,7 @@ impl<'l> Parser<'l> {
     /// Records a `sequence` card's name; false (and an error) if a
     /// sequence of that name is already defined.
     fn new_sequence_name(&mut self, name: &str, span: Span, order: u64) -> bool {
-        if let Some(first) = self.sequence_cards.get(name) {
+        if let Some((first, _)) = self.sequence_cards.get(name) {
             let where_ = if first.file == span.file {
                 format!("line {}", first.line)
             } else {
@@ -646,7 +647,7 @@ impl<'l> Parser<'l> {
             );
             return false;
         }
-        self.sequence_cards.insert(name.to_string(), span);
+        self.sequence_cards.insert(name.to_string(), (span, order));
         true
     }
 
@@ -721,7 +722,12 @@ impl<'l> Parser<'l> {
                     format!("sequence '{name}' calls itself"),
                     "a sequence may call only the sequences defined before it".to_string(),
                 )
-            } else if let Some(at) = self.sequence_cards.get(&call.name) {
+            } else if let Some((at, defined)) = self.sequence_cards.get(&call.name) {
+                if *defined < call.order {
+                    // Defined before, but its block had errors of its own,
+                    // already reported.
+                    continue;
+                }
                 let where_ = if at.file == call.span.file {
                     format!("line {}", at.line)
                 } else {
