@@ -33,7 +33,8 @@
 //!
 //! * [`deck`] parses and validates a deck of cards (errors carry `file:line:col`).
 //! * [`figure`] holds the posed ellipsoids and joints and performs the report's actions.
-//! * [`script`] runs the action cards and yields one [`script::Frame`] per `draw`.
+//! * [`script`] runs the action cards and yields one [`script::Frame`] per `draw`
+//!   and per frame of an `animate` block ([`pace`] cuts the shares).
 //! * [`hidden`] computes each ellipsoid's outline and keeps its visible runs
 //!   ([`hidden::exact`], the default, or the report's [`hidden::method_1974`]).
 //! * [`render`] is the picture pipeline as one call: [`render::render_frames`],

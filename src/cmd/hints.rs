@@ -104,6 +104,22 @@ fn deck_help(kind: ErrorKind) -> &'static str {
         K::IncludeLoop => "remove the `include` that leads back to this file",
         K::MissingInclude => "check the path: it is relative to the file that includes it",
         K::IncludeTooDeep => "include fewer files within one another",
+        K::UnknownVariable => "give the variable a value with `set NAME NUMBER` above this card",
+        K::BadFrameCount => "give the block a whole number of frames, 1 or more",
+        K::BadFrameRange => "a range A B runs within the block's frames: 1 <= A <= B <= N",
+        K::CallPastEnd => "start the call earlier, or make the block longer",
+        K::UnknownSequence => "define the sequence above the card that calls it",
+        K::NotAllowedInRange => {
+            "a paced card's action is shift, rotate, bend, grow, ground, view or colour"
+        }
+        K::DrawInAnimate => "remove the `draw`: an `animate` block draws each of its frames",
+        K::MissingAction => "write the action after the frames: `linear 1 12 bend …`",
+        K::ExpectedPace => "start the card with a pace: `linear A B …` or `at A …`",
+        K::MisplacedCard => {
+            "the cards of deck language 2 and where they stand are in docs/decks.md"
+        }
+        K::UnclosedBlock => "add an `end` after the block's cards",
+        K::TooManyPacedCards => "call fewer sequences, or sequences that call fewer",
         K::TooManyErrors => "fix these first, then run `ovoid check` again",
         // Not the deck's fault: say so.
         K::Internal => "this is a bug in ovoid: please report it with the deck",
