@@ -64,6 +64,16 @@ pub enum ScriptError {
         /// The `draw` card.
         span: Span,
     },
+    /// An `animate` block whose first frame is drawn before any `view`
+    /// card has acted (none before the block, none at its frame 1).
+    #[error(
+        "{span}: error: the first frame of this `animate` block is drawn before any `view` \
+         card: expected a `view X Y Z` card before the block, or a paced `view` acting at its frame 1"
+    )]
+    AnimateBeforeView {
+        /// The `animate` card.
+        span: Span,
+    },
     /// A `view` card whose window centre is not finite or has d_z ≤ 0.
     #[error(
         "{span}: error: `view {} {} {}` is not a usable window centre: expected finite \
@@ -208,7 +218,7 @@ fn check_views(cards: &[ActionCard], seen_view: &mut bool) -> Result<(), ScriptE
                     .iter()
                     .any(|c| c.first == 1 && matches!(c.action, Action::View(_)));
                 if !*seen_view && !view_at_1 {
-                    return Err(ScriptError::DrawBeforeView {
+                    return Err(ScriptError::AnimateBeforeView {
                         span: card.span.clone(),
                     });
                 }
@@ -249,13 +259,56 @@ enum Level<'a> {
         remaining: u64,
     },
     /// An `animate` block.
-    Animate {
-        block: &'a Animate,
-        /// Its `animate` card.
-        span: &'a Span,
-        /// The next frame to make (1-based within the block).
-        next: u64,
-    },
+    Animate(BlockRun<'a>),
+}
+
+/// The run of an `animate` block: the next frame, and which of its cards
+/// act in it, found without scanning every card at every frame.
+#[derive(Debug, Clone)]
+struct BlockRun<'a> {
+    block: &'a Animate,
+    /// Its `animate` card.
+    span: &'a Span,
+    /// The next frame to make (1-based within the block).
+    next: u64,
+    /// The cards' indices by first frame (ties in written order).
+    by_first: Vec<usize>,
+    /// How many of `by_first` have started.
+    started: usize,
+    /// The cards whose range holds the current frame, in written order.
+    active: Vec<usize>,
+}
+
+impl<'a> BlockRun<'a> {
+    fn new(block: &'a Animate, span: &'a Span) -> Self {
+        let mut by_first: Vec<usize> = (0..block.cards.len()).collect();
+        // Stable: cards starting together stay in written order.
+        by_first.sort_by_key(|&i| block.cards[i].first);
+        BlockRun {
+            block,
+            span,
+            next: 1,
+            by_first,
+            started: 0,
+            active: Vec::new(),
+        }
+    }
+
+    /// Moves to frame `f` (the frames come in order): the cards starting
+    /// by `f` join the active ones, those that ended before it leave.
+    fn enter(&mut self, f: u64) {
+        let cards = &self.block.cards;
+        while let Some(&i) = self.by_first.get(self.started) {
+            if cards[i].first > f {
+                break;
+            }
+            self.started += 1;
+            if let Err(at) = self.active.binary_search(&i) {
+                self.active.insert(at, i);
+            }
+        }
+        self.active.retain(|&i| cards[i].last >= f);
+    }
 }
 
 /// The lazy run of a deck's action cards; yields one [`Frame`] per `draw`.
@@ -363,14 +416,21 @@ impl<'a> Script<'a> {
                     pos,
                     remaining,
                 } => (*cards, pos, remaining),
-                Level::Animate { block, span, next } => {
-                    let (block, span, f) = (*block, *span, *next);
-                    if f > block.frames {
+                Level::Animate(run) => {
+                    let f = run.next;
+                    if f > run.block.frames {
                         self.stack.pop();
                         continue;
                     }
-                    *next += 1;
-                    return Some(self.animate_frame(block, span, f));
+                    run.next += 1;
+                    run.enter(f);
+                    let (block, span) = (run.block, run.span);
+                    let active = std::mem::take(&mut run.active);
+                    let result = self.animate_frame(block, span, f, &active);
+                    if let Some(Level::Animate(run)) = self.stack.last_mut() {
+                        run.active = active;
+                    }
+                    return Some(result);
                 }
             };
             let Some(card) = cards.get(*pos) else {
@@ -393,21 +453,21 @@ impl<'a> Script<'a> {
     }
 
     /// Makes frame `f` of an `animate` block: every paced card whose range
-    /// holds `f` acts with its share, in written order; then the frame is
-    /// drawn.
+    /// holds `f` (the `active` ones, in written order) acts with its share;
+    /// then the frame is drawn.
     fn animate_frame(
         &mut self,
         block: &'a Animate,
         span: &'a Span,
         f: u64,
+        active: &[usize],
     ) -> Result<(), ScriptError> {
-        for card in &block.cards {
-            if card.first <= f && f <= card.last {
-                self.paced(card, f - card.first + 1, card.last - card.first + 1)?;
-            }
+        for &i in active {
+            let card = &block.cards[i];
+            self.paced(card, f - card.first + 1, card.last - card.first + 1)?;
         }
         if self.view.is_none() {
-            return Err(ScriptError::DrawBeforeView { span: span.clone() });
+            return Err(ScriptError::AnimateBeforeView { span: span.clone() });
         }
         self.drawn = self.drawn.saturating_add(1);
         self.last_draw = Some(span);
@@ -489,11 +549,8 @@ impl<'a> Script<'a> {
                 Ok(())
             }
             Action::Animate(block) => {
-                self.stack.push(Level::Animate {
-                    block,
-                    span: &card.span,
-                    next: 1,
-                });
+                self.stack
+                    .push(Level::Animate(BlockRun::new(block, &card.span)));
                 Ok(())
             }
             Action::Repeat { count, body } => {

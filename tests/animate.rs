@@ -347,7 +347,8 @@ fn an_animate_block_needs_a_view_by_its_first_frame() {
     let err = frames(&deck).expect_err("no view at frame 1");
     assert_eq!(
         err.to_string(),
-        "t.deck:8:1: error: `draw` before any `view` card: expected a `view X Y Z` card before the first `draw`"
+        "t.deck:8:1: error: the first frame of this `animate` block is drawn before any `view` card: \
+         expected a `view X Y Z` card before the block, or a paced `view` acting at its frame 1"
     );
     // A view acting at frame 1 sets the window before that frame is drawn.
     let deck = parse_str(

@@ -131,6 +131,9 @@ fn deck_help(kind: ErrorKind) -> &'static str {
 fn script_help(e: &ScriptError) -> &'static str {
     match e {
         ScriptError::DrawBeforeView { .. } => "add a `view X Y Z` card before the first `draw`",
+        ScriptError::AnimateBeforeView { .. } => {
+            "add a `view X Y Z` card before the block, or `at 1 view X Y Z` in it"
+        }
         ScriptError::BadView { .. } => "give the view finite numbers and a distance above 0",
         ScriptError::Figure(f) => match f {
             FigureError::Unreached { .. } => {
