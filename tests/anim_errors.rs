@@ -112,6 +112,32 @@ fn frame_range_outside_the_block() {
 }
 
 #[test]
+fn frame_ranges_in_a_block_whose_count_failed_are_checked_from_below_only() {
+    let d = errors(&format!(
+        "{FIG}animate x\n  at 0 ground\n  at 99 ground\nend\n"
+    ));
+    let got: Vec<(ErrorKind, u32, &str)> = d
+        .iter()
+        .map(|d| (d.kind, d.span.line, d.message.as_str()))
+        .collect();
+    assert_eq!(
+        got,
+        [
+            (
+                ErrorKind::ExpectedNumber,
+                7,
+                "expected a number for N in 'animate', found 'x'"
+            ),
+            (
+                ErrorKind::BadFrameRange,
+                8,
+                "frame 0 for A in 'at' must be 1 or more"
+            ),
+        ]
+    );
+}
+
+#[test]
 fn frame_range_backwards() {
     only(
         "animate 12\n  decelerate 9 4 shift 0 1 0\nend\n",

@@ -621,3 +621,42 @@ fn the_walk_as_sequences_poses_as_the_1974_walk() {
     // poses to rounding.
     same_poses(&walk2, &walk, 1e-9);
 }
+
+#[test]
+fn a_parsed_block_holds_its_calls_expanded_where_they_stand() {
+    use ovoid::deck::{Action, Pace};
+    let deck = parse_str(
+        &format!(
+            "{FIG}sequence s 3\n  smooth 2 3 shift 1 0 0\n  at 1 ground\nend\nanimate 10\n  linear 1 10 grow 2\n  call 5 s\n  every 4 4 ground\nend\n"
+        ),
+        "t.deck",
+        &MemoryLoader::new(),
+    )
+    .expect("parses");
+    let Some(Action::Animate(block)) = deck.actions.last().map(|c| &c.action) else {
+        panic!("the last card is the animate block: {:?}", deck.actions);
+    };
+    assert_eq!(block.frames, 10);
+    let cards: Vec<(Pace, u64, u64, u32)> = block
+        .cards
+        .iter()
+        .map(|c| (c.pace, c.first, c.last, c.span.line))
+        .collect();
+    // The sequence's cards at the call's place, moved by 4 frames, each at
+    // its own line in the sequence.
+    assert_eq!(
+        cards,
+        [
+            (Pace::Linear, 1, 10, 14),
+            (Pace::Smooth, 6, 7, 10),
+            (Pace::Linear, 5, 5, 11),
+            (Pace::Every, 4, 4, 16),
+        ]
+    );
+    let calls: Vec<(&str, u64, u64, u32)> = block
+        .calls
+        .iter()
+        .map(|c| (c.name.as_str(), c.at, c.frames, c.span.line))
+        .collect();
+    assert_eq!(calls, [("s", 5, 3, 15)]);
+}

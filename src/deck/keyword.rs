@@ -225,5 +225,13 @@ mod tests {
         assert_eq!(Keyword::parse("COLOR"), Some(Keyword::Colour));
         assert_eq!(Keyword::parse("colour"), Some(Keyword::Colour));
         assert_eq!(Keyword::Colour.as_str(), "colour");
+        assert_eq!(Keyword::parse("ANIMATE"), Some(Keyword::Animate));
+        assert_eq!(
+            Keyword::parse("Smooth").and_then(Keyword::pace),
+            Some(Pace::Smooth)
+        );
+        assert!(Keyword::At.is_paced() && Keyword::Call.is_paced());
+        assert!(!Keyword::Set.is_paced() && !Keyword::Draw.can_be_paced());
+        assert!(Keyword::View.can_be_paced() && Keyword::Colour.can_be_paced());
     }
 }

@@ -238,6 +238,9 @@ fn frame(r: &mut CardReader<'_>, tok: &Token<'_>, what: &str, block: &PacedBlock
     let n = block.frames;
     let message = if v.fract() != 0.0 {
         format!("frame {v} for {what} in '{kw}' is not a whole number")
+    } else if v < 1.0 && n == u64::MAX {
+        // The block's frame count could not be read (already reported).
+        format!("frame {v} for {what} in '{kw}' must be 1 or more")
     } else if v < 1.0 || (n != u64::MAX && v > n as f64) {
         format!(
             "frame {v} for {what} in '{kw}' is outside {}: its frames are 1 to {n}",
