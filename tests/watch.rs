@@ -84,19 +84,29 @@ fn with_render_options_every_frame_is_still_what_render_writes() {
     frames_as_render_writes(&["--scale", "0.1", "--points", "40", "--stroke-width", "0.5"]);
 }
 
+#[test]
+fn the_frames_of_an_animate_block_are_served_as_render_writes_them() {
+    frames_of_as_render_writes("decks/throw.deck", &["--frames", "17-19"]);
+}
+
 /// `ovoid watch BOW ARGS` serves the frames `ovoid render BOW ARGS` writes.
 fn frames_as_render_writes(args: &[&str]) {
+    frames_of_as_render_writes(BOW, args);
+}
+
+/// `ovoid watch DECK ARGS` serves the frames `ovoid render DECK ARGS` writes.
+fn frames_of_as_render_writes(deck: &str, args: &[&str]) {
     let dir = deck_copy();
-    let w = Watch::start(dir.path(), &[&[BOW], args].concat());
+    let w = Watch::start(dir.path(), &[&[deck], args].concat());
     let events = w.events();
     let s = wait_for(&events, "the first build", |s| built(s, 1));
     // What the stream pushed is what /state says.
     assert_eq!(w.state(), s);
-    let files = rendered(dir.path(), BOW, args);
+    let files = rendered(dir.path(), deck, args);
     let frames = s["frames"].as_array().unwrap();
     if args.is_empty() {
         // `ovoid check` says how many frames the deck makes; render wrote as many.
-        let check = text(&ovoid_in(&["check", BOW], dir.path()).stdout);
+        let check = text(&ovoid_in(&["check", deck], dir.path()).stdout);
         assert!(
             check.contains(&format!("frames: {}", files.len())),
             "{check}"
