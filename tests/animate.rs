@@ -660,3 +660,27 @@ fn a_parsed_block_holds_its_calls_expanded_where_they_stand() {
         .collect();
     assert_eq!(calls, [("s", 5, 3, 15)]);
 }
+
+#[test]
+fn check_counts_an_animate_block_inside_a_repeat() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let deck = dir.path().join("r.deck");
+    std::fs::write(
+        &deck,
+        format!(
+            "{FIG}draw\nrepeat 3\n  animate 2\n    linear 1 2 shift 1 0 0\n  end\n  draw\nend\n"
+        ),
+    )
+    .expect("write deck");
+    let deck_arg = deck.to_str().expect("utf-8 path");
+    let o = ovoid(&["check", deck_arg]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    // 1 + 3 × (2 + 1) frames; the block's first run makes frames 2 and 3.
+    assert_mentions(
+        &text(&o.stdout),
+        &[
+            "frames: 10\n",
+            &format!("  animate {deck_arg}:11: frames 2-3, then 2 more times\n"),
+        ],
+    );
+}
