@@ -8,6 +8,8 @@ mod util;
 
 // The tests.
 mod actions;
+mod anim_errors;
+mod animate;
 mod cli;
 mod cohen;
 mod colour;
@@ -28,6 +30,7 @@ mod exact;
 mod exact_decks;
 mod grbl_firmware;
 mod hidden;
+mod lang1974;
 mod link_cli;
 mod link_faults;
 mod link_hpgl_timing;
