@@ -123,6 +123,44 @@ fn every_animation_deck_renders_to_svg_files() {
 }
 
 #[test]
+fn a_page_per_frame_is_numbered_by_its_frame_and_another_range_overwrites_nothing() {
+    // Frames count through the deck: the pages of 1-3 and of 7-9 are
+    // different files, each the page `render` writes for that frame alone.
+    let dir = tempfile::tempdir().unwrap();
+    let walk = crate::util::repo().join("decks/walk.deck");
+    let walk = walk.to_str().unwrap();
+    let out = dir.path().join("w");
+    let o = out.to_str().unwrap();
+    for (range, format) in [("1-3", "svg"), ("7-9", "svg"), ("7-9", "hpgl")] {
+        let mut args = vec![
+            "render", walk, "--frames", range, "--format", format, "-o", o,
+        ];
+        if format == "hpgl" {
+            args.extend(["--device", "hp7475a"]);
+        }
+        let r = ovoid(&args);
+        assert!(r.status.success(), "{range}: {}", text(&r.stderr));
+    }
+    let mut names: Vec<String> = fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let mut want: Vec<String> = [1, 2, 3, 7, 8, 9]
+        .iter()
+        .map(|n| format!("w-{n:04}.svg"))
+        .chain([7, 8, 9].iter().map(|n| format!("w-{n:04}.hpgl")))
+        .collect();
+    want.sort();
+    assert_eq!(names, want);
+    // Each page holds its own frame.
+    for n in [1, 2, 3, 7, 8, 9] {
+        let svg = fs::read_to_string(dir.path().join(format!("w-{n:04}.svg"))).unwrap();
+        assert!(svg.contains(&format!("frame {n:04}")), "w-{n:04}.svg");
+    }
+}
+
+#[test]
 fn layers_and_tiles_make_one_page() {
     let dir = tempfile::tempdir().unwrap();
     let layered = dir.path().join("walk-layers.svg");

@@ -220,8 +220,8 @@ fn render_of_a_billion_frames_to_files_stays_under_the_ceiling() {
         })
         .unwrap_or_default();
     assert!(finals.is_empty(), "files of a killed render: {finals:?}");
-    // A range is drawn and written, one file per frame (numbered from 1,
-    // each holding its frame's layer).
+    // A range is drawn and written, one file per frame (numbered by its
+    // frame, each holding its frame's layer).
     let run = watch(
         &["render", "billion.deck", "--frames", "7-9", "-o", "out/r"],
         dir.path(),
@@ -234,14 +234,14 @@ fn render_of_a_billion_frames_to_files_stays_under_the_ceiling() {
         run.stderr
     );
     assert_bounded(&run, "render --frames 7-9 of a billion frames");
-    for (file, frame) in (1..=3).zip(7..=9) {
-        let svg = std::fs::read_to_string(out.join(format!("r-{file:04}.svg"))).unwrap();
+    for frame in 7..=9 {
+        let svg = std::fs::read_to_string(out.join(format!("r-{frame:04}.svg"))).unwrap();
         assert!(
             svg.contains(&format!("frame {frame:04}")),
             "frame {frame}'s layer"
         );
     }
-    assert!(!out.join("r-0004.svg").exists());
+    assert!(!out.join("r-0001.svg").exists() && !out.join("r-0010.svg").exists());
 }
 
 #[test]

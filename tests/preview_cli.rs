@@ -426,10 +426,10 @@ fn travel_of_an_svg_before_and_after_optimizing() {
     run(&[
         "-q", "render", &walk, "--frames", "13", "--method", "1974", "-o", "f.svg",
     ]);
-    run(&["-q", "optimize", "f-0001.svg", "-o", "o.svg"]);
+    run(&["-q", "optimize", "f-0013.svg", "-o", "o.svg"]);
     let before = run(&[
         "preview",
-        "f-0001.svg",
+        "f-0013.svg",
         "--travel",
         "--dpi",
         "12",

@@ -411,11 +411,12 @@ pub fn run(args: &RenderArgs, quiet: bool) -> Result<()> {
             sheets.iter().for_each(|s| off.add(s));
             off.finish();
             let single = sheets.len() == 1;
+            let numbers = file_numbers(&frames, opts.layout, sheets.len());
             sheets
                 .iter()
-                .enumerate()
-                .map(|(i, sheet)| OutputFile {
-                    path: output_path(&out, i, single, stdout, "svg"),
+                .zip(numbers)
+                .map(|(sheet, n)| OutputFile {
+                    path: output_path(&out, n, single, stdout, "svg"),
                     bytes: svg::sheet_to_string(sheet, &svg_style(args)).into_bytes(),
                 })
                 .collect()
@@ -517,19 +518,21 @@ fn frame_files(
         None => Box::new(stream.iter()),
     };
     let style = svg_style(args);
-    let first = output_path(out, 0, false, stdout, "svg");
+    let dir = numbered(out, 1, "svg");
     let mut staged = if stdout {
         None
     } else {
-        Some(StagedFiles::new(first.parent().unwrap_or(Path::new("")))?)
+        Some(StagedFiles::new(dir.parent().unwrap_or(Path::new("")))?)
     };
+    // The first file written, for the summary.
+    let mut first: Option<PathBuf> = None;
     let mut warnings = Warnings::default();
     let mut off = OffPaper::default();
     let mut engine = EngineTotal::default();
     let mut layer_stats = Vec::new();
     let mut written = 0usize;
     let mut palette = ovoid::colour::Palette::new();
-    for (i, frame) in frames.enumerate() {
+    for frame in frames {
         let frame = frame?;
         if streamed {
             warnings.add(&frame.warnings);
@@ -553,7 +556,11 @@ fn frame_files(
         }
         let bytes = svg::sheet_to_string(&sheets.remove(0), &style).into_bytes();
         match &mut staged {
-            Some(staged) => staged.add(&numbered(out, i + 1, "svg"), &bytes)?,
+            Some(staged) => {
+                let path = numbered(out, frame.frame.index, "svg");
+                first.get_or_insert_with(|| path.clone());
+                staged.add(&path, &bytes)?
+            }
             None => files::write_all(&[OutputFile {
                 path: out.to_path_buf(),
                 bytes,
@@ -582,19 +589,32 @@ fn frame_files(
             1 => String::new(),
             n => format!(" … and {} more", n - 1),
         };
+        let first = first.unwrap_or(dir);
         log::info!("{written} frame(s) → {}{more}", first.display());
     }
     Ok(())
 }
 
-/// Where output file `i` (0-based) goes: `out` itself for standard
+/// Where the output file numbered `n` goes: `out` itself for standard
 /// output, `out` with extension `ext` when it is the only one, else
-/// numbered from 1.
-fn output_path(out: &Path, i: usize, single: bool, stdout: bool, ext: &str) -> PathBuf {
+/// `OUT-000n.ext`.
+fn output_path(out: &Path, n: usize, single: bool, stdout: bool, ext: &str) -> PathBuf {
     match () {
         _ if stdout => out.to_path_buf(),
         _ if single => with_ext(out, ext),
-        _ => numbered(out, i + 1, ext),
+        _ => numbered(out, n, ext),
+    }
+}
+
+/// The numbers of `files` output files: a page per frame is numbered by
+/// its frame (frames count through the whole deck, so `--frames 7-9`
+/// writes `-0007` to `-0009` and never overwrites the pages of other
+/// frames); sheets of several frames (`--layers`, `--tile`) count from 1.
+fn file_numbers(frames: &[RenderedFrame], layout: Layout, files: usize) -> Vec<usize> {
+    if layout == Layout::PerFrame && frames.len() == files {
+        frames.iter().map(|f| f.frame.index).collect()
+    } else {
+        (1..=files).collect()
     }
 }
 
@@ -672,12 +692,13 @@ fn device_files(args: &RenderArgs, out: &Path) -> Result<Option<Vec<OutputFile>>
         job.strokes,
     );
     let single = bytes.len() == 1;
+    let numbers = file_numbers(&frames, args.draw.options()?.layout, bytes.len());
     Ok(Some(
         bytes
             .into_iter()
-            .enumerate()
-            .map(|(i, b)| OutputFile {
-                path: output_path(out, i, single, stdout, ext),
+            .zip(numbers)
+            .map(|(b, n)| OutputFile {
+                path: output_path(out, n, single, stdout, ext),
                 bytes: b,
             })
             .collect(),
