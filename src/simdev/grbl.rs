@@ -6,6 +6,7 @@ use super::device::Firmware;
 use super::lines::Lines;
 use super::wire::{Reset, Wire};
 use crate::device::{DeviceProfile, GcodeSpec};
+use crate::protocol::gcode;
 use crate::protocol::grbl::{self, error};
 use crate::sim::SimReport;
 
@@ -18,6 +19,10 @@ pub(super) struct Grbl {
     /// Whether the answer [`super::Faults::lose_answer_after`] asks to lose
     /// is lost already.
     answer_lost: bool,
+    /// An `M0` under way: from when the machine holds (the moves before it
+    /// done). Grbl 1.1h's main loop stays in the suspend until a cycle start
+    /// (`~`), and only then answers the `M0` line's `ok`.
+    program_pause: Option<f64>,
 }
 
 impl Grbl {
@@ -27,6 +32,7 @@ impl Grbl {
             alarm: start_in_alarm,
             hold: false,
             answer_lost: false,
+            program_pause: None,
         }
     }
 }
@@ -35,9 +41,10 @@ impl Firmware for Grbl {
     fn receive(&mut self, w: &mut Wire, b: u8, t: f64) {
         match b {
             grbl::STATUS => {
+                let pausing = self.program_pause.is_some_and(|from| t < from);
                 let state = if self.alarm {
                     "Alarm"
-                } else if self.hold {
+                } else if self.hold && !pausing {
                     "Hold:0"
                 } else if w.exec_free > t || !w.input.is_empty() {
                     "Run"
@@ -47,7 +54,16 @@ impl Firmware for Grbl {
                 w.reply(t, grbl::status_report(state).as_bytes());
             }
             grbl::FEED_HOLD => self.hold = true,
-            grbl::CYCLE_START => self.hold = false,
+            // A cycle start before the pause has begun is for nothing held.
+            grbl::CYCLE_START => match self.program_pause {
+                Some(from) if t < from => {}
+                Some(_) => {
+                    self.program_pause = None;
+                    self.hold = false;
+                    w.reply(t, b"ok\r\n");
+                }
+                None => self.hold = false,
+            },
             grbl::SOFT_RESET => self.reset(w, t, "soft reset", Reset::Soft),
             _ => {
                 w.push_input(b, t);
@@ -98,6 +114,17 @@ impl Firmware for Grbl {
                 w.fired
                     .push(format!("answer lost after {} bytes", w.received));
             }
+            let pause = gcode::words(line.text.as_bytes())
+                .iter()
+                .any(super::lines::is_program_pause);
+            if pause {
+                // The moves before it done, Grbl holds (a feed hold) and
+                // answers the line at the cycle start.
+                let from = self.lines.run(w, &line, &line.text, b"");
+                self.program_pause = Some(from);
+                self.hold = true;
+                continue;
+            }
             let ok: &[u8] = if lose { b"" } else { b"ok\r\n" };
             let ok_at = self.lines.run(w, &line, &line.text, ok);
             if w.opts.chatty {
@@ -110,11 +137,90 @@ impl Firmware for Grbl {
         let (t, moving) = w.reset(t, why, kind);
         self.lines.reset(t);
         self.hold = false;
+        self.program_pause = None;
         self.alarm |= moving;
         w.reply(t, grbl::BANNER);
     }
 
     fn finish(self: Box<Self>, _w: &Wire) -> (f64, SimReport) {
         self.lines.finish()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::device::DeviceRegistry;
+    use crate::simdev::SimOptions;
+
+    fn grbl() -> (Wire, Grbl) {
+        let p = DeviceRegistry::builtin()
+            .unwrap()
+            .get("grbl-servo")
+            .unwrap()
+            .clone();
+        let spec = p.gcode().expect("a G-code profile");
+        let opts = SimOptions::default();
+        let w = Wire::new(opts, p.serial.buffer_bytes, p.serial.baud);
+        (w, Grbl::new(&p, spec, false))
+    }
+
+    fn send(w: &mut Wire, g: &mut Grbl, bytes: &[u8], t: f64) {
+        for &b in bytes {
+            g.receive(w, b, t);
+        }
+    }
+
+    fn replies(w: &Wire) -> Vec<(f64, String)> {
+        w.out
+            .iter()
+            .filter(|o| !o.1.is_empty())
+            .map(|o| (o.0, String::from_utf8_lossy(&o.1).trim().to_string()))
+            .collect()
+    }
+
+    #[test]
+    fn m0_holds_after_the_moves_before_it_and_answers_at_the_cycle_start() {
+        // Grbl 1.1h, gcode.c "[21. Program flow]": M0 waits for the planner
+        // to empty, then a feed hold; the main loop stays suspended (no
+        // `ok`, no further line) until `~`. M1 is ignored.
+        let (mut w, mut g) = grbl();
+        send(&mut w, &mut g, b"G1 X20 F600\nM0\nG1 X40\n", 0.0);
+        g.execute(&mut w, 0.5);
+        // The move's `ok` at once; nothing for M0 yet, and X40 not taken.
+        assert_eq!(replies(&w).len(), 1);
+        let move_end = w.exec_free;
+        assert!(move_end > 1.0, "a 20 mm move at 600 mm/min takes 2 s");
+        g.execute(&mut w, move_end + 10.0);
+        assert_eq!(replies(&w).len(), 1, "M0 answered before the cycle start");
+        let before = w.exec_free;
+        // While the move runs the state is Run; once it is done, Hold:0.
+        send(&mut w, &mut g, b"?", 0.6);
+        send(&mut w, &mut g, b"?", move_end + 1.0);
+        let r = replies(&w);
+        assert!(r[1].1.starts_with("<Run"), "{:?}", r[1]);
+        assert!(r[2].1.starts_with("<Hold:0"), "{:?}", r[2]);
+        // A cycle start: the `ok` for M0, then the next line runs.
+        send(&mut w, &mut g, b"~", move_end + 5.0);
+        g.execute(&mut w, move_end + 5.0);
+        let r = replies(&w);
+        assert_eq!(r[3].1, "ok");
+        assert!(
+            (move_end + 5.0..move_end + 5.01).contains(&r[3].0),
+            "{:?}",
+            r[3]
+        );
+        assert_eq!(r[4].1, "ok");
+        assert!(w.exec_free > before, "X40 ran after the cycle start");
+    }
+
+    #[test]
+    fn a_cycle_start_before_the_pause_begins_holds_nothing() {
+        let (mut w, mut g) = grbl();
+        send(&mut w, &mut g, b"G1 X20 F600\nM0\n", 0.0);
+        g.execute(&mut w, 0.1);
+        send(&mut w, &mut g, b"~", 0.2);
+        g.execute(&mut w, 100.0);
+        assert_eq!(replies(&w).len(), 1, "still paused: {:?}", replies(&w));
     }
 }

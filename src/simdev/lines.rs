@@ -27,14 +27,22 @@ pub(super) struct Line {
 }
 
 /// Whether a line waits for the moves before it (a dwell, a spindle or
-/// servo change, `M400`, `M110`): by its words, so `M30`, `M300` and `G40`
-/// are not taken for `M3` or `G4`.
+/// servo change, `M400`, `M110`, a program pause `M0`): by its words, so
+/// `M30`, `M300` and `G40` are not taken for `M3` or `G4`.
 pub(super) fn waits_for_planner(line: &[u8]) -> bool {
     gcode::words(line).iter().any(|w| {
-        w.is(b'G', 4.0) || w.is(b'M', 3.0) || w.is(b'M', 5.0) || w.is(b'M', 400.0) || {
-            w.is(b'M', 110.0)
-        }
+        w.is(b'G', 4.0)
+            || w.is(b'M', 3.0)
+            || w.is(b'M', 5.0)
+            || w.is(b'M', 400.0)
+            || w.is(b'M', 110.0)
+            || is_program_pause(w)
     })
+}
+
+/// `M0`, the program pause.
+pub(super) fn is_program_pause(w: &gcode::Word) -> bool {
+    w.is(b'M', 0.0)
 }
 
 /// The line stage.
@@ -128,7 +136,16 @@ mod tests {
 
     #[test]
     fn only_whole_words_wait_for_the_planner() {
-        for l in ["G4 P0", "g4p0.1", "M3 S1000", "M5", "N3 M400*12", "M110 N0"] {
+        for l in [
+            "G4 P0",
+            "g4p0.1",
+            "M3 S1000",
+            "M5",
+            "N3 M400*12",
+            "M110 N0",
+            "M0",
+            "m00",
+        ] {
             assert!(waits_for_planner(l.as_bytes()), "{l}");
         }
         for l in [
