@@ -44,6 +44,8 @@ use trace::{Loop, Pair};
 const MAX_LOOPS: usize = 2;
 /// F at a critical point closer to 0 than this is a touching point.
 const TOUCH: f64 = 1e-12;
+/// Regula falsi steps for a facing test's extremum within a chord.
+const EXTREMUM_STEPS: usize = 40;
 /// Bisection steps for a visibility change along a chord.
 const BISECT: usize = 64;
 
@@ -163,11 +165,11 @@ impl CreaseJob<'_> {
         let Some(pair) = Pair::new(ia.centre, &ia.matrix, ib.centre, &ib.matrix, dz) else {
             return Ok(0);
         };
-        let loops = loops_of(&pair, self.tolerance(a, b)?);
         let facing = [
             Facing::of(&pair, &self.occ[a]),
             Facing::of(&pair, &self.occ[b]),
         ];
+        let loops = loops_of(&pair, self.tolerance(a, b)?, &facing);
         for lp in &loops {
             let pts = &refine(&pair, lp, &facing);
             let qs: Vec<DVec3> = pts.iter().map(|&y| pair.map(y)).collect();
@@ -251,7 +253,17 @@ fn apart(a: &Mapped, b: &Mapped) -> bool {
 /// The loops of the pair's curve (points in A's frame), each traced to the
 /// page tolerance `eps`. None when the surfaces do not cross (apart, one
 /// inside the other, the same, or touching).
-pub(crate) fn loops_of(pair: &Pair, eps: f64) -> Vec<Loop> {
+///
+/// Where one of the pair's surfaces is turned away from the eye (by
+/// `facing`), the curve is hidden and traced with longer steps.
+fn loops_of(pair: &Pair, eps: f64, facing: &[Facing; 2]) -> Vec<Loop> {
+    let hidden: Vec<(DVec3, f64)> = facing
+        .iter()
+        .filter_map(|f| {
+            let l = f.k.length();
+            (l > 0.0 && l.is_finite()).then(|| (f.k / l, f.k0 / l))
+        })
+        .collect();
     let cps = seeds::critical_points(&pair.n, pair.b);
     let vals: Vec<f64> = cps.iter().map(|&y| pair.f(y)).collect();
     let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
@@ -275,7 +287,7 @@ pub(crate) fn loops_of(pair: &Pair, eps: f64) -> Vec<Loop> {
         first.truncate(from + 1);
         centres.push(c);
     }
-    let failed = trace_seeds(pair, eps, &first, &mut loops);
+    let failed = trace_seeds(pair, eps, &hidden, &first, &mut loops);
     if failed && loops.len() < MAX_LOOPS {
         let mut all = Vec::new();
         for c in centres {
@@ -283,7 +295,7 @@ pub(crate) fn loops_of(pair: &Pair, eps: f64) -> Vec<Loop> {
             seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut all);
             seeds::circle_crossings(&pair.n, pair.b, c, d2, &mut all);
         }
-        trace_seeds(pair, eps, &all, &mut loops);
+        trace_seeds(pair, eps, &hidden, &all, &mut loops);
     }
     loops
 }
@@ -315,8 +327,9 @@ impl Facing {
 /// of the pair's own facing tests turns back across zero between its ends
 /// (the crease just touching an outline of its own: a visible or hidden
 /// sliver shorter than the chord): where, by its slopes at the ends, that
-/// test has an extremum within the chord, the extremum is found (golden
-/// section along the chord) and kept when its sign differs from the ends'.
+/// test has an extremum within the chord, the extremum is found (the root
+/// of its slope along the curve) and kept when its sign differs from the
+/// ends'.
 fn refine(pair: &Pair, lp: &Loop, facing: &[Facing; 2]) -> Vec<DVec3> {
     let pts = &lp.pts;
     let n = pts.len();
@@ -337,31 +350,55 @@ fn refine(pair: &Pair, lp: &Loop, facing: &[Facing; 2]) -> Vec<DVec3> {
             if !(ga * gb > 0.0 && da * ga < 0.0 && db * gb > 0.0) {
                 continue;
             }
-            // g is linear in y and the curve strays from the chord by about
-            // its bow: nearer zero than that, or it cannot turn back.
-            if ga.abs().min(gb.abs()) > 4.0 * f.k.length() * lp.bow[k] {
+            // g is linear in y with slope |k| along the unit-speed curve,
+            // so between the ends it stays above (|ga| + |gb| − |k|·arc)/2,
+            // the arc at most 4 % longer than the chord at the turning the
+            // tracer allows: no turn back across zero when that is positive.
+            let kl = f.k.length();
+            if ga.abs() + gb.abs() > 1.04 * kl * (b - a).length() {
                 continue;
             }
+            // Nor when the curve, straying from the chord by about its bow,
+            // stays farther from zero than that.
+            if ga.abs().min(gb.abs()) > 4.0 * kl * lp.bow[k] {
+                continue;
+            }
+            // The extremum: where the slope k·t along the curve, of
+            // opposite signs at the ends, vanishes (regula falsi, Illinois).
             let sign = ga.signum();
-            let g = |s: f64| pair.on_chord(a, b, s).map(|y| (sign * f.at(y), y));
-            let (mut lo, mut hi) = (0.0, 1.0);
-            const R: f64 = 0.618_033_988_749_894_8;
-            for _ in 0..48 {
-                let (m1, m2) = (hi - R * (hi - lo), lo + R * (hi - lo));
-                match (g(m1), g(m2)) {
-                    (Some((v1, _)), Some((v2, _))) => {
-                        if v1 < v2 {
-                            hi = m2;
-                        } else {
-                            lo = m1;
-                        }
+            let slope = |s: f64| {
+                let y = pair.on_chord(a, b, s)?;
+                Some((f.k.dot(pair.tangent(y)?), y))
+            };
+            let (mut s0, mut d0, mut s1, mut d1) = (0.0, da, 1.0, db);
+            let mut side = 0;
+            let mut at = None;
+            for _ in 0..EXTREMUM_STEPS {
+                let s = (s0 * d1 - s1 * d0) / (d1 - d0);
+                if !(s > s0 && s < s1) {
+                    break;
+                }
+                let Some((d, y)) = slope(s) else { break };
+                at = Some((s, y));
+                if d == 0.0 || s1 - s0 < 1e-12 {
+                    break;
+                }
+                if (d < 0.0) == (d0 < 0.0) {
+                    (s0, d0) = (s, d);
+                    if side == 1 {
+                        d1 *= 0.5;
                     }
-                    _ => break,
+                    side = 1;
+                } else {
+                    (s1, d1) = (s, d);
+                    if side == -1 {
+                        d0 *= 0.5;
+                    }
+                    side = -1;
                 }
             }
-            let s = 0.5 * (lo + hi);
-            if let Some((v, y)) = g(s)
-                && v < 0.0
+            if let Some((s, y)) = at
+                && sign * f.at(y) < 0.0
             {
                 extra.push((s, y));
             }
@@ -374,7 +411,13 @@ fn refine(pair: &Pair, lp: &Loop, facing: &[Facing; 2]) -> Vec<DVec3> {
 
 /// The loops through `seeds` not on one already in `loops`, traced and
 /// added (up to [`MAX_LOOPS`]); whether a trace failed.
-fn trace_seeds(pair: &Pair, eps: f64, seeds: &[DVec3], loops: &mut Vec<Loop>) -> bool {
+fn trace_seeds(
+    pair: &Pair,
+    eps: f64,
+    hidden: &[(DVec3, f64)],
+    seeds: &[DVec3],
+    loops: &mut Vec<Loop>,
+) -> bool {
     let mut failed = false;
     for &seed in seeds {
         if loops.len() >= MAX_LOOPS {
@@ -391,7 +434,7 @@ fn trace_seeds(pair: &Pair, eps: f64, seeds: &[DVec3], loops: &mut Vec<Loop>) ->
         if loops.iter().any(|l| pair.on_loop(&l.pts, seed)) {
             continue;
         }
-        match pair.trace(seed, eps) {
+        match pair.trace(seed, eps, hidden) {
             Some(l) => loops.push(l),
             None => failed = true,
         }
@@ -539,6 +582,31 @@ impl Cause {
     }
 }
 
+impl Cause {
+    /// The gradient of [`Cause::value`] in map space.
+    fn gradient(self, occ: &[Occluder], q: DVec3) -> DVec3 {
+        match self {
+            Cause::Turned(i) => occ[i].m.col(2),
+            Cause::Inside(k) => {
+                let o = &occ[k];
+                o.m * (q - o.centre) * -2.0
+            }
+            Cause::Behind(k) => {
+                let (o, d) = (&occ[k], q - occ[k].centre);
+                let m = &o.m;
+                let (m11, m12, m13) = (m.col(0).x, m.col(1).x, m.col(2).x);
+                let (m22, m23, m33) = (m.col(1).y, m.col(2).y, m.col(2).z);
+                let b = m13 * d.x + m23 * d.y;
+                DVec3::new(
+                    2.0 * (b * m13 - m33 * (m11 * d.x + m12 * d.y)),
+                    2.0 * (b * m23 - m33 * (m12 * d.x + m22 * d.y)),
+                    0.0,
+                )
+            }
+        }
+    }
+}
+
 /// The point where visibility changes on the curve between the traced
 /// points `from` (hidden) and `to` (visible): for each thing hiding
 /// `from` whose test changes sign along the chord, the root of that test
@@ -547,21 +615,12 @@ impl Cause {
 /// whole test should none change sign.
 fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
     // The chord sampled from its visible end back to the first hidden
-    // sample (so a change nearer `to` than another is not passed over).
-    let (mut s0, mut y0) = (0.0, from);
-    let (mut s1, mut y1) = (1.0, to);
-    for i in (1..CUT_SAMPLES).rev() {
-        let s = i as f64 / CUT_SAMPLES as f64;
-        let Some(y) = pair.on_chord(from, to, s) else {
-            break;
-        };
-        if vis.at(pair.map(y)) {
-            (s1, y1) = (s, y);
-        } else {
-            (s0, y0) = (s, y);
-            break;
-        }
-    }
+    // sample (so a change nearer `to` than another is not passed over):
+    // first along the straight chord (within its bow of the curve), the
+    // bracket found there checked on the curve; sampled on the curve
+    // should the check fail.
+    let ((s0, y0), (s1, y1)) = bracket_on_chord(pair, vis, from, to)
+        .unwrap_or_else(|| bracket_on_curve(pair, vis, from, to));
     let (qh, qv) = (pair.map(y0), pair.map(y1));
     let mut causes: Vec<Cause> = Vec::with_capacity(4);
     for i in [vis.a, vis.b] {
@@ -595,12 +654,69 @@ fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
     best.map_or_else(|| bisect(pair, vis, from, to), |b| b.1)
 }
 
+/// The change of visibility nearest `to` across the chord `from` (hidden)
+/// – `to` (visible), bracketed by the straight chord's samples: the
+/// fractions and curve points either side, when the curve's points there
+/// are hidden and visible as the chord's are.
+type Bracket = ((f64, DVec3), (f64, DVec3));
+
+fn bracket_on_chord(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> Option<Bracket> {
+    let d = to - from;
+    let n = CUT_SAMPLES as f64;
+    let i = (1..CUT_SAMPLES)
+        .rev()
+        .find(|&i| !vis.at(pair.map(from + d * (i as f64 / n))))
+        .unwrap_or(0);
+    let lo = if i == 0 {
+        (0.0, from)
+    } else {
+        let s = i as f64 / n;
+        let y = pair.on_chord(from, to, s)?;
+        if vis.at(pair.map(y)) {
+            return None;
+        }
+        (s, y)
+    };
+    let hi = if i + 1 == CUT_SAMPLES {
+        (1.0, to)
+    } else {
+        let s = (i + 1) as f64 / n;
+        let y = pair.on_chord(from, to, s)?;
+        if !vis.at(pair.map(y)) {
+            return None;
+        }
+        (s, y)
+    };
+    Some((lo, hi))
+}
+
+/// The same bracket from the curve's own samples, from `to` back.
+fn bracket_on_curve(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> Bracket {
+    let (mut lo, mut hi) = ((0.0, from), (1.0, to));
+    for i in (1..CUT_SAMPLES).rev() {
+        let s = i as f64 / CUT_SAMPLES as f64;
+        let Some(y) = pair.on_chord(from, to, s) else {
+            break;
+        };
+        if vis.at(pair.map(y)) {
+            hi = (s, y);
+        } else {
+            lo = (s, y);
+            break;
+        }
+    }
+    (lo, hi)
+}
+
 /// Samples of a chord [`cut`] looks at before refining.
 const CUT_SAMPLES: usize = 8;
 
 /// The root of cause `c` along the curve across the chord `from`–`to`,
 /// bracketed by the fractions `s0` (value `g0 > 0`) and `s1` (value
 /// `g1 ≤ 0`, point `y1`): (fraction, point), the point on the visible side.
+/// Newton along the curve (its point across the chord at s moves along
+/// the tangent t at `|d|²/(t·d)` per unit of s, d the chord), kept inside
+/// the bracket by regula falsi.
 fn falsi(
     pair: &Pair,
     occ: &[Occluder],
@@ -612,33 +728,46 @@ fn falsi(
     if g1 == 0.0 {
         return Some((s1, y1));
     }
-    let mut side = 0;
+    let d = to - from;
+    let mut s = (s0 * g1 - s1 * g0) / (g1 - g0);
     for _ in 0..BISECT {
-        let s = (s0 * g1 - s1 * g0) / (g1 - g0);
         if !(s > s0 && s < s1) {
-            break;
+            s = 0.5 * (s0 + s1);
+            if !(s > s0 && s < s1) {
+                break;
+            }
         }
         let y = pair.on_chord(from, to, s)?;
-        let g = c.value(occ, pair.map(y));
-        if g == 0.0 {
-            return Some((s, y));
-        }
-        if g < 0.0 {
+        let q = pair.map(y);
+        let g = c.value(occ, q);
+        if g <= 0.0 {
             (s1, g1, y1) = (s, g, y);
-            if side == -1 {
-                g0 *= 0.5;
+            if g == 0.0 {
+                break;
             }
-            side = -1;
         } else {
             (s0, g0) = (s, g);
-            if side == 1 {
-                g1 *= 0.5;
-            }
-            side = 1;
         }
         if s1 - s0 < 1e-14 {
             break;
         }
+        let newton = pair.tangent(y).and_then(|t| {
+            let slope = c.gradient(occ, q).dot(pair.to_map * t) * d.length_squared() / t.dot(d);
+            let n = s - g / slope;
+            n.is_finite().then_some(n)
+        });
+        s = match newton {
+            // At the root to rounding: done on the visible side, else
+            // stepped just across it.
+            Some(n) if (n - s).abs() < 1e-13 => {
+                if g <= 0.0 {
+                    break;
+                }
+                s + 3.0 * (n - s)
+            }
+            Some(n) => n,
+            None => (s0 * g1 - s1 * g0) / (g1 - g0),
+        };
     }
     Some((s1, y1))
 }

@@ -128,9 +128,21 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
             })
             .sum()
     };
-    // h(μ) = 1 on (lo, hi), h − 1 changing sign there.
-    let solve =
-        |lo: f64, hi: f64, rising: bool| root_in(|mu| (h(mu) - 1.0, dh(mu)), lo, hi, rising);
+    // h(μ) = 1 on (lo, hi), h − 1 changing sign there: solved as
+    // `1 − h^{−½} = 0`, of the same sign, which is linear in μ near a
+    // pole that dominates (Newton converges in a few steps).
+    let solve = |lo: f64, hi: f64, rising: bool| {
+        root_in(
+            |mu| {
+                let hv = h(mu);
+                let r = hv.sqrt();
+                (1.0 - r.recip(), 0.5 * dh(mu) / (hv * r))
+            },
+            lo,
+            hi,
+            rising,
+        )
+    };
     let mut pl: Vec<f64> = poles.iter().map(|&i| l[i]).collect();
     pl.sort_by(f64::total_cmp);
     pl.dedup_by(|a, b| (*a - *b).abs() <= 1e-15 * scale);
@@ -210,6 +222,14 @@ fn root_in(f: impl Fn(f64) -> (f64, f64), mut lo: f64, mut hi: f64, rising: bool
             hi = x;
         }
         let newton = x - v / d;
+        // Converged: the step is at rounding (a further one would follow
+        // the rounding noise of v, and of the bracket with it).
+        if (newton - x).abs() <= 1e-12 * x.abs() {
+            if newton > lo && newton < hi {
+                x = newton;
+            }
+            break;
+        }
         let next = if newton > lo && newton < hi {
             newton
         } else {

@@ -2,20 +2,32 @@
 //! one's frame: there it is the unit sphere `|y| = 1` and the second is
 //! `F(y) = (y − b)ᵀN(y − b) − 1 = 0`.
 //!
-//! Each loop is marched from a seed ([`super::seeds`]): a predictor step
-//! along the tangent `y × ∇F`, then Newton onto both surfaces within the
-//! plane across the step ([`Pair::project`]). A step is kept when its
-//! chord's sagitta on the page (the curve's point across the chord's
-//! middle against the chord's middle; the page is an affine image of y) is
-//! within the tolerance and the tangent turns less than [`MAX_TURN`]; it is
-//! halved otherwise, grown when well within. Every loop is bounded in steps.
+//! Each loop is marched from a seed ([`super::seeds`]): a second-order
+//! predictor step along the tangent `t = y × ∇F` and the curvature vector
+//! ([`Pair::frame_at`]), then Newton onto both surfaces within the plane
+//! across the step ([`Pair::project`]). A step is kept when its chord's
+//! sagitta on the page (the page is an affine image of y, so the page
+//! curve's curvature follows from t and the curvature vector) is within
+//! the tolerance at both its ends and the tangent turns less than
+//! [`MAX_TURN`]; the next step is sized from the curvature at the point
+//! reached, and shortened when a step fails. Where one of the pair's
+//! surfaces is certainly turned away, steps are sized by the distance to
+//! the visible side instead. Every loop is bounded in steps.
 
 use glam::{DMat3, DVec2, DVec3};
 
-/// The most the tangent may turn in one step (cosine of 30°).
-const MAX_TURN: f64 = 0.866;
+/// The most the tangent may turn in one step (cosine of 36.9°).
+const MAX_TURN: f64 = 0.8;
+/// The turn a step aims at (radians).
+const TURN: f64 = 0.5;
 /// The longest step (on the unit sphere).
 const MAX_STEP: f64 = 0.25;
+/// The share of the tolerance a step aims at.
+const AIM: f64 = 0.7;
+/// The share of a hidden point's distance from the visible side a step
+/// may take (the chord is shorter than its arc by under 2 % at the
+/// turning [`MAX_TURN`] allows).
+const SLACK: f64 = 0.9;
 /// The shortest step before a loop is given up.
 const MIN_STEP: f64 = 1e-10;
 /// The most points on one loop.
@@ -31,6 +43,17 @@ pub(crate) struct Loop {
     /// For each chord (point k to k + 1, the last back to the first), the
     /// distance in y space from its middle to the curve across it.
     pub bow: Vec<f64>,
+}
+
+/// The curve at one of its points: tangent t, curvature vector k, and
+/// their page images v and a.
+#[derive(Debug, Clone, Copy)]
+struct Local {
+    y: DVec3,
+    t: DVec3,
+    k: DVec3,
+    v: DVec2,
+    a: DVec2,
 }
 
 /// Two mapped ellipsoids in the first one's frame.
@@ -119,26 +142,33 @@ impl Pair {
     /// of p.
     pub fn project(&self, p: DVec3, nrm: DVec3, reach: f64) -> Option<DVec3> {
         let mut y = p;
+        let reach2 = reach * reach;
         for _ in 0..24 {
-            let g = self.n * (y - self.b);
-            let r = DVec3::new(y.dot(y) - 1.0, (y - self.b).dot(g) - 1.0, (y - p).dot(nrm));
+            let d = y - self.b;
+            let g = self.n * d;
             // The Jacobian's rows are 2y, 2g and nrm; its inverse's columns
-            // are the cross products of pairs of rows over the determinant.
-            let (r0, r1) = (y * 2.0, g * 2.0);
-            let (c0, c1, c2) = (r1.cross(nrm), nrm.cross(r0), r0.cross(r1));
-            let det = r0.dot(c0);
-            if det.abs() <= 1e-300 || !det.is_finite() {
+            // are the cross products of pairs of rows over the determinant
+            // (the factors 2 taken into the residual).
+            let (c0, c1, c2) = (g.cross(nrm), nrm.cross(y), y.cross(g));
+            let det = y.dot(c0);
+            if !(det.abs() > 1e-300 && det.is_finite()) {
                 return None;
             }
-            let step = (c0 * r.x + c1 * r.y + c2 * r.z) / det;
+            let (r0, r1, r2) = (
+                0.5 * (y.dot(y) - 1.0),
+                0.5 * (d.dot(g) - 1.0),
+                (y - p).dot(nrm),
+            );
+            let step = (c0 * r0 + c1 * r1 + c2 * r2) * det.recip();
             y -= step;
-            if !y.is_finite() || (y - p).length() > reach {
+            let off = (y - p).length_squared();
+            if off > reach2 || off.is_nan() {
                 return None;
             }
             // Newton converges quadratically: after a step this small the
             // error left is at rounding.
-            if step.length() <= 1e-9 {
-                break;
+            if step.length_squared() <= 1e-18 {
+                return Some(y);
             }
         }
         let ok = (y.dot(y) - 1.0).abs() < 1e-11 && self.f(y).abs() < 1e-9;
@@ -156,26 +186,115 @@ impl Pair {
         self.project(a + d * s, d / len, 2.0 * len + 1e-9)
     }
 
-    /// The page distance between two points of y space.
+    /// The curve's unit tangent and curvature vector at `y` (a point of
+    /// it), or `None` where the two surfaces touch. The curvature vector
+    /// `k = y″` (arc length in y space) solves `y·k = −1` (the sphere's
+    /// second derivative along the curve), `g·k = −tᵀNt` (B's, with
+    /// `g = N(y − b)`) and `t·k = 0`.
     #[inline]
-    fn page_gap(&self, a: DVec3, b: DVec3) -> f64 {
-        (self.to_map * (a - b)).truncate().length() * self.dz.abs()
+    pub fn frame_at(&self, y: DVec3) -> Option<(DVec3, DVec3)> {
+        let g = self.n * (y - self.b);
+        let t = y.cross(g);
+        let len = t.length();
+        if !(len > 1e-12 * g.length() && len.is_finite()) {
+            return None;
+        }
+        let t = t / len;
+        let (c0, c1) = (g.cross(t), t.cross(y));
+        let det = y.dot(c0);
+        let k = -(c0 + c1 * t.dot(self.n * t)) / det;
+        k.is_finite().then_some((t, k))
+    }
+
+    /// The curve at `y` (a point of it): tangent, curvature vector and
+    /// their page images; `None` where the two surfaces touch.
+    #[inline]
+    fn local(&self, y: DVec3) -> Option<Local> {
+        let (t, k) = self.frame_at(y)?;
+        let s = self.dz.abs();
+        Some(Local {
+            y,
+            t,
+            k,
+            v: (self.to_map * t).truncate() * s,
+            a: (self.to_map * k).truncate() * s,
+        })
     }
 
     /// The loop through `seed`, with no chord's sagitta on the page above
     /// `eps`; `None` when the march fails (a touching point on the way, or
     /// too many steps).
-    pub fn trace(&self, seed: DVec3, eps: f64) -> Option<Loop> {
-        let mut t = self.tangent(seed)?;
-        let mut y = seed;
+    ///
+    /// Along a step of y-length h the page curve is `c(s) = c₀ + vs + as²/2`
+    /// to second order (v and a the page images of the tangent and the
+    /// curvature vector); it strays from its chord C by `|a⊥C|h²/8` when
+    /// it runs one way along C all the step (`v·C > 0` at both ends), and
+    /// from the chord's points at the same fraction by `|a|h²/8` always.
+    /// A step is kept when that sagitta, the larger of the estimates with
+    /// the curvatures at its two ends, is within the tolerance; each is
+    /// sized to aim at [`AIM`] of it, the curve's point found from the
+    /// second-order predictor `y + th + kh²/2` by Newton across the step.
+    ///
+    /// Where the curve is certainly hidden, the tolerance does not matter:
+    /// `hidden` holds planes `k·y + k₀ = 0` (k a unit vector) with the
+    /// points of positive `k·y + k₀` hidden (a surface of the pair turned
+    /// away from the eye). A point at distance m on the hidden side of one
+    /// stays there for an arc of length m (the curve has unit speed), so
+    /// the step may be up to [`SLACK`]·m there, turning allowing.
+    pub fn trace(&self, seed: DVec3, eps: f64, hidden: &[(DVec3, f64)]) -> Option<Loop> {
+        let slack = |y: DVec3| {
+            hidden
+                .iter()
+                .map(|&(k, k0)| k.dot(y) + k0)
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        // The step the tolerance allows from a point, and within TURN of
+        // tangent turning; longer where it is hidden by m.
+        let step_at = |p: &Local, m: f64| -> f64 {
+            let (vl, al) = (p.v.length(), p.a.length());
+            let across = if vl > 0.0 {
+                p.v.perp_dot(p.a).abs() / vl
+            } else {
+                al
+            };
+            let mut h = (8.0 * AIM * eps / across.max(1e-300)).sqrt();
+            // The page curve may turn back within the step (v small
+            // against a·h): then all of a counts.
+            if vl < al * h {
+                h = (8.0 * AIM * eps / al.max(1e-300)).sqrt();
+            }
+            let by_turn = TURN / p.k.length().max(1e-300);
+            let h = h.min(by_turn).min(MAX_STEP);
+            if SLACK * m > h {
+                (SLACK * m).min(by_turn).min(MAX_STEP)
+            } else {
+                h
+            }
+        };
+        // The page sagitta of the chord from p to q, of y-length len.
+        let sagitta = |p: &Local, q: &Local, len: f64| -> f64 {
+            let c = (self.to_map * (q.y - p.y)).truncate();
+            let one_way = p.v.dot(c) > 0.0 && q.v.dot(c) > 0.0;
+            let a = if one_way {
+                let cl = c.length();
+                c.perp_dot(p.a).abs().max(c.perp_dot(q.a).abs()) / cl
+            } else {
+                p.a.length().max(q.a.length())
+            };
+            0.125 * a * len * len
+        };
+        let first = self.local(seed)?;
+        let mut here = first;
         let mut pts = vec![seed];
         let mut bow = Vec::new();
-        let mut h: f64 = 0.05;
+        let mut m = slack(seed);
+        let mut h = step_at(&here, m);
         let mut travelled = 0.0;
         for _ in 0..MAX_TRIES {
             if pts.len() > MAX_POINTS {
                 return None;
             }
+            let (y, t) = (here.y, here.t);
             let to_start = seed - y;
 
             // The seed lies within this step's reach along the tangent
@@ -187,37 +306,32 @@ impl Pair {
                 && ahead <= h
                 && to_start.length() <= 2.0 * h;
             let next = if closing {
-                Some(seed)
+                Some(first)
             } else {
-                self.project(y + t * h, t, h)
+                self.project(y + t * h + here.k * (0.5 * h * h), t, 2.0 * h)
+                    .and_then(|nx| self.local(nx))
             };
             let good = next.and_then(|nx| {
-                let tn = self.tangent(nx)?;
-                let chord = nx - y;
-                let len = chord.length();
-                if tn.dot(t) < MAX_TURN || len <= 0.0 || len.is_nan() || len > 2.0 * h {
+                let len = (nx.y - y).length();
+                if nx.t.dot(t) < MAX_TURN || len <= 0.0 || len.is_nan() || len > 2.0 * h {
                     return None;
                 }
-                let mid = 0.5 * (y + nx);
-                let on = self.project(mid, chord / len, len)?;
-                Some((nx, tn, self.page_gap(on, mid), len, (on - mid).length()))
+                Some((nx, len, sagitta(&here, &nx, len)))
             });
-            // The sagitta goes as the step squared: the next step aims at
-            // half the tolerance.
-            let grow = |sag: f64| (0.7 * (eps / sag.max(1e-300)).sqrt()).clamp(0.2, 2.0);
             match good {
-                Some((nx, tn, sag, len, off)) if sag <= eps => {
-                    bow.push(off);
+                Some((nx, len, sag)) if sag <= eps || len <= SLACK * m => {
+                    bow.push(0.125 * here.k.length().max(nx.k.length()) * len * len);
                     if closing {
                         return Some(Loop { pts, bow });
                     }
-                    pts.push(nx);
+                    pts.push(nx.y);
                     travelled += len;
-                    y = nx;
-                    t = tn;
-                    h = (h * grow(sag)).min(MAX_STEP);
+                    here = nx;
+                    m = slack(here.y);
+                    h = step_at(&here, m);
                 }
-                Some((_, _, sag, _, _)) => h *= grow(sag).min(0.9),
+                // Sagitta goes as the step squared.
+                Some((_, len, sag)) => h = h.min(len * (AIM * eps / sag).sqrt()),
                 None => h *= 0.5,
             }
             if h < MIN_STEP {
@@ -254,38 +368,90 @@ impl Pair {
 mod tests {
     use super::*;
 
-    #[test]
-    fn two_spheres_trace_their_circle() {
-        // Unit sphere A and a sphere of radius 0.8 centred 1.2 along x: the
-        // curve is the circle x = (1 + 1.2² − 0.64)/2.4, radius √(1 − x²).
+    /// Unit sphere A and a sphere of radius 0.8 centred 1.2 along `axis`
+    /// (picture scale 1, eye rays along z): the curve is the circle at
+    /// `x0 = (1 + 1.2² − 0.64)/2.4` along the axis, radius `√(1 − x0²)`.
+    fn two_spheres(axis: DVec3) -> (Pair, f64, f64) {
         let pair = Pair::new(
             DVec3::ZERO,
             &DMat3::IDENTITY,
-            DVec3::new(1.2, 0.0, 0.0),
+            axis * 1.2,
             &(DMat3::IDENTITY * (1.0 / 0.64)),
             1.0,
         )
         .unwrap();
         let x0: f64 = (1.0 + 1.44 - 0.64) / 2.4;
-        let r = (1.0 - x0 * x0).sqrt();
-        let seed = DVec3::new(x0, r, 0.0);
-        let traced = pair.trace(seed, 1e-4).unwrap();
+        (pair, x0, (1.0 - x0 * x0).sqrt())
+    }
+
+    /// The largest distance on the page (x, y) from the arc of the circle
+    /// between each two consecutive points to their chord, the circle
+    /// being `x0·axis + r(cos φ·u + sin φ·w)`.
+    fn page_sagitta(pts: &[DVec3], x0: f64, r: f64, axis: DVec3, u: DVec3, w: DVec3) -> f64 {
+        let angle = |p: DVec3| (p - axis * x0).dot(w).atan2((p - axis * x0).dot(u));
+        let mut worst: f64 = 0.0;
+        for k in 0..pts.len() {
+            let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
+            let (pa, pb) = (a.truncate(), b.truncate());
+            let (fa, mut fb) = (angle(a), angle(b));
+            // The short way round, as the tracer went.
+            if fb - fa > std::f64::consts::PI {
+                fb -= std::f64::consts::TAU;
+            } else if fa - fb > std::f64::consts::PI {
+                fb += std::f64::consts::TAU;
+            }
+            for i in 1..64 {
+                let f = fa + (fb - fa) * i as f64 / 64.0;
+                let q = (axis * x0 + (u * f.cos() + w * f.sin()) * r).truncate();
+                let d = pb - pa;
+                let s = ((q - pa).dot(d) / d.length_squared().max(1e-300)).clamp(0.0, 1.0);
+                worst = worst.max((pa + d * s - q).length());
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn two_spheres_trace_their_circle() {
+        // Seen face on (the circle's plane is the page's): a chord's
+        // sagitta on the page is the circle's, r(1 − cos θ/2), within 1e-4,
+        // and not many more points than that needs.
+        let (pair, x0, r) = two_spheres(DVec3::Z);
+        let seed = DVec3::new(r, 0.0, x0);
+        let traced = pair.trace(seed, 1e-4, &[]).unwrap();
         assert_eq!(traced.bow.len(), traced.pts.len());
         let pts = traced.pts;
         for p in &pts {
-            assert!((p.x - x0).abs() < 1e-12, "{p}");
-            assert!((DVec2::new(p.y, p.z).length() - r).abs() < 1e-12);
+            assert!((p.z - x0).abs() < 1e-12, "{p}");
+            assert!((p.truncate().length() - r).abs() < 1e-12);
         }
-        // The sagitta of a chord of angle θ is r(1 − cos θ/2): within 1e-4,
-        // and not many more points than that needs.
         let need = (std::f64::consts::PI / (1.0 - 1e-4 / r).acos()).ceil() as usize;
         assert!(
-            pts.len() >= need && pts.len() < 3 * need,
+            pts.len() >= need && pts.len() < 2 * need,
             "{} {need}",
             pts.len()
         );
-        assert!(pair.on_loop(&pts, DVec3::new(x0, -r, 0.0)));
-        assert!(!pair.on_loop(&pts, DVec3::new(x0, 0.0, 1.0)));
+        let sag = page_sagitta(&pts, x0, r, DVec3::Z, DVec3::X, DVec3::Y);
+        assert!(sag <= 1e-4 * (1.0 + 1e-6), "{sag}");
+        assert!(pair.on_loop(&pts, DVec3::new(-r, 0.0, x0)));
+        assert!(!pair.on_loop(&pts, DVec3::new(0.0, 0.0, 1.0)));
+    }
+
+    #[test]
+    fn a_circle_seen_edge_on_keeps_the_page_tolerance() {
+        // The same circle in the plane x = x0, which the eye sees edge on:
+        // on the page it is a segment run to and fro, bowing from its
+        // chords only where it turns back (y = ±r). Every chord is within
+        // the tolerance there too, and the straight runs take long steps.
+        let (pair, x0, r) = two_spheres(DVec3::X);
+        // Seeded away from a turning back, so that the steps straddle both.
+        let seed = DVec3::new(x0, r * 0.9f64.cos(), r * 0.9f64.sin());
+        let traced = pair.trace(seed, 1e-4, &[]).unwrap();
+        let pts = traced.pts;
+        let sag = page_sagitta(&pts, x0, r, DVec3::X, DVec3::Y, DVec3::Z);
+        assert!(sag <= 1e-4 * (1.0 + 1e-6), "{sag}");
+        let face_on = (std::f64::consts::PI / (1.0 - 1e-4 / r).acos()).ceil() as usize;
+        assert!(pts.len() < face_on, "{} {face_on}", pts.len());
     }
 }
 
@@ -335,7 +501,7 @@ mod closing {
         }
         assert!(found.len() >= 4);
         for s in found {
-            let n = pair.trace(s, 0.0759).map(|l| l.pts.len());
+            let n = pair.trace(s, 0.0759, &[]).map(|l| l.pts.len());
             assert!(n.is_some_and(|n| (10..40).contains(&n)), "{s}: {n:?}");
         }
     }
