@@ -272,28 +272,34 @@ fn loops_of(pair: &Pair, eps: f64, facing: &[Facing; 2]) -> Vec<Loop> {
     if !(lo < -TOUCH && hi > TOUCH) {
         return loops;
     }
-    // The first crossing along one great circle from each critical point
-    // lies on the loop round it; should one of those fail to trace, every
-    // crossing along two circles from each is tried.
+    // The first crossing along a great circle from a critical point lies
+    // on a loop. They are taken from the critical points farthest
+    // from zero first (the least and the greatest, whose loops there
+    // always are), until as many loops are traced as the critical points
+    // say there are; should that fail, every crossing along two circles
+    // from each is tried.
+    let expect = seeds::loop_count(&pair.n, pair.b, &cps, &vals).unwrap_or(MAX_LOOPS);
+    let mut order: Vec<usize> = (0..cps.len()).filter(|&i| vals[i].abs() > TOUCH).collect();
+    order.sort_by(|&i, &j| vals[j].abs().total_cmp(&vals[i].abs()));
+    let mut failed = false;
     let mut first = Vec::new();
-    let mut centres = Vec::new();
-    for (&c, &v) in cps.iter().zip(&vals) {
-        if v.abs() <= TOUCH {
-            continue;
+    for &i in &order {
+        if loops.len() >= expect {
+            break;
         }
+        let c = cps[i];
         let (d1, _) = seeds::tangents(c);
-        let from = first.len();
+        first.clear();
         seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut first);
-        first.truncate(from + 1);
-        centres.push(c);
+        first.truncate(1);
+        failed |= trace_seeds(pair, eps, &hidden, &first, &mut loops);
     }
-    let failed = trace_seeds(pair, eps, &hidden, &first, &mut loops);
-    if failed && loops.len() < MAX_LOOPS {
+    if (failed || loops.len() < expect) && loops.len() < MAX_LOOPS {
         let mut all = Vec::new();
-        for c in centres {
-            let (d1, d2) = seeds::tangents(c);
-            seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut all);
-            seeds::circle_crossings(&pair.n, pair.b, c, d2, &mut all);
+        for &i in &order {
+            let (d1, d2) = seeds::tangents(cps[i]);
+            seeds::circle_crossings(&pair.n, pair.b, cps[i], d1, &mut all);
+            seeds::circle_crossings(&pair.n, pair.b, cps[i], d2, &mut all);
         }
         trace_seeds(pair, eps, &hidden, &all, &mut loops);
     }

@@ -206,6 +206,47 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
     out
 }
 
+/// How many loops the curve `F = 0` has on the sphere, from the critical
+/// points `cps` of F (values `vals`), when they are all non-degenerate
+/// and off the zero level: by Morse theory the open set `F < 0` has Euler
+/// characteristic (minima − saddles + maxima there), 1 for a disc (one
+/// loop), 0 for an annulus or 2 for two discs (two loops). A critical
+/// point's kind is the sign pattern of `N − μI` (μ its multiplier,
+/// `N(y − b) = μy`) across the sphere's tangent plane. `None` when a
+/// point is degenerate, or the points do not add up to the sphere's
+/// characteristic 2 (one missing or repeated).
+pub(crate) fn loop_count(n: &DMat3, b: DVec3, cps: &[DVec3], vals: &[f64]) -> Option<usize> {
+    let (mut all, mut below) = (0i32, 0i32);
+    for (k, (&c, &v)) in cps.iter().zip(vals).enumerate() {
+        if cps[..k].iter().any(|&e| (e - c).length_squared() < 1e-16) {
+            // The same point twice (the same root found two ways).
+            continue;
+        }
+        if v.abs() <= 1e-12 {
+            return None;
+        }
+        let mu = c.dot(*n * (c - b));
+        let (u, w) = tangents(c);
+        let h = |p: DVec3, q: DVec3| p.dot(*n * q) - mu * p.dot(q);
+        let (huu, huw, hww) = (h(u, u), h(u, w), h(w, w));
+        let det = huu * hww - huw * huw;
+        let scale = huu.abs() + hww.abs() + huw.abs();
+        if det.abs() <= 1e-9 * scale * scale || det.is_nan() {
+            return None;
+        }
+        let kind = if det < 0.0 { -1 } else { 1 };
+        all += kind;
+        if v < 0.0 {
+            below += kind;
+        }
+    }
+    match (all, below) {
+        (2, 1) => Some(1),
+        (2, 0 | 2) => Some(2),
+        _ => None,
+    }
+}
+
 /// The root of `f` (given as value and slope) in the open interval
 /// (lo, hi), over which f changes sign once (rising or not): Newton,
 /// kept inside the bracket by bisection (bounded steps).
@@ -321,6 +362,31 @@ mod tests {
                 assert!(v >= lo - 1e-9 && v <= hi + 1e-9, "{v} outside {lo}..{hi}");
             }
         }
+    }
+
+    fn count(n: &DMat3, b: DVec3) -> Option<usize> {
+        let cps = critical_points(n, b);
+        let vals: Vec<f64> = cps.iter().map(|&y| f(n, b, y)).collect();
+        loop_count(n, b, &cps, &vals)
+    }
+
+    #[test]
+    fn the_critical_points_count_the_loops() {
+        // A sphere of radius 0.8 centred 1.2 away: one circle.
+        let small = DMat3::IDENTITY * (1.0 / 0.64);
+        assert_eq!(count(&small, DVec3::new(0.3, 1.1, -0.3)), Some(1));
+        // A rod through the unit sphere (semi-axes 2, 0.5, 0.6 about its
+        // centre): a loop round each end.
+        let rod = DMat3::from_diagonal(DVec3::new(0.25, 4.0, 1.0 / 0.36));
+        assert_eq!(count(&rod, DVec3::ZERO), Some(2));
+        let r = DMat3::from_rotation_x(0.4) * DMat3::from_rotation_z(0.9);
+        assert_eq!(
+            count(&(r * rod * r.transpose()), DVec3::new(0.05, -0.1, 0.02)),
+            Some(2)
+        );
+        // A symmetric rod (a circle of critical points): not counted.
+        let round = DMat3::from_diagonal(DVec3::new(0.25, 4.0, 4.0));
+        assert_eq!(count(&round, DVec3::ZERO), None);
     }
 
     #[test]

@@ -17,11 +17,11 @@
 use glam::{DMat3, DVec2, DVec3};
 
 /// The most the tangent may turn in one step (cosine of 36.9°).
-const MAX_TURN: f64 = 0.8;
+const MAX_TURN: f64 = 0.54;
 /// The turn a step aims at (radians).
-const TURN: f64 = 0.5;
+const TURN: f64 = 0.6;
 /// The longest step (on the unit sphere).
-const MAX_STEP: f64 = 0.25;
+const MAX_STEP: f64 = 0.6;
 /// The share of the tolerance a step aims at.
 const AIM: f64 = 0.7;
 /// The share of a hidden point's distance from the visible side a step
@@ -258,15 +258,19 @@ impl Pair {
                 al
             };
             let mut h = (8.0 * AIM * eps / across.max(1e-300)).sqrt();
-            // The page curve may turn back within the step (v small
-            // against a·h): then all of a counts.
-            if vl < al * h {
+            // The page curve may turn back within the step (v + as
+            // against v, a slowing it to a stop within h): then all of a
+            // counts.
+            let slowing = -p.v.dot(p.a);
+            if slowing > 0.0 && vl * vl < slowing * h {
                 h = (8.0 * AIM * eps / al.max(1e-300)).sqrt();
             }
             let by_turn = TURN / p.k.length().max(1e-300);
             let h = h.min(by_turn).min(MAX_STEP);
-            if SLACK * m > h {
-                (SLACK * m).min(by_turn).min(MAX_STEP)
+            // (The chord comes out a little longer than the step.)
+            let hidden = 0.9 * SLACK * m;
+            if hidden > h {
+                hidden.min(by_turn).min(MAX_STEP)
             } else {
                 h
             }
