@@ -93,13 +93,6 @@ impl CreaseJob<'_> {
                 }
             }
         });
-        for list in &mut neighbours {
-            list.sort_unstable_by(|&x, &y| {
-                self.images[x as usize]
-                    .z_front()
-                    .total_cmp(&self.images[y as usize].z_front())
-            });
-        }
         pairs.sort_unstable_by_key(|&(a, b)| (self.own(a), self.own(b)));
         stats.crease_pairs += pairs.len();
         let one = |&(a, b): &(usize, usize)| -> Result<(Vec<Run>, usize), HiddenError> {
@@ -182,7 +175,7 @@ impl CreaseJob<'_> {
                 hi = hi.max(q.truncate());
                 zmax = zmax.max(q.z);
             }
-            let others: Vec<usize> = neighbours
+            let mut others: Vec<usize> = neighbours
                 .iter()
                 .map(|&k| k as usize)
                 .filter(|&k| k != b && k != a)
@@ -196,6 +189,15 @@ impl CreaseJob<'_> {
                         && lo.y <= bhi.y
                 })
                 .collect();
+            // Nearest first, so that when there are more than the mask
+            // has bits for, the nearest have bits of their own.
+            if others.len() > 61 {
+                others.sort_unstable_by(|&x, &y| {
+                    self.images[x]
+                        .z_front()
+                        .total_cmp(&self.images[y].z_front())
+                });
+            }
             let vis = Visible {
                 occ: self.occ,
                 a,

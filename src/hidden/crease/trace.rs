@@ -334,8 +334,12 @@ impl Pair {
                     m = slack(here.y);
                     h = step_at(&here, m);
                 }
-                // Sagitta goes as the step squared.
-                Some((_, len, sag)) => h = h.min(len * (AIM * eps / sag).sqrt()),
+                // Sagitta goes as the step squared; the step shrinks by a
+                // tenth at least (the chord may come out longer than h).
+                Some((_, len, sag)) => {
+                    let f = (h / len) * (AIM * eps / sag).sqrt();
+                    h *= if f < 0.9 { f.max(0.1) } else { 0.9 };
+                }
                 None => h *= 0.5,
             }
             if h < MIN_STEP {
