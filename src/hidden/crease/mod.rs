@@ -17,10 +17,10 @@
 //! 4. A point is drawn when the eye ray reaches it before entering any
 //!    ellipsoid: it faces the eye on both its own surfaces (`∇F·e_z′ < 0`)
 //!    and no third ellipsoid hides it (the outlines' own test). Each visible
-//!    run ends where visibility changes, found by bisection along the curve
-//!    (each trial point Newton-projected back onto both surfaces) to
-//!    rounding — on the cutting outline, a third ellipsoid's or one of the
-//!    pair's own.
+//!    run ends where visibility changes, found by Newton along the curve on
+//!    the test that changes sign, kept in its bracket by regula falsi (each
+//!    trial point Newton-projected back onto both surfaces), to rounding —
+//!    on the cutting outline, a third ellipsoid's or one of the pair's own.
 
 pub(crate) mod seeds;
 pub(crate) mod trace;
