@@ -144,7 +144,12 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(err) => cmd::report(&err),
+        Err(err) => {
+            if writes_files && cmd::signals::received() {
+                cmd::signals::await_interrupt_exit();
+            }
+            cmd::report(&err)
+        }
     }
 }
 

@@ -32,6 +32,21 @@ pub fn exit_status() -> u8 {
     }
 }
 
+/// Whether an interrupt signal has come.
+pub fn received() -> bool {
+    LAST.load(Ordering::SeqCst) != 0
+}
+
+/// For the main thread of a command that writes files, failing after an
+/// interrupt came: the failure is the interrupt's doing (a write refused
+/// because the files were given up), and the signal's thread is exiting
+/// with the signal's status. Wait for it, rather than race it with an
+/// error of its own and status 1; returns only if it has not exited after
+/// a while.
+pub fn await_interrupt_exit() {
+    std::thread::sleep(std::time::Duration::from_secs(5));
+}
+
 /// Run `on` on a thread of its own for each of SIGINT, SIGTERM, SIGHUP.
 fn handle(mut on: impl FnMut(i32) + Send + 'static) -> Result<()> {
     let mut signals =
