@@ -95,16 +95,25 @@ impl CreaseJob<'_> {
         });
         pairs.sort_unstable_by_key(|&(a, b)| (self.own(a), self.own(b)));
         stats.crease_pairs += pairs.len();
-        let one = |&(a, b): &(usize, usize)| -> Result<(Vec<Run>, usize), HiddenError> {
+        let one = |scratch: &mut Scratch,
+                   &(a, b): &(usize, usize)|
+         -> Result<(Vec<Run>, usize), HiddenError> {
             let mut out = Vec::new();
-            let loops = self.pair(a, b, &neighbours[a], &mut out)?;
+            let loops = self.pair(a, b, &neighbours[a], scratch, &mut out)?;
             Ok((out, loops))
         };
         let parts: Vec<Result<(Vec<Run>, usize), HiddenError>> = match parallelism {
-            Parallelism::Serial => pairs.iter().map(one).collect(),
+            Parallelism::Serial => {
+                let mut scratch = Scratch::default();
+                pairs.iter().map(|p| one(&mut scratch, p)).collect()
+            }
             Parallelism::Rayon => {
                 use rayon::prelude::*;
-                pairs.par_iter().with_min_len(16).map(one).collect()
+                pairs
+                    .par_iter()
+                    .with_min_len(16)
+                    .map_init(Scratch::default, one)
+                    .collect()
             }
         };
         let mut runs = Vec::new();
@@ -151,8 +160,18 @@ impl CreaseJob<'_> {
         a: usize,
         b: usize,
         neighbours: &[u32],
+        scratch: &mut Scratch,
         out: &mut Vec<Run>,
     ) -> Result<usize, HiddenError> {
+        let Scratch {
+            refined,
+            tangents,
+            qs,
+            others,
+            masks,
+            pts: wpts,
+            flags,
+        } = scratch;
         let (ia, ib) = (&self.images[a], &self.images[b]);
         let dz = self.frame.view.z;
         let Some(pair) = Pair::new(ia.centre, &ia.matrix, ib.centre, &ib.matrix, dz) else {
@@ -164,31 +183,35 @@ impl CreaseJob<'_> {
         ];
         let loops = loops_of(&pair, self.tolerance(a, b)?, &facing);
         for lp in &loops {
-            let pts = &refine(&pair, lp, &facing);
-            let qs: Vec<DVec3> = pts.iter().map(|&y| pair.map(y)).collect();
+            refine(&pair, lp, &facing, tangents, refined);
+            let pts = &refined[..];
+            qs.clear();
+            qs.extend(pts.iter().map(|&y| pair.map(y)));
             // The third ellipsoids that may hide part of this loop: near
             // enough in the picture and in front of its farthest point.
             let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
             let mut zmax = f64::NEG_INFINITY;
-            for q in &qs {
+            for q in qs.iter() {
                 lo = lo.min(q.truncate());
                 hi = hi.max(q.truncate());
                 zmax = zmax.max(q.z);
             }
-            let mut others: Vec<usize> = neighbours
-                .iter()
-                .map(|&k| k as usize)
-                .filter(|&k| k != b && k != a)
-                .filter(|&k| {
-                    let img = &self.images[k];
-                    let (blo, bhi) = img.outline_box();
-                    img.z_front() < zmax
-                        && blo.x <= hi.x
-                        && lo.x <= bhi.x
-                        && blo.y <= hi.y
-                        && lo.y <= bhi.y
-                })
-                .collect();
+            others.clear();
+            others.extend(
+                neighbours
+                    .iter()
+                    .map(|&k| k as usize)
+                    .filter(|&k| k != b && k != a)
+                    .filter(|&k| {
+                        let img = &self.images[k];
+                        let (blo, bhi) = img.outline_box();
+                        img.z_front() < zmax
+                            && blo.x <= hi.x
+                            && lo.x <= bhi.x
+                            && blo.y <= hi.y
+                            && lo.y <= bhi.y
+                    }),
+            );
             // Nearest first, so that when there are more than the mask
             // has bits for, the nearest have bits of their own.
             if others.len() > 61 {
@@ -202,10 +225,12 @@ impl CreaseJob<'_> {
                 occ: self.occ,
                 a,
                 b,
-                others: &others,
+                others,
             };
-            let masks: Vec<u64> = qs.iter().map(|&q| vis.mask(q)).collect();
-            let (pts, flags) = &windows(&pair, &vis, pts, &masks);
+            masks.clear();
+            masks.extend(qs.iter().map(|&q| vis.mask(q)));
+            windows(&pair, &vis, pts, masks, wpts, flags);
+            let (pts, flags) = (&wpts[..], &flags[..]);
             let first = self.own(a);
             let with = self.own(b);
             let page = |y: DVec3| pair.page(y);
@@ -259,13 +284,16 @@ fn apart(a: &Mapped, b: &Mapped) -> bool {
 /// Where one of the pair's surfaces is turned away from the eye (by
 /// `facing`), the curve is hidden and traced with longer steps.
 fn loops_of(pair: &Pair, eps: f64, facing: &[Facing; 2]) -> Vec<Loop> {
-    let hidden: Vec<(DVec3, f64)> = facing
-        .iter()
-        .filter_map(|f| {
-            let l = f.k.length();
-            (l > 0.0 && l.is_finite()).then(|| (f.k / l, f.k0 / l))
-        })
-        .collect();
+    let mut hidden_at = [(DVec3::ZERO, 0.0); 2];
+    let mut nh = 0;
+    for f in facing {
+        let l = f.k.length();
+        if l > 0.0 && l.is_finite() {
+            hidden_at[nh] = (f.k / l, f.k0 / l);
+            nh += 1;
+        }
+    }
+    let hidden = &hidden_at[..nh];
     let cps = seeds::critical_points(&pair.n, pair.b);
     let vals: Vec<f64> = cps.iter().map(|&y| pair.f(y)).collect();
     let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
@@ -294,7 +322,7 @@ fn loops_of(pair: &Pair, eps: f64, facing: &[Facing; 2]) -> Vec<Loop> {
         first.clear();
         seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut first);
         first.truncate(1);
-        failed |= trace_seeds(pair, eps, &hidden, &first, &mut loops);
+        failed |= trace_seeds(pair, eps, hidden, &first, &mut loops);
     }
     if (failed || loops.len() < expect) && loops.len() < MAX_LOOPS {
         let mut all = Vec::new();
@@ -303,7 +331,7 @@ fn loops_of(pair: &Pair, eps: f64, facing: &[Facing; 2]) -> Vec<Loop> {
             seeds::circle_crossings(&pair.n, pair.b, cps[i], d1, &mut all);
             seeds::circle_crossings(&pair.n, pair.b, cps[i], d2, &mut all);
         }
-        trace_seeds(pair, eps, &hidden, &all, &mut loops);
+        trace_seeds(pair, eps, hidden, &all, &mut loops);
     }
     loops
 }
@@ -338,18 +366,27 @@ impl Facing {
 /// test has an extremum within the chord, the extremum is found (the root
 /// of its slope along the curve) and kept when its sign differs from the
 /// ends'.
-fn refine(pair: &Pair, lp: &Loop, facing: &[Facing; 2]) -> Vec<DVec3> {
+fn refine(
+    pair: &Pair,
+    lp: &Loop,
+    facing: &[Facing; 2],
+    tangents: &mut Vec<Option<DVec3>>,
+    out: &mut Vec<DVec3>,
+) {
     let pts = &lp.pts;
     let n = pts.len();
-    let tangents: Vec<Option<DVec3>> = pts.iter().map(|&y| pair.tangent(y)).collect();
-    let mut out = Vec::with_capacity(n + 4);
+    tangents.clear();
+    tangents.extend(pts.iter().map(|&y| pair.tangent(y)));
+    out.clear();
     for k in 0..n {
         let (a, b) = (pts[k], pts[(k + 1) % n]);
         out.push(a);
         let (Some(ta), Some(tb)) = (tangents[k], tangents[(k + 1) % n]) else {
             continue;
         };
-        let mut extra: Vec<(f64, DVec3)> = Vec::new();
+        // At most one extremum per facing test.
+        let mut extra = [(0.0, DVec3::ZERO); 2];
+        let mut ne = 0;
         for f in facing {
             let (ga, gb) = (f.at(a), f.at(b));
             let (da, db) = (f.k.dot(ta), f.k.dot(tb));
@@ -408,13 +445,14 @@ fn refine(pair: &Pair, lp: &Loop, facing: &[Facing; 2]) -> Vec<DVec3> {
             if let Some((s, y)) = at
                 && sign * f.at(y) < 0.0
             {
-                extra.push((s, y));
+                extra[ne] = (s, y);
+                ne += 1;
             }
         }
+        let extra = &mut extra[..ne];
         extra.sort_by(|x, y| x.0.total_cmp(&y.0));
-        out.extend(extra.into_iter().map(|e| e.1));
+        out.extend(extra.iter().map(|e| e.1));
     }
-    out
 }
 
 /// The loops through `seeds` not on one already in `loops`, traced and
@@ -448,6 +486,26 @@ fn trace_seeds(
         }
     }
     failed
+}
+
+/// Buffers reused from loop to loop and pair to pair (one set per worker),
+/// so that a loop's visibility costs no allocation once they have grown.
+#[derive(Default)]
+struct Scratch {
+    /// The loop's points with the facing tests' extrema ([`refine`]).
+    refined: Vec<DVec3>,
+    /// The curve's tangent at each traced point ([`refine`]).
+    tangents: Vec<Option<DVec3>>,
+    /// The refined points in map space.
+    qs: Vec<DVec3>,
+    /// The third ellipsoids that may hide part of the loop.
+    others: Vec<usize>,
+    /// What hides each refined point.
+    masks: Vec<u64>,
+    /// The points with the windows added ([`windows`]).
+    pts: Vec<DVec3>,
+    /// Whether each of those is visible.
+    flags: Vec<bool>,
 }
 
 /// The visibility of a crease point of ellipsoids a and b.
@@ -501,10 +559,12 @@ fn windows(
     vis: &Visible<'_>,
     pts: &[DVec3],
     masks: &[u64],
-) -> (Vec<DVec3>, Vec<bool>) {
+    out: &mut Vec<DVec3>,
+    flags: &mut Vec<bool>,
+) {
     let n = pts.len();
-    let mut out = Vec::with_capacity(n + 2);
-    let mut flags = Vec::with_capacity(n + 2);
+    out.clear();
+    flags.clear();
     for k in 0..n {
         out.push(pts[k]);
         flags.push(masks[k] == 0);
@@ -517,7 +577,6 @@ fn windows(
             }
         }
     }
-    (out, flags)
 }
 
 /// A visible point of the curve across the chord `a`–`b` between the

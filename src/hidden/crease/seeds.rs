@@ -85,7 +85,7 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
     let scale = l.iter().map(|x| x.abs()).fold(0.0, f64::max).max(1e-300);
     let wtot = w.iter().map(|x| x * x).sum::<f64>().sqrt();
     let tiny = 1e-13 * (scale + wtot);
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(8);
     let mut push = |z: [f64; 3]| {
         let y = q * DVec3::from_array(z);
         let len = y.length();
@@ -93,7 +93,15 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
             out.push(y / len);
         }
     };
-    let poles: Vec<usize> = (0..3).filter(|&i| w[i].abs() > tiny).collect();
+    let mut poles_at = [0usize; 3];
+    let mut np = 0;
+    for (i, wi) in w.iter().enumerate() {
+        if wi.abs() > tiny {
+            poles_at[np] = i;
+            np += 1;
+        }
+    }
+    let poles = &poles_at[..np];
     let h = |mu: f64| -> f64 {
         poles
             .iter()
@@ -114,7 +122,7 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
     };
     let z_of = |mu: f64| -> [f64; 3] {
         let mut z = [0.0; 3];
-        for &i in &poles {
+        for &i in poles {
             z[i] = w[i] / (l[i] - mu);
         }
         z
@@ -143,9 +151,19 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
             rising,
         )
     };
-    let mut pl: Vec<f64> = poles.iter().map(|&i| l[i]).collect();
-    pl.sort_by(f64::total_cmp);
-    pl.dedup_by(|a, b| (*a - *b).abs() <= 1e-15 * scale);
+    let mut pl_at = [0.0f64; 3];
+    for (k, &i) in poles.iter().enumerate() {
+        pl_at[k] = l[i];
+    }
+    pl_at[..np].sort_by(f64::total_cmp);
+    let mut npl = 0;
+    for k in 0..np {
+        if npl == 0 || (pl_at[k] - pl_at[npl - 1]).abs() > 1e-15 * scale {
+            pl_at[npl] = pl_at[k];
+            npl += 1;
+        }
+    }
+    let pl = &pl_at[..npl];
     if let (Some(&first), Some(&last)) = (pl.first(), pl.last()) {
         // Outside the poles h is monotone from 0 to ∞: one root each side.
         let reach = 1.01 * wtot + 1e-300;

@@ -289,8 +289,10 @@ impl Pair {
         };
         let first = self.local(seed)?;
         let mut here = first;
-        let mut pts = vec![seed];
-        let mut bow = Vec::new();
+        // Room for a typical loop, so that it is not grown step by step.
+        let mut pts = Vec::with_capacity(32);
+        pts.push(seed);
+        let mut bow = Vec::with_capacity(32);
         let mut m = slack(seed);
         let mut h = step_at(&here, m);
         let mut travelled = 0.0;
