@@ -143,6 +143,7 @@ impl Pair {
     pub fn project(&self, p: DVec3, nrm: DVec3, reach: f64) -> Option<DVec3> {
         let mut y = p;
         let reach2 = reach * reach;
+        let mut last = f64::INFINITY;
         for _ in 0..24 {
             let d = y - self.b;
             let g = self.n * d;
@@ -167,9 +168,18 @@ impl Pair {
             }
             // Newton converges quadratically: after a step this small the
             // error left is at rounding.
-            if step.length_squared() <= 1e-18 {
+            let len2 = step.length_squared();
+            if len2 <= 1e-18 {
                 return Some(y);
             }
+            // Nor need the next step be taken when, from this step and the
+            // one before (each about c times the square of the one before
+            // once within reach of the root), it would be at rounding:
+            // about c·|step|², with a margin of four.
+            if len2 <= 1e-12 && last <= 1e-4 && 4.0 * len2.sqrt() / last * len2 <= 4e-15 {
+                return Some(y);
+            }
+            last = len2;
         }
         let ok = (y.dot(y) - 1.0).abs() < 1e-11 && self.f(y).abs() < 1e-9;
         ok.then_some(y)
