@@ -102,24 +102,19 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
         }
     }
     let poles = &poles_at[..np];
-    let h = |mu: f64| -> f64 {
-        poles
-            .iter()
-            .map(|&i| {
-                let d = l[i] - mu;
-                w[i] * w[i] / (d * d)
-            })
-            .sum()
+    // h, h′ and h″ at μ together (one reciprocal a pole).
+    let hs = |mu: f64| -> (f64, f64, f64) {
+        let (mut h0, mut h1, mut h2) = (0.0, 0.0, 0.0);
+        for &i in poles {
+            let r = (l[i] - mu).recip();
+            let t = w[i] * w[i] * r * r;
+            h0 += t;
+            h1 += 2.0 * t * r;
+            h2 += 6.0 * t * r * r;
+        }
+        (h0, h1, h2)
     };
-    let dh = |mu: f64| -> f64 {
-        poles
-            .iter()
-            .map(|&i| {
-                let d = l[i] - mu;
-                2.0 * w[i] * w[i] / (d * d * d)
-            })
-            .sum()
-    };
+    let h = |mu: f64| hs(mu).0;
     let z_of = |mu: f64| -> [f64; 3] {
         let mut z = [0.0; 3];
         for &i in poles {
@@ -127,24 +122,15 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
         }
         z
     };
-    let d2h = |mu: f64| -> f64 {
-        poles
-            .iter()
-            .map(|&i| {
-                let d = l[i] - mu;
-                6.0 * w[i] * w[i] / (d * d * d * d)
-            })
-            .sum()
-    };
     // h(μ) = 1 on (lo, hi), h − 1 changing sign there: solved as
     // `1 − h^{−½} = 0`, of the same sign, which is linear in μ near a
     // pole that dominates (Newton converges in a few steps).
     let solve = |lo: f64, hi: f64, rising: bool| {
         root_in(
             |mu| {
-                let hv = h(mu);
+                let (hv, dh, _) = hs(mu);
                 let r = hv.sqrt();
-                (1.0 - r.recip(), 0.5 * dh(mu) / (hv * r))
+                (1.0 - r.recip(), 0.5 * dh / (hv * r))
             },
             lo,
             hi,
@@ -175,8 +161,18 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
         // side of it when the minimum is below 1.
         for pair in pl.windows(2) {
             let (a, b) = (pair[0], pair[1]);
-            // h′ rises from −∞ to ∞ between the poles.
-            let m = root_in(|mu| (dh(mu), d2h(mu)), a, b, true);
+            // h′ rises from −∞ to ∞ between the poles. Any point where h
+            // is below 1 parts the two roots as well as the minimum does,
+            // so the search stops at the first (a zero value ends it).
+            let m = root_in(
+                |mu| {
+                    let (h0, h1, h2) = hs(mu);
+                    if h0 < 1.0 { (0.0, 1.0) } else { (h1, h2) }
+                },
+                a,
+                b,
+                true,
+            );
             if h(m) < 1.0 {
                 push(z_of(solve(a, m, false)));
                 push(z_of(solve(m, b, true)));
