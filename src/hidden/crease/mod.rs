@@ -78,11 +78,10 @@ impl CreaseJob<'_> {
     ) -> Result<Vec<Run>, HiddenError> {
         let n = self.images.len();
         let boxes: Vec<Aabb> = self.images.iter().map(Mapped::outline_box).collect();
-        let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut edges: Vec<(u32, u32)> = Vec::new();
         let mut pairs: Vec<(usize, usize)> = Vec::new();
         overlapping_pairs(&boxes, |i, j| {
-            neighbours[i].push(j as u32);
-            neighbours[j].push(i as u32);
+            edges.push((i as u32, j as u32));
             let (a, b) = (&self.images[i], &self.images[j]);
             if a.z_front() <= b.z_back() && b.z_front() <= a.z_back() && !apart(a, b) {
                 // The first in deck order is the pair's first.
@@ -94,12 +93,32 @@ impl CreaseJob<'_> {
             }
         });
         pairs.sort_unstable_by_key(|&(a, b)| (self.own(a), self.own(b)));
+        // Each ellipsoid's overlapping neighbours, in the order found, as
+        // one flat list (`flat[start[i]..start[i + 1]]`).
+        let mut start = vec![0usize; n + 1];
+        for &(i, j) in &edges {
+            start[i as usize + 1] += 1;
+            start[j as usize + 1] += 1;
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut flat = vec![0u32; start[n]];
+        for &(i, j) in &edges {
+            let (i, j) = (i as usize, j as usize);
+            flat[fill[i]] = j as u32;
+            fill[i] += 1;
+            flat[fill[j]] = i as u32;
+            fill[j] += 1;
+        }
+        let neighbours = |i: usize| &flat[start[i]..start[i + 1]];
         stats.crease_pairs += pairs.len();
         let one = |scratch: &mut Scratch,
                    &(a, b): &(usize, usize)|
          -> Result<(Vec<Run>, usize), HiddenError> {
             let mut out = Vec::new();
-            let loops = self.pair(a, b, &neighbours[a], scratch, &mut out)?;
+            let loops = self.pair(a, b, neighbours(a), scratch, &mut out)?;
             Ok((out, loops))
         };
         let parts: Vec<Result<(Vec<Run>, usize), HiddenError>> = match parallelism {
@@ -171,6 +190,7 @@ impl CreaseJob<'_> {
             masks,
             pts: wpts,
             flags,
+            causes,
         } = scratch;
         let (ia, ib) = (&self.images[a], &self.images[b]);
         let dz = self.frame.view.z;
@@ -256,9 +276,9 @@ impl CreaseJob<'_> {
                         let last = (start + len - 1) % n;
                         let after = (last + 1) % n;
                         let mut line = Vec::with_capacity(len + 2);
-                        line.push(page(cut(&pair, &vis, pts[before], pts[start])));
+                        line.push(page(cut(&pair, &vis, pts[before], pts[start], causes)));
                         line.extend(indices(stretch, n).map(|k| page(pts[k])));
-                        line.push(page(cut(&pair, &vis, pts[after], pts[last])));
+                        line.push(page(cut(&pair, &vis, pts[after], pts[last], causes)));
                         push(line, false);
                     }
                 }
@@ -506,6 +526,8 @@ struct Scratch {
     pts: Vec<DVec3>,
     /// Whether each of those is visible.
     flags: Vec<bool>,
+    /// What hides a run end's hidden side ([`cut`]).
+    causes: Vec<Cause>,
 }
 
 /// The visibility of a crease point of ellipsoids a and b.
@@ -680,7 +702,7 @@ impl Cause {
 /// along the curve (regula falsi, Illinois variant, each trial point
 /// projected onto the curve), the one nearest `to` kept; bisection on the
 /// whole test should none change sign.
-fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
+fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3, causes: &mut Vec<Cause>) -> DVec3 {
     // The chord sampled from its visible end back to the first hidden
     // sample (so a change nearer `to` than another is not passed over):
     // first along the straight chord (within its bow of the curve), the
@@ -689,7 +711,7 @@ fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
     let ((s0, y0), (s1, y1)) = bracket_on_chord(pair, vis, from, to)
         .unwrap_or_else(|| bracket_on_curve(pair, vis, from, to));
     let (qh, qv) = (pair.map(y0), pair.map(y1));
-    let mut causes: Vec<Cause> = Vec::with_capacity(4);
+    causes.clear();
     for i in [vis.a, vis.b] {
         let c = Cause::Turned(i);
         if c.value(vis.occ, qh) > 0.0 {
@@ -707,7 +729,7 @@ fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
         }
     }
     let mut best: Option<(f64, DVec3)> = None;
-    for c in causes {
+    for &c in causes.iter() {
         let (g0, g1) = (c.value(vis.occ, qh), c.value(vis.occ, qv));
         if !(g0 > 0.0 && g1 <= 0.0) {
             continue;
