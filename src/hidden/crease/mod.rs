@@ -191,6 +191,9 @@ impl CreaseJob<'_> {
             pts: wpts,
             flags,
             causes,
+            vals,
+            order,
+            crossings,
         } = scratch;
         let (ia, ib) = (&self.images[a], &self.images[b]);
         let dz = self.frame.view.z;
@@ -201,7 +204,8 @@ impl CreaseJob<'_> {
             Facing::of(&pair, &self.occ[a]),
             Facing::of(&pair, &self.occ[b]),
         ];
-        let loops = loops_of(&pair, self.tolerance(a, b)?, &facing);
+        let eps = self.tolerance(a, b)?;
+        let loops = loops_of(&pair, eps, &facing, (vals, order, crossings));
         for lp in &loops {
             refine(&pair, lp, &facing, tangents, refined);
             let pts = &refined[..];
@@ -303,7 +307,12 @@ fn apart(a: &Mapped, b: &Mapped) -> bool {
 ///
 /// Where one of the pair's surfaces is turned away from the eye (by
 /// `facing`), the curve is hidden and traced with longer steps.
-fn loops_of(pair: &Pair, eps: f64, facing: &[Facing; 2]) -> Vec<Loop> {
+fn loops_of(
+    pair: &Pair,
+    eps: f64,
+    facing: &[Facing; 2],
+    (vals, order, first): (&mut Vec<f64>, &mut Vec<usize>, &mut Vec<DVec3>),
+) -> Vec<Loop> {
     let mut hidden_at = [(DVec3::ZERO, 0.0); 2];
     let mut nh = 0;
     for f in facing {
@@ -315,7 +324,8 @@ fn loops_of(pair: &Pair, eps: f64, facing: &[Facing; 2]) -> Vec<Loop> {
     }
     let hidden = &hidden_at[..nh];
     let cps = seeds::critical_points(&pair.n, pair.b);
-    let vals: Vec<f64> = cps.iter().map(|&y| pair.f(y)).collect();
+    vals.clear();
+    vals.extend(cps.iter().map(|&y| pair.f(y)));
     let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mut loops: Vec<Loop> = Vec::new();
@@ -328,25 +338,25 @@ fn loops_of(pair: &Pair, eps: f64, facing: &[Facing; 2]) -> Vec<Loop> {
     // always are), until as many loops are traced as the critical points
     // say there are; should that fail, every crossing along two circles
     // from each is tried.
-    let expect = seeds::loop_count(&pair.n, pair.b, &cps, &vals).unwrap_or(MAX_LOOPS);
-    let mut order: Vec<usize> = (0..cps.len()).filter(|&i| vals[i].abs() > TOUCH).collect();
+    let expect = seeds::loop_count(&pair.n, pair.b, &cps, vals).unwrap_or(MAX_LOOPS);
+    order.clear();
+    order.extend((0..cps.len()).filter(|&i| vals[i].abs() > TOUCH));
     order.sort_by(|&i, &j| vals[j].abs().total_cmp(&vals[i].abs()));
     let mut failed = false;
-    let mut first = Vec::new();
-    for &i in &order {
+    for &i in order.iter() {
         if loops.len() >= expect {
             break;
         }
         let c = cps[i];
         let (d1, _) = seeds::tangents(c);
         first.clear();
-        seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut first);
+        seeds::circle_crossings(&pair.n, pair.b, c, d1, first);
         first.truncate(1);
-        failed |= trace_seeds(pair, eps, hidden, &first, &mut loops);
+        failed |= trace_seeds(pair, eps, hidden, first, &mut loops);
     }
     if (failed || loops.len() < expect) && loops.len() < MAX_LOOPS {
         let mut all = Vec::new();
-        for &i in &order {
+        for &i in order.iter() {
             let (d1, d2) = seeds::tangents(cps[i]);
             seeds::circle_crossings(&pair.n, pair.b, cps[i], d1, &mut all);
             seeds::circle_crossings(&pair.n, pair.b, cps[i], d2, &mut all);
@@ -528,6 +538,12 @@ struct Scratch {
     flags: Vec<bool>,
     /// What hides a run end's hidden side ([`cut`]).
     causes: Vec<Cause>,
+    /// F at the pair's critical points ([`loops_of`]).
+    vals: Vec<f64>,
+    /// The critical points off zero, farthest from it first.
+    order: Vec<usize>,
+    /// A seed's crossings along a great circle.
+    crossings: Vec<DVec3>,
 }
 
 /// The visibility of a crease point of ellipsoids a and b.
