@@ -78,11 +78,10 @@ impl CreaseJob<'_> {
     ) -> Result<Vec<Run>, HiddenError> {
         let n = self.images.len();
         let boxes: Vec<Aabb> = self.images.iter().map(Mapped::outline_box).collect();
-        let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut edges: Vec<(u32, u32)> = Vec::new();
         let mut pairs: Vec<(usize, usize)> = Vec::new();
         overlapping_pairs(&boxes, |i, j| {
-            neighbours[i].push(j as u32);
-            neighbours[j].push(i as u32);
+            edges.push((i as u32, j as u32));
             let (a, b) = (&self.images[i], &self.images[j]);
             if a.z_front() <= b.z_back() && b.z_front() <= a.z_back() && !apart(a, b) {
                 // The first in deck order is the pair's first.
@@ -94,17 +93,46 @@ impl CreaseJob<'_> {
             }
         });
         pairs.sort_unstable_by_key(|&(a, b)| (self.own(a), self.own(b)));
+        // Each ellipsoid's overlapping neighbours, in the order found, as
+        // one flat list (`flat[start[i]..start[i + 1]]`).
+        let mut start = vec![0usize; n + 1];
+        for &(i, j) in &edges {
+            start[i as usize + 1] += 1;
+            start[j as usize + 1] += 1;
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut flat = vec![0u32; start[n]];
+        for &(i, j) in &edges {
+            let (i, j) = (i as usize, j as usize);
+            flat[fill[i]] = j as u32;
+            fill[i] += 1;
+            flat[fill[j]] = i as u32;
+            fill[j] += 1;
+        }
+        let neighbours = |i: usize| &flat[start[i]..start[i + 1]];
         stats.crease_pairs += pairs.len();
-        let one = |&(a, b): &(usize, usize)| -> Result<(Vec<Run>, usize), HiddenError> {
+        let one = |scratch: &mut Scratch,
+                   &(a, b): &(usize, usize)|
+         -> Result<(Vec<Run>, usize), HiddenError> {
             let mut out = Vec::new();
-            let loops = self.pair(a, b, &neighbours[a], &mut out)?;
+            let loops = self.pair(a, b, neighbours(a), scratch, &mut out)?;
             Ok((out, loops))
         };
         let parts: Vec<Result<(Vec<Run>, usize), HiddenError>> = match parallelism {
-            Parallelism::Serial => pairs.iter().map(one).collect(),
+            Parallelism::Serial => {
+                let mut scratch = Scratch::default();
+                pairs.iter().map(|p| one(&mut scratch, p)).collect()
+            }
             Parallelism::Rayon => {
                 use rayon::prelude::*;
-                pairs.par_iter().with_min_len(16).map(one).collect()
+                pairs
+                    .par_iter()
+                    .with_min_len(16)
+                    .map_init(Scratch::default, one)
+                    .collect()
             }
         };
         let mut runs = Vec::new();
@@ -151,8 +179,22 @@ impl CreaseJob<'_> {
         a: usize,
         b: usize,
         neighbours: &[u32],
+        scratch: &mut Scratch,
         out: &mut Vec<Run>,
     ) -> Result<usize, HiddenError> {
+        let Scratch {
+            refined,
+            tangents,
+            qs,
+            others,
+            masks,
+            pts: wpts,
+            flags,
+            causes,
+            vals,
+            order,
+            crossings,
+        } = scratch;
         let (ia, ib) = (&self.images[a], &self.images[b]);
         let dz = self.frame.view.z;
         let Some(pair) = Pair::new(ia.centre, &ia.matrix, ib.centre, &ib.matrix, dz) else {
@@ -162,33 +204,38 @@ impl CreaseJob<'_> {
             Facing::of(&pair, &self.occ[a]),
             Facing::of(&pair, &self.occ[b]),
         ];
-        let loops = loops_of(&pair, self.tolerance(a, b)?, &facing);
+        let eps = self.tolerance(a, b)?;
+        let loops = loops_of(&pair, eps, &facing, (vals, order, crossings));
         for lp in &loops {
-            let pts = &refine(&pair, lp, &facing);
-            let qs: Vec<DVec3> = pts.iter().map(|&y| pair.map(y)).collect();
+            refine(&pair, lp, &facing, tangents, refined);
+            let pts = &refined[..];
+            qs.clear();
+            qs.extend(pts.iter().map(|&y| pair.map(y)));
             // The third ellipsoids that may hide part of this loop: near
             // enough in the picture and in front of its farthest point.
             let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
             let mut zmax = f64::NEG_INFINITY;
-            for q in &qs {
+            for q in qs.iter() {
                 lo = lo.min(q.truncate());
                 hi = hi.max(q.truncate());
                 zmax = zmax.max(q.z);
             }
-            let mut others: Vec<usize> = neighbours
-                .iter()
-                .map(|&k| k as usize)
-                .filter(|&k| k != b && k != a)
-                .filter(|&k| {
-                    let img = &self.images[k];
-                    let (blo, bhi) = img.outline_box();
-                    img.z_front() < zmax
-                        && blo.x <= hi.x
-                        && lo.x <= bhi.x
-                        && blo.y <= hi.y
-                        && lo.y <= bhi.y
-                })
-                .collect();
+            others.clear();
+            others.extend(
+                neighbours
+                    .iter()
+                    .map(|&k| k as usize)
+                    .filter(|&k| k != b && k != a)
+                    .filter(|&k| {
+                        let img = &self.images[k];
+                        let (blo, bhi) = img.outline_box();
+                        img.z_front() < zmax
+                            && blo.x <= hi.x
+                            && lo.x <= bhi.x
+                            && blo.y <= hi.y
+                            && lo.y <= bhi.y
+                    }),
+            );
             // Nearest first, so that when there are more than the mask
             // has bits for, the nearest have bits of their own.
             if others.len() > 61 {
@@ -202,10 +249,12 @@ impl CreaseJob<'_> {
                 occ: self.occ,
                 a,
                 b,
-                others: &others,
+                others,
             };
-            let masks: Vec<u64> = qs.iter().map(|&q| vis.mask(q)).collect();
-            let (pts, flags) = &windows(&pair, &vis, pts, &masks);
+            masks.clear();
+            masks.extend(qs.iter().map(|&q| vis.mask(q)));
+            windows(&pair, &vis, pts, masks, wpts, flags);
+            let (pts, flags) = (&wpts[..], &flags[..]);
             let first = self.own(a);
             let with = self.own(b);
             let page = |y: DVec3| pair.page(y);
@@ -231,9 +280,9 @@ impl CreaseJob<'_> {
                         let last = (start + len - 1) % n;
                         let after = (last + 1) % n;
                         let mut line = Vec::with_capacity(len + 2);
-                        line.push(page(cut(&pair, &vis, pts[before], pts[start])));
+                        line.push(page(cut(&pair, &vis, pts[before], pts[start], causes)));
                         line.extend(indices(stretch, n).map(|k| page(pts[k])));
-                        line.push(page(cut(&pair, &vis, pts[after], pts[last])));
+                        line.push(page(cut(&pair, &vis, pts[after], pts[last], causes)));
                         push(line, false);
                     }
                 }
@@ -258,16 +307,25 @@ fn apart(a: &Mapped, b: &Mapped) -> bool {
 ///
 /// Where one of the pair's surfaces is turned away from the eye (by
 /// `facing`), the curve is hidden and traced with longer steps.
-fn loops_of(pair: &Pair, eps: f64, facing: &[Facing; 2]) -> Vec<Loop> {
-    let hidden: Vec<(DVec3, f64)> = facing
-        .iter()
-        .filter_map(|f| {
-            let l = f.k.length();
-            (l > 0.0 && l.is_finite()).then(|| (f.k / l, f.k0 / l))
-        })
-        .collect();
+fn loops_of(
+    pair: &Pair,
+    eps: f64,
+    facing: &[Facing; 2],
+    (vals, order, first): (&mut Vec<f64>, &mut Vec<usize>, &mut Vec<DVec3>),
+) -> Vec<Loop> {
+    let mut hidden_at = [(DVec3::ZERO, 0.0); 2];
+    let mut nh = 0;
+    for f in facing {
+        let l = f.k.length();
+        if l > 0.0 && l.is_finite() {
+            hidden_at[nh] = (f.k / l, f.k0 / l);
+            nh += 1;
+        }
+    }
+    let hidden = &hidden_at[..nh];
     let cps = seeds::critical_points(&pair.n, pair.b);
-    let vals: Vec<f64> = cps.iter().map(|&y| pair.f(y)).collect();
+    vals.clear();
+    vals.extend(cps.iter().map(|&y| pair.f(y)));
     let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mut loops: Vec<Loop> = Vec::new();
@@ -280,30 +338,30 @@ fn loops_of(pair: &Pair, eps: f64, facing: &[Facing; 2]) -> Vec<Loop> {
     // always are), until as many loops are traced as the critical points
     // say there are; should that fail, every crossing along two circles
     // from each is tried.
-    let expect = seeds::loop_count(&pair.n, pair.b, &cps, &vals).unwrap_or(MAX_LOOPS);
-    let mut order: Vec<usize> = (0..cps.len()).filter(|&i| vals[i].abs() > TOUCH).collect();
+    let expect = seeds::loop_count(&pair.n, pair.b, &cps, vals).unwrap_or(MAX_LOOPS);
+    order.clear();
+    order.extend((0..cps.len()).filter(|&i| vals[i].abs() > TOUCH));
     order.sort_by(|&i, &j| vals[j].abs().total_cmp(&vals[i].abs()));
     let mut failed = false;
-    let mut first = Vec::new();
-    for &i in &order {
+    for &i in order.iter() {
         if loops.len() >= expect {
             break;
         }
         let c = cps[i];
         let (d1, _) = seeds::tangents(c);
         first.clear();
-        seeds::circle_crossings(&pair.n, pair.b, c, d1, &mut first);
+        seeds::circle_crossings(&pair.n, pair.b, c, d1, first);
         first.truncate(1);
-        failed |= trace_seeds(pair, eps, &hidden, &first, &mut loops);
+        failed |= trace_seeds(pair, eps, hidden, first, &mut loops);
     }
     if (failed || loops.len() < expect) && loops.len() < MAX_LOOPS {
         let mut all = Vec::new();
-        for &i in &order {
+        for &i in order.iter() {
             let (d1, d2) = seeds::tangents(cps[i]);
             seeds::circle_crossings(&pair.n, pair.b, cps[i], d1, &mut all);
             seeds::circle_crossings(&pair.n, pair.b, cps[i], d2, &mut all);
         }
-        trace_seeds(pair, eps, &hidden, &all, &mut loops);
+        trace_seeds(pair, eps, hidden, &all, &mut loops);
     }
     loops
 }
@@ -338,18 +396,27 @@ impl Facing {
 /// test has an extremum within the chord, the extremum is found (the root
 /// of its slope along the curve) and kept when its sign differs from the
 /// ends'.
-fn refine(pair: &Pair, lp: &Loop, facing: &[Facing; 2]) -> Vec<DVec3> {
+fn refine(
+    pair: &Pair,
+    lp: &Loop,
+    facing: &[Facing; 2],
+    tangents: &mut Vec<Option<DVec3>>,
+    out: &mut Vec<DVec3>,
+) {
     let pts = &lp.pts;
     let n = pts.len();
-    let tangents: Vec<Option<DVec3>> = pts.iter().map(|&y| pair.tangent(y)).collect();
-    let mut out = Vec::with_capacity(n + 4);
+    tangents.clear();
+    tangents.extend(pts.iter().map(|&y| pair.tangent(y)));
+    out.clear();
     for k in 0..n {
         let (a, b) = (pts[k], pts[(k + 1) % n]);
         out.push(a);
         let (Some(ta), Some(tb)) = (tangents[k], tangents[(k + 1) % n]) else {
             continue;
         };
-        let mut extra: Vec<(f64, DVec3)> = Vec::new();
+        // At most one extremum per facing test.
+        let mut extra = [(0.0, DVec3::ZERO); 2];
+        let mut ne = 0;
         for f in facing {
             let (ga, gb) = (f.at(a), f.at(b));
             let (da, db) = (f.k.dot(ta), f.k.dot(tb));
@@ -408,13 +475,14 @@ fn refine(pair: &Pair, lp: &Loop, facing: &[Facing; 2]) -> Vec<DVec3> {
             if let Some((s, y)) = at
                 && sign * f.at(y) < 0.0
             {
-                extra.push((s, y));
+                extra[ne] = (s, y);
+                ne += 1;
             }
         }
+        let extra = &mut extra[..ne];
         extra.sort_by(|x, y| x.0.total_cmp(&y.0));
-        out.extend(extra.into_iter().map(|e| e.1));
+        out.extend(extra.iter().map(|e| e.1));
     }
-    out
 }
 
 /// The loops through `seeds` not on one already in `loops`, traced and
@@ -448,6 +516,34 @@ fn trace_seeds(
         }
     }
     failed
+}
+
+/// Buffers reused from loop to loop and pair to pair (one set per worker),
+/// so that a loop's visibility costs no allocation once they have grown.
+#[derive(Default)]
+struct Scratch {
+    /// The loop's points with the facing tests' extrema ([`refine`]).
+    refined: Vec<DVec3>,
+    /// The curve's tangent at each traced point ([`refine`]).
+    tangents: Vec<Option<DVec3>>,
+    /// The refined points in map space.
+    qs: Vec<DVec3>,
+    /// The third ellipsoids that may hide part of the loop.
+    others: Vec<usize>,
+    /// What hides each refined point.
+    masks: Vec<u64>,
+    /// The points with the windows added ([`windows`]).
+    pts: Vec<DVec3>,
+    /// Whether each of those is visible.
+    flags: Vec<bool>,
+    /// What hides a run end's hidden side ([`cut`]).
+    causes: Vec<Cause>,
+    /// F at the pair's critical points ([`loops_of`]).
+    vals: Vec<f64>,
+    /// The critical points off zero, farthest from it first.
+    order: Vec<usize>,
+    /// A seed's crossings along a great circle.
+    crossings: Vec<DVec3>,
 }
 
 /// The visibility of a crease point of ellipsoids a and b.
@@ -501,10 +597,12 @@ fn windows(
     vis: &Visible<'_>,
     pts: &[DVec3],
     masks: &[u64],
-) -> (Vec<DVec3>, Vec<bool>) {
+    out: &mut Vec<DVec3>,
+    flags: &mut Vec<bool>,
+) {
     let n = pts.len();
-    let mut out = Vec::with_capacity(n + 2);
-    let mut flags = Vec::with_capacity(n + 2);
+    out.clear();
+    flags.clear();
     for k in 0..n {
         out.push(pts[k]);
         flags.push(masks[k] == 0);
@@ -517,7 +615,6 @@ fn windows(
             }
         }
     }
-    (out, flags)
 }
 
 /// A visible point of the curve across the chord `a`–`b` between the
@@ -621,7 +718,7 @@ impl Cause {
 /// along the curve (regula falsi, Illinois variant, each trial point
 /// projected onto the curve), the one nearest `to` kept; bisection on the
 /// whole test should none change sign.
-fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
+fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3, causes: &mut Vec<Cause>) -> DVec3 {
     // The chord sampled from its visible end back to the first hidden
     // sample (so a change nearer `to` than another is not passed over):
     // first along the straight chord (within its bow of the curve), the
@@ -630,7 +727,7 @@ fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
     let ((s0, y0), (s1, y1)) = bracket_on_chord(pair, vis, from, to)
         .unwrap_or_else(|| bracket_on_curve(pair, vis, from, to));
     let (qh, qv) = (pair.map(y0), pair.map(y1));
-    let mut causes: Vec<Cause> = Vec::with_capacity(4);
+    causes.clear();
     for i in [vis.a, vis.b] {
         let c = Cause::Turned(i);
         if c.value(vis.occ, qh) > 0.0 {
@@ -648,7 +745,7 @@ fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3) -> DVec3 {
         }
     }
     let mut best: Option<(f64, DVec3)> = None;
-    for c in causes {
+    for &c in causes.iter() {
         let (g0, g1) = (c.value(vis.occ, qh), c.value(vis.occ, qv));
         if !(g0 > 0.0 && g1 <= 0.0) {
             continue;

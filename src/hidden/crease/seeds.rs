@@ -85,7 +85,7 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
     let scale = l.iter().map(|x| x.abs()).fold(0.0, f64::max).max(1e-300);
     let wtot = w.iter().map(|x| x * x).sum::<f64>().sqrt();
     let tiny = 1e-13 * (scale + wtot);
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(8);
     let mut push = |z: [f64; 3]| {
         let y = q * DVec3::from_array(z);
         let len = y.length();
@@ -93,40 +93,34 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
             out.push(y / len);
         }
     };
-    let poles: Vec<usize> = (0..3).filter(|&i| w[i].abs() > tiny).collect();
-    let h = |mu: f64| -> f64 {
-        poles
-            .iter()
-            .map(|&i| {
-                let d = l[i] - mu;
-                w[i] * w[i] / (d * d)
-            })
-            .sum()
+    let mut poles_at = [0usize; 3];
+    let mut np = 0;
+    for (i, wi) in w.iter().enumerate() {
+        if wi.abs() > tiny {
+            poles_at[np] = i;
+            np += 1;
+        }
+    }
+    let poles = &poles_at[..np];
+    // h, h′ and h″ at μ together (one reciprocal a pole).
+    let hs = |mu: f64| -> (f64, f64, f64) {
+        let (mut h0, mut h1, mut h2) = (0.0, 0.0, 0.0);
+        for &i in poles {
+            let r = (l[i] - mu).recip();
+            let t = w[i] * w[i] * r * r;
+            h0 += t;
+            h1 += 2.0 * t * r;
+            h2 += 6.0 * t * r * r;
+        }
+        (h0, h1, h2)
     };
-    let dh = |mu: f64| -> f64 {
-        poles
-            .iter()
-            .map(|&i| {
-                let d = l[i] - mu;
-                2.0 * w[i] * w[i] / (d * d * d)
-            })
-            .sum()
-    };
+    let h = |mu: f64| hs(mu).0;
     let z_of = |mu: f64| -> [f64; 3] {
         let mut z = [0.0; 3];
-        for &i in &poles {
+        for &i in poles {
             z[i] = w[i] / (l[i] - mu);
         }
         z
-    };
-    let d2h = |mu: f64| -> f64 {
-        poles
-            .iter()
-            .map(|&i| {
-                let d = l[i] - mu;
-                6.0 * w[i] * w[i] / (d * d * d * d)
-            })
-            .sum()
     };
     // h(μ) = 1 on (lo, hi), h − 1 changing sign there: solved as
     // `1 − h^{−½} = 0`, of the same sign, which is linear in μ near a
@@ -134,18 +128,28 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
     let solve = |lo: f64, hi: f64, rising: bool| {
         root_in(
             |mu| {
-                let hv = h(mu);
+                let (hv, dh, _) = hs(mu);
                 let r = hv.sqrt();
-                (1.0 - r.recip(), 0.5 * dh(mu) / (hv * r))
+                (1.0 - r.recip(), 0.5 * dh / (hv * r))
             },
             lo,
             hi,
             rising,
         )
     };
-    let mut pl: Vec<f64> = poles.iter().map(|&i| l[i]).collect();
-    pl.sort_by(f64::total_cmp);
-    pl.dedup_by(|a, b| (*a - *b).abs() <= 1e-15 * scale);
+    let mut pl_at = [0.0f64; 3];
+    for (k, &i) in poles.iter().enumerate() {
+        pl_at[k] = l[i];
+    }
+    pl_at[..np].sort_by(f64::total_cmp);
+    let mut npl = 0;
+    for k in 0..np {
+        if npl == 0 || (pl_at[k] - pl_at[npl - 1]).abs() > 1e-15 * scale {
+            pl_at[npl] = pl_at[k];
+            npl += 1;
+        }
+    }
+    let pl = &pl_at[..npl];
     if let (Some(&first), Some(&last)) = (pl.first(), pl.last()) {
         // Outside the poles h is monotone from 0 to ∞: one root each side.
         let reach = 1.01 * wtot + 1e-300;
@@ -157,8 +161,18 @@ pub(crate) fn critical_points(n: &DMat3, b: DVec3) -> Vec<DVec3> {
         // side of it when the minimum is below 1.
         for pair in pl.windows(2) {
             let (a, b) = (pair[0], pair[1]);
-            // h′ rises from −∞ to ∞ between the poles.
-            let m = root_in(|mu| (dh(mu), d2h(mu)), a, b, true);
+            // h′ rises from −∞ to ∞ between the poles. Any point where h
+            // is below 1 parts the two roots as well as the minimum does,
+            // so the search stops at the first (a zero value ends it).
+            let m = root_in(
+                |mu| {
+                    let (h0, h1, h2) = hs(mu);
+                    if h0 < 1.0 { (0.0, 1.0) } else { (h1, h2) }
+                },
+                a,
+                b,
+                true,
+            );
             if h(m) < 1.0 {
                 push(z_of(solve(a, m, false)));
                 push(z_of(solve(m, b, true)));
