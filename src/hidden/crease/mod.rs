@@ -190,6 +190,8 @@ impl CreaseJob<'_> {
             masks,
             pts: wpts,
             flags,
+            spts,
+            smasks,
             causes,
             vals,
             order,
@@ -253,7 +255,8 @@ impl CreaseJob<'_> {
             };
             masks.clear();
             masks.extend(qs.iter().map(|&q| vis.mask(q)));
-            windows(&pair, &vis, pts, masks, wpts, flags);
+            slivers(&pair, &vis, pts, masks, spts, smasks);
+            windows(&pair, &vis, spts, smasks, wpts, flags);
             let (pts, flags) = (&wpts[..], &flags[..]);
             let first = self.own(a);
             let with = self.own(b);
@@ -439,40 +442,9 @@ fn refine(
                 continue;
             }
             // The extremum: where the slope k·t along the curve, of
-            // opposite signs at the ends, vanishes (regula falsi, Illinois).
+            // opposite signs at the ends, vanishes.
             let sign = ga.signum();
-            let slope = |s: f64| {
-                let y = pair.on_chord(a, b, s)?;
-                Some((f.k.dot(pair.tangent(y)?), y))
-            };
-            let (mut s0, mut d0, mut s1, mut d1) = (0.0, da, 1.0, db);
-            let mut side = 0;
-            let mut at = None;
-            for _ in 0..EXTREMUM_STEPS {
-                let s = (s0 * d1 - s1 * d0) / (d1 - d0);
-                if !(s > s0 && s < s1) {
-                    break;
-                }
-                let Some((d, y)) = slope(s) else { break };
-                at = Some((s, y));
-                if d == 0.0 || s1 - s0 < 1e-12 {
-                    break;
-                }
-                if (d < 0.0) == (d0 < 0.0) {
-                    (s0, d0) = (s, d);
-                    if side == 1 {
-                        d1 *= 0.5;
-                    }
-                    side = 1;
-                } else {
-                    (s1, d1) = (s, d);
-                    if side == -1 {
-                        d0 *= 0.5;
-                    }
-                    side = -1;
-                }
-            }
-            if let Some((s, y)) = at
+            if let Some((s, y)) = extremum(pair, (a, da), (b, db), |_, t| f.k.dot(t))
                 && sign * f.at(y) < 0.0
             {
                 extra[ne] = (s, y);
@@ -482,6 +454,112 @@ fn refine(
         let extra = &mut extra[..ne];
         extra.sort_by(|x, y| x.0.total_cmp(&y.0));
         out.extend(extra.iter().map(|e| e.1));
+    }
+}
+
+/// The point across the chord `a`–`b` where a test's slope along the
+/// curve (`slope(y, t)` at the curve's point y with unit tangent t), `da`
+/// at a and `db` at b of opposite signs, vanishes: regula falsi (Illinois
+/// variant) on the fraction of the chord, each trial point projected onto
+/// the curve; with its fraction, if a trial point was found.
+fn extremum(
+    pair: &Pair,
+    (a, da): (DVec3, f64),
+    (b, db): (DVec3, f64),
+    slope: impl Fn(DVec3, DVec3) -> f64,
+) -> Option<(f64, DVec3)> {
+    let slope_at = |s: f64| {
+        let y = pair.on_chord(a, b, s)?;
+        Some((slope(y, pair.tangent(y)?), y))
+    };
+    let (mut s0, mut d0, mut s1, mut d1) = (0.0, da, 1.0, db);
+    let mut side = 0;
+    let mut at = None;
+    for _ in 0..EXTREMUM_STEPS {
+        let s = (s0 * d1 - s1 * d0) / (d1 - d0);
+        if !(s > s0 && s < s1) {
+            break;
+        }
+        let Some((d, y)) = slope_at(s) else { break };
+        at = Some((s, y));
+        if d == 0.0 || s1 - s0 < 1e-12 {
+            break;
+        }
+        if (d < 0.0) == (d0 < 0.0) {
+            (s0, d0) = (s, d);
+            if side == 1 {
+                d1 *= 0.5;
+            }
+            side = 1;
+        } else {
+            (s1, d1) = (s, d);
+            if side == -1 {
+                d0 *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    at
+}
+
+/// The points `pts` (with what hides each, `masks`) with a hidden point
+/// added inside every chord whose two ends are visible but along which
+/// the curve dips into a third ellipsoid, or behind its outline, and out
+/// again (a hidden sliver shorter than the chord, such as where the
+/// crease passes through a third ellipsoid near its surface): for each
+/// third ellipsoid, where its inside test `1 − (q − c)ᵀM(q − c)` or its
+/// outline test (each positive within) is negative at both ends and, by
+/// its slopes there, rises from a and falls into b, the extremum between
+/// is found ([`extremum`]) and kept when something hides it.
+fn slivers(
+    pair: &Pair,
+    vis: &Visible<'_>,
+    pts: &[DVec3],
+    masks: &[u64],
+    out: &mut Vec<DVec3>,
+    out_masks: &mut Vec<u64>,
+) {
+    let n = pts.len();
+    out.clear();
+    out_masks.clear();
+    let mut extra: Vec<(f64, DVec3, u64)> = Vec::new();
+    for k in 0..n {
+        out.push(pts[k]);
+        out_masks.push(masks[k]);
+        if masks[k] != 0 || masks[(k + 1) % n] != 0 || vis.others.is_empty() {
+            continue;
+        }
+        let (a, b) = (pts[k], pts[(k + 1) % n]);
+        let (Some(ta), Some(tb)) = (pair.tangent(a), pair.tangent(b)) else {
+            continue;
+        };
+        let (qa, qb) = (pair.map(a), pair.map(b));
+        // The map-space velocities along the curve at the ends.
+        let (va, vb) = (pair.to_map * ta, pair.to_map * tb);
+        extra.clear();
+        for &j in vis.others {
+            for c in [Cause::Inside(j), Cause::Behind(j)] {
+                let (ga, gb) = (c.value(vis.occ, qa), c.value(vis.occ, qb));
+                let da = c.gradient(vis.occ, qa).dot(va);
+                let db = c.gradient(vis.occ, qb).dot(vb);
+                if !(ga < 0.0 && gb < 0.0 && da > 0.0 && db < 0.0) {
+                    continue;
+                }
+                let slope =
+                    |y: DVec3, t: DVec3| c.gradient(vis.occ, pair.map(y)).dot(pair.to_map * t);
+                if let Some((s, y)) = extremum(pair, (a, da), (b, db), slope) {
+                    let m = vis.mask(pair.map(y));
+                    if m != 0 {
+                        extra.push((s, y, m));
+                    }
+                }
+            }
+        }
+        extra.sort_by(|x, y| x.0.total_cmp(&y.0));
+        for &(_, y, m) in &extra {
+            out.push(y);
+            out_masks.push(m);
+        }
     }
 }
 
@@ -532,6 +610,11 @@ struct Scratch {
     others: Vec<usize>,
     /// What hides each refined point.
     masks: Vec<u64>,
+    /// The refined points with the third ellipsoids' slivers added
+    /// ([`slivers`]).
+    spts: Vec<DVec3>,
+    /// What hides each of those.
+    smasks: Vec<u64>,
     /// The points with the windows added ([`windows`]).
     pts: Vec<DVec3>,
     /// Whether each of those is visible.
