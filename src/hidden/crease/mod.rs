@@ -771,6 +771,21 @@ impl Cause {
 }
 
 impl Cause {
+    /// Whether crossing this test's zero at `q` changes visibility: always,
+    /// but for an outline crossed in front of its ellipsoid (the eye ray
+    /// there grazes it beyond q, `m₃₃d_z + b ≤ 0`).
+    fn changes_visibility(self, occ: &[Occluder], q: DVec3) -> bool {
+        match self {
+            Cause::Behind(k) => {
+                let (o, d) = (&occ[k], q - occ[k].centre);
+                let m = &o.m;
+                let b = m.col(2).x * d.x + m.col(2).y * d.y;
+                m.col(2).z * d.z + b > 0.0
+            }
+            Cause::Turned(_) | Cause::Inside(_) => true,
+        }
+    }
+
     /// The gradient of [`Cause::value`] in map space.
     fn gradient(self, occ: &[Occluder], q: DVec3) -> DVec3 {
         match self {
@@ -820,11 +835,16 @@ fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3, causes: &mut Vec<
     for &k in vis.others {
         if vis.occ[k].hides(qh) {
             let inside = Cause::Inside(k);
-            causes.push(if inside.value(vis.occ, qh) > 0.0 {
-                inside
+            if inside.value(vis.occ, qh) > 0.0 {
+                causes.push(inside);
+                // Inside, and within the outline: the curve may come out
+                // of k behind it, then come out from behind its outline.
+                if Cause::Behind(k).value(vis.occ, qh) > 0.0 {
+                    causes.push(Cause::Behind(k));
+                }
             } else {
-                Cause::Behind(k)
-            });
+                causes.push(Cause::Behind(k));
+            }
         }
     }
     let mut best: Option<(f64, DVec3)> = None;
@@ -835,6 +855,7 @@ fn cut(pair: &Pair, vis: &Visible<'_>, from: DVec3, to: DVec3, causes: &mut Vec<
         }
         if let Some((s, y)) = falsi(pair, vis.occ, c, (from, to), (s0, g0), (s1, g1, y1))
             && best.is_none_or(|b| s > b.0)
+            && c.changes_visibility(vis.occ, pair.map(y))
         {
             best = Some((s, y));
         }
