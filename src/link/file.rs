@@ -128,36 +128,32 @@ fn hpgl(bytes: &[u8], job: &mut Job) {
 
 fn gcode(bytes: &[u8], job: &mut Job) {
     let lines: Vec<&[u8]> = bytes.split_inclusive(|&b| b == b'\n').collect();
-    // The first word of a line, when it is G0 (travel) or G1 (draw).
-    let motion = |l: &[u8]| -> Option<f64> {
-        let w = *gcode::words(l).first()?;
-        (w.is(b'G', 0.0) || w.is(b'G', 1.0)).then_some(w.value)
-    };
-    let is_travel = |l: &[u8]| motion(l) == Some(0.0);
-    let is_draw = |l: &[u8]| motion(l) == Some(1.0);
-    let is_pause = |l: &[u8]| {
-        gcode::words(l)
-            .first()
-            .is_some_and(|w| w.is(b'M', 0.0) || w.is(b'M', 1.0))
-    };
+    // Each line's first word, read once.
+    let first: Vec<Option<gcode::Word>> = lines
+        .iter()
+        .map(|l| gcode::words(l).first().copied())
+        .collect();
+    let is = |i: usize, letter: u8, value: f64| first[i].is_some_and(|w| w.is(letter, value));
+    let is_travel = |i: usize| is(i, b'G', 0.0);
+    let is_draw = |i: usize| is(i, b'G', 1.0);
+    let is_pause = |i: usize| is(i, b'M', 0.0) || is(i, b'M', 1.0);
     let mut kinds = vec![CommandKind::Setup; lines.len()];
     let mut travelled = false;
     let mut after_travel = false;
-    for (i, l) in lines.iter().enumerate() {
-        if is_pause(l) {
+    for i in 0..lines.len() {
+        if is_pause(i) {
             kinds[i] = CommandKind::Pause;
-        } else if is_travel(l) {
+        } else if is_travel(i) {
             travelled = true;
             kinds[i] = CommandKind::Travel;
             after_travel = true;
-            // The non-motion lines just before are the lift.
             // The non-motion lines just before are the lift (a pause among
             // them stays a pause).
             let mut k = i;
             while k > 0 {
                 match kinds[k - 1] {
                     CommandKind::Pause => k -= 1,
-                    CommandKind::Draw if !is_draw(lines[k - 1]) => {
+                    CommandKind::Draw if !is_draw(k - 1) => {
                         k -= 1;
                         kinds[k] = CommandKind::PenUp;
                     }
@@ -165,7 +161,7 @@ fn gcode(bytes: &[u8], job: &mut Job) {
                 }
             }
         } else if travelled {
-            kinds[i] = if after_travel && !is_draw(l) {
+            kinds[i] = if after_travel && !is_draw(i) {
                 CommandKind::PenDown
             } else {
                 after_travel = false;
