@@ -21,6 +21,21 @@ fn four() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/four_colours.deck")
 }
 
+/// The four-colour deck's frame 1, rendered to an SVG page in `dir`.
+fn four_page(dir: &Path) -> PathBuf {
+    let out = dir.join("four");
+    let run = ovoid(&[
+        "render",
+        four().to_str().unwrap(),
+        "--frames",
+        "1",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    dir.join("four-0001.svg")
+}
+
 const FIG: &str = "\
 ellipsoid body 20 30 15
 ellipsoid head 10 12 10
@@ -334,17 +349,7 @@ fn svg_layers(svg: &str, height: f64) -> Vec<(String, String, Vec<Vec<DVec2>>)> 
 #[test]
 fn an_svg_page_has_one_stroked_inkscape_layer_per_colour_holding_that_colours_lines() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("four");
-    let run = ovoid(&[
-        "render",
-        four().to_str().unwrap(),
-        "--frames",
-        "1",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert!(run.status.success(), "{}", text(&run.stderr));
-    let svg = std::fs::read_to_string(dir.path().join("four-0001.svg")).unwrap();
+    let svg = std::fs::read_to_string(four_page(dir.path())).unwrap();
     let layers = svg_layers(&svg, 297.0);
     let labels: Vec<(&str, &str)> = layers
         .iter()
@@ -917,17 +922,7 @@ fn our_layers(svg: &Path, by_stroke: bool) -> Vec<(Option<usize>, String, Option
 #[test]
 fn vpype_reads_our_four_colour_page_as_four_layers_and_we_read_its_output_the_same() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("four");
-    let run = ovoid(&[
-        "render",
-        four().to_str().unwrap(),
-        "--frames",
-        "1",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert!(run.status.success(), "{}", text(&run.stderr));
-    let ours = dir.path().join("four-0001.svg");
+    let ours = four_page(dir.path());
     let Some(theirs) = vpype_layers(&ours, false) else {
         return;
     };
