@@ -76,17 +76,54 @@ impl Occluder {
     /// report's "nearer root in front of the point", without the √.
     #[inline]
     pub fn hides(&self, q: DVec3) -> bool {
+        let t = self.ray(q);
+        let f = t.a * t.d.z * t.d.z + 2.0 * t.b * t.d.z + t.c;
+        if f < 0.0 {
+            return true;
+        }
+        t.discriminant() > 0.0 && t.in_front()
+    }
+
+    /// The terms of the eye-ray test at `q` that [`Occluder::hides`] uses.
+    #[inline]
+    pub(crate) fn ray(&self, q: DVec3) -> Ray {
         let d = q - self.centre;
         let m = &self.m;
         let (m11, m12, m13) = (m.col(0).x, m.col(1).x, m.col(2).x);
         let (m22, m23, m33) = (m.col(1).y, m.col(2).y, m.col(2).z);
-        let b = m13 * d.x + m23 * d.y;
-        let c = m11 * d.x * d.x + 2.0 * m12 * d.x * d.y + m22 * d.y * d.y - 1.0;
-        let f = m33 * d.z * d.z + 2.0 * b * d.z + c;
-        if f < 0.0 {
-            return true;
+        Ray {
+            d,
+            a: m33,
+            b: m13 * d.x + m23 * d.y,
+            c: m11 * d.x * d.x + 2.0 * m12 * d.x * d.y + m22 * d.y * d.y - 1.0,
         }
-        b * b - m33 * c > 0.0 && m33 * d.z + b > 0.0
+    }
+}
+
+/// The eye ray through a point against one occluder: `d = q − centre`,
+/// `A = m33`, `B = m13·d_x + m23·d_y`, `C` the quadratic form in `d_x, d_y`
+/// less 1 (see [`Occluder::hides`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Ray {
+    pub d: DVec3,
+    pub a: f64,
+    pub b: f64,
+    pub c: f64,
+}
+
+impl Ray {
+    /// `D = B² − A·C`: positive when the ray meets the ellipsoid (the
+    /// point lies within its outline on the page).
+    #[inline]
+    pub fn discriminant(&self) -> f64 {
+        self.b * self.b - self.a * self.c
+    }
+
+    /// Whether the ray's meeting with the ellipsoid lies in front of the
+    /// point (`A·d_z + B > 0`).
+    #[inline]
+    pub fn in_front(&self) -> bool {
+        self.a * self.d.z + self.b > 0.0
     }
 }
 

@@ -31,7 +31,7 @@ use crate::geom::Polyline;
 use crate::script::Frame;
 
 use super::broadphase::{Aabb, overlapping_pairs};
-use super::exact::Occluder;
+use super::exact::{Occluder, Ray};
 use super::options::{Parallelism, Sampling};
 use super::projective::Mapped;
 use super::runs::{Stretch, indices, stretches};
@@ -757,15 +757,7 @@ impl Cause {
                 let d = q - o.centre;
                 1.0 - d.dot(o.m * d)
             }
-            Cause::Behind(k) => {
-                let (o, d) = (&occ[k], q - occ[k].centre);
-                let m = &o.m;
-                let (m11, m12, m13) = (m.col(0).x, m.col(1).x, m.col(2).x);
-                let (m22, m23, m33) = (m.col(1).y, m.col(2).y, m.col(2).z);
-                let b = m13 * d.x + m23 * d.y;
-                let c = m11 * d.x * d.x + 2.0 * m12 * d.x * d.y + m22 * d.y * d.y - 1.0;
-                b * b - m33 * c
-            }
+            Cause::Behind(k) => occ[k].ray(q).discriminant(),
         }
     }
 }
@@ -776,12 +768,7 @@ impl Cause {
     /// there grazes it beyond q, `m₃₃d_z + b ≤ 0`).
     fn changes_visibility(self, occ: &[Occluder], q: DVec3) -> bool {
         match self {
-            Cause::Behind(k) => {
-                let (o, d) = (&occ[k], q - occ[k].centre);
-                let m = &o.m;
-                let b = m.col(2).x * d.x + m.col(2).y * d.y;
-                m.col(2).z * d.z + b > 0.0
-            }
+            Cause::Behind(k) => occ[k].ray(q).in_front(),
             Cause::Turned(_) | Cause::Inside(_) => true,
         }
     }
@@ -795,11 +782,10 @@ impl Cause {
                 o.m * (q - o.centre) * -2.0
             }
             Cause::Behind(k) => {
-                let (o, d) = (&occ[k], q - occ[k].centre);
-                let m = &o.m;
+                let m = &occ[k].m;
                 let (m11, m12, m13) = (m.col(0).x, m.col(1).x, m.col(2).x);
                 let (m22, m23, m33) = (m.col(1).y, m.col(2).y, m.col(2).z);
-                let b = m13 * d.x + m23 * d.y;
+                let Ray { d, b, .. } = occ[k].ray(q);
                 DVec3::new(
                     2.0 * (b * m13 - m33 * (m11 * d.x + m12 * d.y)),
                     2.0 * (b * m23 - m33 * (m12 * d.x + m22 * d.y)),
