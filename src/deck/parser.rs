@@ -272,16 +272,7 @@ impl<'l> Parser<'l> {
         }
         if kw.is_paced() {
             let block = self.paced_block();
-            let mut r = CardReader {
-                diags: &mut self.diags,
-                file,
-                line: line_no,
-                order,
-                keyword: kw,
-                failed: false,
-                refs: Vec::new(),
-                vars: &self.vars,
-            };
+            let mut r = CardReader::new(&mut self.diags, &self.vars, (file, line_no), order, kw);
             let card = match &block {
                 Some(b) => paced(
                     &mut r,
@@ -328,16 +319,7 @@ impl<'l> Parser<'l> {
             self.after_count_error(kw, args, span, order, base);
             return;
         }
-        let mut r = CardReader {
-            diags: &mut self.diags,
-            file,
-            line: line_no,
-            order,
-            keyword: kw,
-            failed: false,
-            refs: Vec::new(),
-            vars: &self.vars,
-        };
+        let mut r = CardReader::new(&mut self.diags, &self.vars, (file, line_no), order, kw);
         let action = match kw {
             Keyword::Ellipsoid => {
                 let e = ellipsoid(&mut r, args, span, order);

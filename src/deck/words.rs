@@ -137,7 +137,28 @@ pub(crate) struct CardReader<'a> {
     pub(crate) vars: &'a Vars,
 }
 
-impl CardReader<'_> {
+impl<'a> CardReader<'a> {
+    /// A reader for the card of `keyword` at `file:line` (reading order
+    /// `order`), nothing read yet.
+    pub(crate) fn new(
+        diags: &'a mut Diagnostics,
+        vars: &'a Vars,
+        (file, line): (&'a Arc<str>, u32),
+        order: u64,
+        keyword: Keyword,
+    ) -> Self {
+        CardReader {
+            diags,
+            file,
+            line,
+            order,
+            keyword,
+            failed: false,
+            refs: Vec::new(),
+            vars,
+        }
+    }
+
     /// The span of the word at `col`.
     pub(crate) fn span(&self, col: u32) -> Span {
         Span {
