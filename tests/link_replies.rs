@@ -2,6 +2,7 @@
 //! reports, or malformed; Grbl alarm at start with and without --unlock.
 
 use std::path::Path;
+use std::time::Duration;
 
 use crate::util::link::*;
 use crate::util::{assert_mentions, profile};
@@ -102,6 +103,36 @@ fn grbl_alarm_at_start_needs_unlock() {
     let (r, d) = run_fresh(&job, &p, sim(), &so);
     r.unwrap_or_else(|s| panic!("{}", s.error));
     assert_eq!(strokes(&d.report.record), expected(&job, &p));
+}
+
+/// A Grbl status report that comes without its head (`MPos:…|FS:0,0>`, as
+/// line noise, or grbl-sim under load, leaves it) is let go and asked for
+/// again: at the start, where the link waits for a status before anything
+/// else (it waited there for ever), and later in the job.
+#[test]
+fn a_grbl_status_report_without_its_head_is_asked_for_again() {
+    let (p, job) = job("grbl-servo");
+    for after in [0, job.bytes.len() as u64 / 2] {
+        let f = Faults {
+            status_head_lost_after: Some(after),
+            ..Faults::default()
+        };
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (p2, job2) = (p.clone(), job.clone());
+        std::thread::spawn(move || {
+            let _ = tx.send(run_with_faults(&job2, &p2, f));
+        });
+        let (r, d) = rx
+            .recv_timeout(Duration::from_secs(60))
+            .unwrap_or_else(|_| panic!("damaged after {after} bytes: the link hangs"));
+        r.unwrap_or_else(|s| panic!("damaged after {after} bytes: {}", s.error));
+        assert!(
+            d.faults_fired.iter().any(|f| f.contains("head lost")),
+            "{after}: {:?}",
+            d.faults_fired
+        );
+        assert_eq!(strokes(&d.report.record), expected(&job, &p), "{after}");
+    }
 }
 
 #[test]

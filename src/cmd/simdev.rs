@@ -158,6 +158,7 @@ pub fn run(args: &SimDeviceArgs) -> Result<()> {
             reset_after: args.reset_after,
             garbage_after: args.garbage_after,
             lose_answer_after: args.lose_answer_after,
+            status_head_lost_after: None,
             corrupt: Vec::new(),
             pause_after: args.pause_after,
             pause_ms: args.pause_ms,

@@ -261,20 +261,30 @@ impl Grbl {
         Ok(())
     }
 
-    /// Ask for the status until it comes; returns the state word.
+    /// Ask for the status until it comes; returns the state word. A report
+    /// that comes damaged (let go by [`Self::handle`]) is asked for again,
+    /// within the timeout from the first asking.
     fn status(&mut self, io: &mut Io, done: &mut Vec<usize>) -> Result<String, LinkError> {
         self.state = None;
-        if self.status_sent.is_none() {
-            io.write_all(&[STATUS])?;
-            self.status_sent = Some(Instant::now());
-        }
+        let asked = Instant::now();
         io.expect_reply();
         loop {
+            if self.status_sent.is_none() {
+                io.write_all(&[STATUS])?;
+                self.status_sent = Some(Instant::now());
+            }
             self.poll_once(io, done)?;
             if let Some(s) = self.state.take() {
                 return Ok(s);
             }
             self.status_overdue(io)?;
+            if asked.elapsed() > io.timeout {
+                return Err(LinkError::Timeout {
+                    seconds: asked.elapsed().as_secs_f64(),
+                    waiting: "a whole status report from Grbl (those that came were damaged)"
+                        .into(),
+                });
+            }
         }
     }
 

@@ -19,6 +19,9 @@ pub(super) struct Grbl {
     /// Whether the answer [`super::Faults::lose_answer_after`] asks to lose
     /// is lost already.
     answer_lost: bool,
+    /// Whether the report [`super::Faults::status_head_lost_after`] asks to
+    /// damage is damaged already.
+    status_damaged: bool,
     /// An `M0` under way: from when the machine holds (the moves before it
     /// done). Grbl 1.1h's main loop stays in the suspend until a cycle start
     /// (`~`), and only then answers the `M0` line's `ok`.
@@ -32,6 +35,7 @@ impl Grbl {
             alarm: start_in_alarm,
             hold: false,
             answer_lost: false,
+            status_damaged: false,
             program_pause: None,
         }
     }
@@ -51,7 +55,24 @@ impl Firmware for Grbl {
                 } else {
                     "Idle"
                 };
-                w.reply(t, grbl::status_report(state).as_bytes());
+                let report = grbl::status_report(state);
+                let damage = !self.status_damaged
+                    && w.opts
+                        .faults
+                        .status_head_lost_after
+                        .is_some_and(|n| w.received >= n);
+                if damage {
+                    self.status_damaged = true;
+                    w.fired.push(format!(
+                        "status report's head lost after {} bytes",
+                        w.received
+                    ));
+                    // `<State|` gone: the line carries `MPos:…|FS:0,0>`.
+                    let tail = report.find("MPos:").map_or("", |i| &report[i..]);
+                    w.reply(t, tail.as_bytes());
+                } else {
+                    w.reply(t, report.as_bytes());
+                }
             }
             grbl::FEED_HOLD => self.hold = true,
             // A cycle start before the pause has begun is for nothing held.

@@ -69,6 +69,11 @@ pub struct Faults {
     /// many bytes are received is lost on the line, as line noise can eat
     /// it; the device goes on as if it had been sent.
     pub lose_answer_after: Option<u64>,
+    /// Grbl: the first status report asked for once this many bytes are
+    /// received loses its head on the line (`<Idle` and the field bar: what
+    /// arrives is `MPos:…|FS:0,0>`), as line noise, or grbl-sim's output
+    /// under load, can leave it.
+    pub status_head_lost_after: Option<u64>,
 }
 
 /// Why a simulated HP plotter pauses (what `ESC.O` reports).
