@@ -138,6 +138,33 @@ fn private(port: TTYPort) -> TTYPort {
     port
 }
 
+/// A command that runs grbl-sim with both of its threads on one core
+/// (`taskset`, when there is one).
+///
+/// grbl-sim runs Grbl's main loop and the simulated AVR (its timers and the
+/// UART's interrupts) as two threads, which share Grbl's serial ring
+/// buffers and the UART's control register with none of the atomicity an
+/// AVR interrupt has. On two cores at once the transmit side can be left
+/// enabled with its buffer empty (the main loop sets the enable bit just
+/// after the "interrupt" cleared it), and it then sends the stale buffer
+/// round and round: bytes repeated (`okk`), a report without its head, an
+/// `ok` lost. On one core, as on the AVR, that window is all but closed.
+fn on_one_core(exe: &Path) -> Command {
+    let taskset = Command::new("taskset")
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if taskset {
+        let mut c = Command::new("taskset");
+        c.args(["--cpu-list", "0"]).arg(exe);
+        c
+    } else {
+        Command::new(exe)
+    }
+}
+
 /// A pty pair, both ends private to this process.
 fn pty_pair() -> (TTYPort, TTYPort) {
     // One pair at a time with the simulated devices of other tests (the
@@ -204,7 +231,7 @@ impl Grbl {
                 .open(&slave_path)
                 .expect("open Grbl's pty")
         };
-        let child = Command::new(exe)
+        let child = on_one_core(exe)
             // The block log: a line for each block the planner took.
             .args(["-n", "-s", "/dev/null", "-b", "blocks.txt"])
             .current_dir(dir.path())
