@@ -41,6 +41,17 @@ impl Grbl {
     }
 }
 
+/// Whether a fault set for `at` bytes received fires now: once that many
+/// have come and it has not fired yet (`fired`), noted as `what`.
+fn fire_once(w: &mut Wire, fired: &mut bool, at: Option<u64>, what: &str) -> bool {
+    if *fired || at.is_none_or(|n| w.received < n) {
+        return false;
+    }
+    *fired = true;
+    w.fired.push(format!("{what} after {} bytes", w.received));
+    true
+}
+
 impl Firmware for Grbl {
     fn receive(&mut self, w: &mut Wire, b: u8, t: f64) {
         match b {
@@ -56,17 +67,8 @@ impl Firmware for Grbl {
                     "Idle"
                 };
                 let report = grbl::status_report(state);
-                let damage = !self.status_damaged
-                    && w.opts
-                        .faults
-                        .status_head_lost_after
-                        .is_some_and(|n| w.received >= n);
-                if damage {
-                    self.status_damaged = true;
-                    w.fired.push(format!(
-                        "status report's head lost after {} bytes",
-                        w.received
-                    ));
+                let at = w.opts.faults.status_head_lost_after;
+                if fire_once(w, &mut self.status_damaged, at, "status report's head lost") {
                     // `<State|` gone: the line carries `MPos:…|FS:0,0>`.
                     let tail = report.find("MPos:").map_or("", |i| &report[i..]);
                     w.reply(t, tail.as_bytes());
@@ -125,16 +127,8 @@ impl Firmware for Grbl {
                 );
                 continue;
             }
-            let lose = !self.answer_lost
-                && w.opts
-                    .faults
-                    .lose_answer_after
-                    .is_some_and(|n| w.received >= n);
-            if lose {
-                self.answer_lost = true;
-                w.fired
-                    .push(format!("answer lost after {} bytes", w.received));
-            }
+            let lose_at = w.opts.faults.lose_answer_after;
+            let lose = fire_once(w, &mut self.answer_lost, lose_at, "answer lost");
             let pause = gcode::words(line.text.as_bytes())
                 .iter()
                 .any(super::lines::is_program_pause);
