@@ -162,12 +162,8 @@ impl Grbl {
             }
         }
         match self.status_sent {
-            Some(_) => self.status_overdue(io),
-            None if io.quiet_for() >= STATUS_EVERY => {
-                io.write_all(&[STATUS])?;
-                self.status_sent = Some(Instant::now());
-                Ok(())
-            }
+            Some(t) => overdue(t, io),
+            None if io.quiet_for() >= STATUS_EVERY => self.ask_status(io),
             None => Ok(()),
         }
     }
@@ -266,38 +262,41 @@ impl Grbl {
     /// within the timeout from the first asking.
     fn status(&mut self, io: &mut Io, done: &mut Vec<usize>) -> Result<String, LinkError> {
         self.state = None;
-        let asked = Instant::now();
+        // A `?` already outstanding counts from when it went.
+        let asked = self.status_sent.unwrap_or_else(Instant::now);
         io.expect_reply();
         loop {
             if self.status_sent.is_none() {
-                io.write_all(&[STATUS])?;
-                self.status_sent = Some(Instant::now());
+                self.ask_status(io)?;
             }
             self.poll_once(io, done)?;
             if let Some(s) = self.state.take() {
                 return Ok(s);
             }
-            self.status_overdue(io)?;
-            if asked.elapsed() > io.timeout {
-                return Err(LinkError::Timeout {
-                    seconds: asked.elapsed().as_secs_f64(),
-                    waiting: "a whole status report from Grbl (those that came were damaged)"
-                        .into(),
-                });
-            }
+            // From the first asking (each `?` is no older), so that damaged
+            // reports coming for ever do not keep it waiting.
+            overdue(asked, io)?;
         }
     }
 
-    /// Fail when the `?` outstanding has gone unanswered for the timeout.
-    fn status_overdue(&self, io: &Io) -> Result<(), LinkError> {
-        match self.status_sent {
-            Some(t) if t.elapsed() > io.timeout => Err(LinkError::Timeout {
-                seconds: t.elapsed().as_secs_f64(),
-                waiting: "a status report from Grbl (it answers '?' at once in every state)".into(),
-            }),
-            _ => Ok(()),
-        }
+    /// Send `?`, the one status request outstanding.
+    fn ask_status(&mut self, io: &mut Io) -> Result<(), LinkError> {
+        io.write_all(&[STATUS])?;
+        self.status_sent = Some(Instant::now());
+        Ok(())
     }
+}
+
+/// Fail when a status report asked for at `since` has not come within the
+/// timeout.
+fn overdue(since: Instant, io: &Io) -> Result<(), LinkError> {
+    if since.elapsed() > io.timeout {
+        return Err(LinkError::Timeout {
+            seconds: since.elapsed().as_secs_f64(),
+            waiting: "a status report from Grbl (it answers '?' at once in every state)".into(),
+        });
+    }
+    Ok(())
 }
 
 impl Driver for Grbl {
